@@ -1,0 +1,71 @@
+// A work cell: robots with their bases and tools, tasks, and the options of the objective and of
+// the search (MODEL.md §2, §4, §8).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "cellsched/kinematics.hpp"
+
+namespace cellsched {
+
+/// One arm placed in the world.
+struct Robot {
+  std::string name;
+  RobotModel model;                 ///< tool and link radii included
+  Pose base = Pose::Identity();     ///< world ← robot base
+  Joints home{};                    ///< rest pose when the robot is given no reachable task
+};
+
+/// One task point.
+struct Task {
+  int id = 0;
+  Vec3 xyz = Vec3::Zero();          ///< world frame, metres
+  Vec3 rpy = Vec3::Zero();          ///< radians; default (π, 0, 0): tool pointing down
+  double dwell = 0.0;               ///< seconds
+  Pose pose() const noexcept { return make_pose(xyz, rpy); }
+};
+
+/// Collision model options.
+struct CollisionOptions {
+  bool enabled = true;
+  double penalty = 5.0;             ///< ct of Eq. 7
+  double clearance = 0.0;           ///< metres
+};
+
+/// Search options (the `search` block); CLI options override them.
+struct SearchOptions {
+  std::uint64_t seed = 1;
+  std::string preset = "paper";
+  int population = 150;
+  int generations = 400;
+  double crossover_rate = 0.75;
+  double mutation_rate = 0.004;
+  double seeding_fraction = 0.1;
+  int islands = 1;
+  int migration_interval = 10;
+  int migrants = 15;
+  std::string topology = "ring";    ///< ring | fully_connected | none
+  int threads = 0;                  ///< 0 = all cores
+  double time_limit_s = 0;          ///< 0 = none
+  double target = 0;                ///< stop when best E ≤ target; 0 = none
+  int stall_generations = 0;        ///< 0 = none
+};
+
+/// A validated cell.
+struct Cell {
+  std::string name;
+  std::vector<Robot> robots;        ///< exactly two for the paper's chromosome
+  std::vector<Task> tasks;          ///< N ≥ 2, unique ids
+  CollisionOptions collision;
+  SearchOptions search;
+
+  /// Index of the task with this id, or −1.
+  int task_index(int id) const noexcept;
+};
+
+/// Task pose in the base frame of a robot.
+Pose task_in_base(const Robot& r, const Task& t) noexcept;
+
+}  // namespace cellsched

@@ -1,0 +1,49 @@
+// The objective E = exp(ct·(n_coll + n_unreach))·T of whole populations at once (MODEL.md §4).
+#pragma once
+
+#include <array>
+#include <memory>
+#include <span>
+
+#include "cellsched/schedule.hpp"
+
+namespace cellsched {
+
+/// What one evaluation yields.
+struct Evaluation {
+  double objective = 0.0;                  ///< E
+  double cycle_time = 0.0;                 ///< T
+  std::array<double, 2> robot_cycle_time{};///< t_β
+  int collisions = 0;                      ///< n_coll
+  int unreachable = 0;                     ///< n_unreach
+};
+
+class CollisionChecker;
+
+/// Const, thread-safe evaluator over a shared Problem.
+class BatchEvaluator {
+ public:
+  /// `check_collisions` false: cycle time and unreachable penalty only. Defaults to the cell's
+  /// collision.enabled.
+  explicit BatchEvaluator(const Problem& problem);
+  BatchEvaluator(const Problem& problem, bool check_collisions);
+  ~BatchEvaluator();
+  BatchEvaluator(const BatchEvaluator&) = delete;
+  BatchEvaluator& operator=(const BatchEvaluator&) = delete;
+
+  /// results[i] = evaluation of chromosomes[i]; the spans have equal length.
+  void evaluate(std::span<const Chromosome> chromosomes, std::span<Evaluation> results) const;
+  Evaluation evaluate(const Chromosome& c) const;
+  /// Evaluates a decoded schedule (times are recomputed from its visits into a copy).
+  Evaluation evaluate(const Schedule& s) const;
+
+  const Problem& problem() const noexcept { return problem_; }
+  bool checks_collisions() const noexcept { return check_collisions_; }
+
+ private:
+  const Problem& problem_;
+  bool check_collisions_;
+  std::unique_ptr<CollisionChecker> collision_;
+};
+
+}  // namespace cellsched

@@ -1,0 +1,53 @@
+// Everything precomputed from a Cell once: valid IK configurations and their joints per robot and
+// task, gene resolution, and the move-time tables τ_β (MODEL.md §2, §5). Immutable after
+// construction and shared by every thread.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "cellsched/cell.hpp"
+
+namespace cellsched {
+
+/// Sentinel for "this robot cannot reach this task in any configuration".
+inline constexpr std::uint8_t kNoConfig = 0xFF;
+
+/// Per-robot tables. A node is (task p, config k) with index p·8 + k; node N·8 is the home pose.
+struct RobotTables {
+  int n_tasks = 0;
+  std::vector<std::uint8_t> valid;        ///< [p·8 + k]: configuration k valid at task p
+  std::vector<std::uint8_t> resolve;      ///< [p·8 + g]: configuration chosen by gene g, or kNoConfig
+  std::vector<Joints> joints;             ///< [node]: joint values (rad); home at index N·8
+  std::vector<double> move_time;          ///< [from_node·(8N) + to_node]: τ between task nodes (s)
+  std::vector<std::uint8_t> n_valid;      ///< [p]: number of valid configurations at task p
+
+  int node(int task, int config) const noexcept { return task * kConfigs + config; }
+  int home_node() const noexcept { return n_tasks * kConfigs; }
+  bool reachable(int task) const noexcept { return n_valid[task] > 0; }
+  double tau(int from_node, int to_node) const noexcept {
+    return move_time[static_cast<std::size_t>(from_node) * (n_tasks * kConfigs) + to_node];
+  }
+};
+
+/// The optimisation problem of a cell.
+class Problem {
+ public:
+  explicit Problem(const Cell& cell);
+
+  const Cell& cell() const noexcept { return cell_; }
+  int n_tasks() const noexcept { return static_cast<int>(cell_.tasks.size()); }
+  int n_robots() const noexcept { return static_cast<int>(cell_.robots.size()); }
+  const RobotTables& robot(int b) const noexcept { return tables_[b]; }
+  double dwell(int task) const noexcept { return dwell_[task]; }
+  /// Sum of all dwell times.
+  double total_dwell() const noexcept { return total_dwell_; }
+
+ private:
+  Cell cell_;
+  std::vector<RobotTables> tables_;
+  std::vector<double> dwell_;
+  double total_dwell_ = 0;
+};
+
+}  // namespace cellsched

@@ -1,0 +1,54 @@
+#include "cellsched/problem.hpp"
+
+#include <limits>
+
+namespace cellsched {
+
+Problem::Problem(const Cell& cell) : cell_(cell) {
+  const int n = n_tasks();
+  const int nodes = n * kConfigs;
+  for (const Robot& robot : cell_.robots) {
+    RobotTables t;
+    t.n_tasks = n;
+    t.valid.assign(nodes, 0);
+    t.resolve.assign(nodes, kNoConfig);
+    t.joints.assign(nodes + 1, Joints{});
+    t.n_valid.assign(n, 0);
+    for (int p = 0; p < n; ++p) {
+      const IkSolutions s = ik(robot.model, task_in_base(robot, cell_.tasks[p]));
+      for (int k = 0; k < kConfigs; ++k) {
+        t.valid[t.node(p, k)] = s.valid[k];
+        t.joints[t.node(p, k)] = s.joints[k];
+        t.n_valid[p] += s.valid[k];
+      }
+      for (int g = 0; g < kConfigs; ++g) {
+        for (int step = 0; step < kConfigs; ++step) {
+          const int k = (g + step) % kConfigs;
+          if (s.valid[k]) {
+            t.resolve[t.node(p, g)] = static_cast<std::uint8_t>(k);
+            break;
+          }
+        }
+      }
+    }
+    t.joints[t.home_node()] = robot.home;
+    t.move_time.assign(static_cast<std::size_t>(nodes) * nodes,
+                       std::numeric_limits<double>::infinity());
+    for (int a = 0; a < nodes; ++a) {
+      if (!t.valid[a]) continue;
+      for (int b = 0; b < nodes; ++b) {
+        if (t.valid[b]) {
+          t.move_time[static_cast<std::size_t>(a) * nodes + b] =
+              move_time(robot.model, t.joints[a], t.joints[b]);
+        }
+      }
+    }
+    tables_.push_back(std::move(t));
+  }
+  for (const Task& task : cell_.tasks) {
+    dwell_.push_back(task.dwell);
+    total_dwell_ += task.dwell;
+  }
+}
+
+}  // namespace cellsched

@@ -1,0 +1,91 @@
+#include "cellsched/schedule.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+
+namespace cellsched {
+
+int Chromosome::n1() const noexcept {
+  return 1 + static_cast<int>(std::count(split.begin(), split.end(), std::uint8_t{1}));
+}
+
+double Schedule::cycle_time() const noexcept {
+  double t = 0.0;
+  for (const RobotTour& tour : tours) t = std::max(t, tour.cycle_time);
+  return t;
+}
+
+namespace {
+
+void compute_tour_times(const Problem& problem, const RobotTables& tables, RobotTour& tour) {
+  double t = 0.0;
+  const std::size_t m = tour.visits.size();
+  for (std::size_t i = 0; i < m; ++i) {
+    Visit& v = tour.visits[i];
+    if (i > 0) {
+      const Visit& prev = tour.visits[i - 1];
+      t += tables.tau(tables.node(prev.task, prev.config), tables.node(v.task, v.config));
+    }
+    v.arrive = t;
+    t += problem.dwell(v.task);
+  }
+  if (m > 1) {
+    const Visit& last = tour.visits.back();
+    const Visit& first = tour.visits.front();
+    t += tables.tau(tables.node(last.task, last.config), tables.node(first.task, first.config));
+  }
+  tour.cycle_time = t;
+}
+
+}  // namespace
+
+void compute_times(const Problem& problem, Schedule& s) {
+  for (std::size_t b = 0; b < s.tours.size(); ++b)
+    compute_tour_times(problem, problem.robot(static_cast<int>(b)), s.tours[b]);
+}
+
+Schedule decode(const Problem& problem, const Chromosome& c) {
+  const int n = problem.n_tasks();
+  const int n1 = c.n1();
+  Schedule s;
+  s.tours.resize(2);
+  for (int i = 0; i < n; ++i) {
+    const int b = i < n1 ? 0 : 1;
+    const RobotTables& tables = problem.robot(b);
+    const int task = c.seq[i];
+    const std::uint8_t k = tables.resolve[tables.node(task, c.cfg[i])];
+    if (k == kNoConfig) {
+      s.tours[b].unreachable_tasks.push_back(task);
+    } else {
+      s.tours[b].visits.push_back({task, k, 0.0});
+    }
+  }
+  compute_times(problem, s);
+  return s;
+}
+
+Chromosome encode(const Problem& problem, const Schedule& s) {
+  if (s.tours.size() != 2) throw std::invalid_argument("encode: the paper chromosome needs two robots");
+  Chromosome c;
+  std::size_t n1 = 0;
+  for (std::size_t b = 0; b < 2; ++b) {
+    const RobotTour& tour = s.tours[b];
+    for (const Visit& v : tour.visits) {
+      c.seq.push_back(v.task);
+      c.cfg.push_back(static_cast<std::uint8_t>(v.config));
+    }
+    for (int task : tour.unreachable_tasks) {
+      c.seq.push_back(task);
+      c.cfg.push_back(0);
+    }
+    if (b == 0) n1 = c.seq.size();
+  }
+  const std::size_t n = static_cast<std::size_t>(problem.n_tasks());
+  if (c.seq.size() != n || n1 < 1 || n1 > n - 1)
+    throw std::invalid_argument("encode: each robot needs at least one task and all tasks once");
+  c.split.assign(n - 2, 0);
+  std::fill(c.split.begin(), c.split.begin() + static_cast<std::ptrdiff_t>(n1 - 1), 1);
+  return c;
+}
+
+}  // namespace cellsched

@@ -1,0 +1,596 @@
+// Reading and validating cell configs (MODEL.md §1, §2, §8). Every error names the source file, the
+// JSON pointer of the offending value and, inside a task, the task id.
+#include "cellsched/io/config.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <initializer_list>
+#include <limits>
+#include <map>
+#include <numbers>
+#include <set>
+#include <sstream>
+#include <string_view>
+#include <system_error>
+#include <utility>
+#include <vector>
+
+namespace cellsched::io {
+
+namespace {
+
+using nlohmann::json;
+
+constexpr double kDegToRad = std::numbers::pi / 180.0;
+/// Robots the paper's chromosome is defined for (MODEL.md §5).
+constexpr int kRobotCount = 2;
+/// Fewest tasks of a cell (MODEL.md §2).
+constexpr int kMinTasks = 2;
+/// More tasks than this is refused before any per-task work (the tables grow as (8N)²).
+constexpr int kMaxTasks = 4096;
+/// Config files larger than this are refused unread.
+constexpr std::uintmax_t kMaxConfigBytes = 16u << 20;
+/// Sanity caps on search sizes, so that a typo does not ask for terabytes.
+constexpr int kMaxPopulation = 1'000'000;
+constexpr int kMaxIslands = 4096;
+constexpr int kMaxThreads = 4096;
+
+/// Escapes a key for use in a JSON pointer (RFC 6901).
+std::string escape_pointer_token(std::string_view key) {
+  std::string out;
+  for (char c : key) {
+    if (c == '~') out += "~0";
+    else if (c == '/') out += "~1";
+    else out += c;
+  }
+  return out;
+}
+
+std::string join(const std::vector<std::string>& items, std::string_view sep) {
+  std::string out;
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    if (i) out += sep;
+    out += items[i];
+  }
+  return out;
+}
+
+/// Shortest readable form of a number for messages.
+std::string num(double x) {
+  std::ostringstream s;
+  s.precision(12);
+  s << x;
+  return s.str();
+}
+
+/// "a string", "an array", … for messages.
+std::string describe_type(const json& v) {
+  switch (v.type()) {
+    case json::value_t::null: return "null";
+    case json::value_t::boolean: return "a boolean";
+    case json::value_t::string: return "a string";
+    case json::value_t::array: return "an array";
+    case json::value_t::object: return "an object";
+    case json::value_t::number_integer:
+    case json::value_t::number_unsigned:
+    case json::value_t::number_float: return "a number";
+    default: return "an unsupported value";
+  }
+}
+
+/// A value in the document with its JSON pointer and, inside a task, the task it belongs to.
+class Node {
+ public:
+  Node(const json& value, std::string pointer, const std::string& source, std::string subject = {})
+      : value_(value), pointer_(std::move(pointer)), source_(source), subject_(std::move(subject)) {}
+
+  const json& value() const noexcept { return value_; }
+  const std::string& pointer() const noexcept { return pointer_; }
+
+  [[noreturn]] void fail(const std::string& what) const {
+    std::string msg = source_ + ": " + (pointer_.empty() ? std::string("/") : pointer_) + ": ";
+    if (!subject_.empty()) msg += subject_ + ": ";
+    throw InputError(msg + what);
+  }
+
+  /// Same node, with a subject ("task id 4") named in every message below it.
+  Node about(std::string subject) const { return Node(value_, pointer_, source_, std::move(subject)); }
+
+  bool has(const char* key) const { return value_.contains(key); }
+  Node operator[](const char* key) const {
+    return Node(value_.at(key), pointer_ + "/" + escape_pointer_token(key), source_, subject_);
+  }
+  Node operator[](std::size_t i) const {
+    return Node(value_.at(i), pointer_ + "/" + std::to_string(i), source_, subject_);
+  }
+  std::size_t size() const noexcept { return value_.size(); }
+
+  /// Requires an object whose keys are all in `allowed`.
+  void expect_object(std::initializer_list<std::string_view> allowed) const {
+    if (!value_.is_object()) fail("expected an object, got " + describe_type(value_));
+    for (const auto& [key, _] : value_.items()) {
+      bool known = false;
+      for (std::string_view a : allowed) known = known || key == a;
+      if (!known) {
+        std::vector<std::string> names(allowed.begin(), allowed.end());
+        Node(value_[key], pointer_ + "/" + escape_pointer_token(key), source_, subject_)
+            .fail("unknown key \"" + key + "\" (allowed: " + join(names, ", ") + ")");
+      }
+    }
+  }
+
+  /// Requires an array of exactly n elements (any n when n < 0).
+  void expect_array(std::ptrdiff_t n, std::string_view what) const {
+    if (!value_.is_array())
+      fail("expected an array of " + (n >= 0 ? std::to_string(n) + " " : std::string()) +
+           std::string(what) + ", got " + describe_type(value_));
+    if (n >= 0 && static_cast<std::ptrdiff_t>(value_.size()) != n)
+      fail("expected " + std::to_string(n) + " " + std::string(what) + ", got " +
+           std::to_string(value_.size()));
+  }
+
+  double number() const {
+    if (!value_.is_number()) fail("expected a number, got " + describe_type(value_));
+    const double x = value_.get<double>();
+    if (!std::isfinite(x)) fail("expected a finite number, got " + num(x));
+    return x;
+  }
+
+  double number_at_least(double lo) const {
+    const double x = number();
+    if (x < lo) fail("expected a number ≥ " + num(lo) + ", got " + num(x));
+    return x;
+  }
+
+  double positive() const {
+    const double x = number();
+    if (!(x > 0)) fail("expected a positive number, got " + num(x));
+    return x;
+  }
+
+  double fraction() const {
+    const double x = number();
+    if (x < 0 || x > 1) fail("expected a number in [0, 1], got " + num(x));
+    return x;
+  }
+
+  /// An integer in [lo, hi]; 3.0 is accepted, 3.5 is not.
+  long long integer(long long lo, long long hi) const {
+    if (!value_.is_number()) fail("expected an integer, got " + describe_type(value_));
+    long long v;
+    if (value_.is_number_unsigned()) {
+      const auto u = value_.get<std::uint64_t>();
+      if (u > static_cast<std::uint64_t>(std::numeric_limits<long long>::max()))
+        fail("integer " + std::to_string(u) + " is too large");
+      v = static_cast<long long>(u);
+    } else if (value_.is_number_integer()) {
+      v = value_.get<long long>();
+    } else {
+      const double x = value_.get<double>();
+      if (!std::isfinite(x) || x != std::floor(x) || std::fabs(x) > 9.0e15)
+        fail("expected an integer, got " + num(x));
+      v = static_cast<long long>(x);
+    }
+    if (v < lo || v > hi)
+      fail("expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " +
+           std::to_string(v));
+    return v;
+  }
+
+  std::uint64_t unsigned_integer() const {
+    if (value_.is_number_unsigned()) return value_.get<std::uint64_t>();
+    return static_cast<std::uint64_t>(integer(0, std::numeric_limits<long long>::max()));
+  }
+
+  bool boolean() const {
+    if (!value_.is_boolean()) fail("expected true or false, got " + describe_type(value_));
+    return value_.get<bool>();
+  }
+
+  std::string string(bool allow_empty = false) const {
+    if (!value_.is_string()) fail("expected a string, got " + describe_type(value_));
+    std::string s = value_.get<std::string>();
+    if (!allow_empty && s.empty()) fail("expected a non-empty string");
+    return s;
+  }
+
+  template <std::size_t N>
+  std::array<double, N> numbers() const {
+    expect_array(static_cast<std::ptrdiff_t>(N), "numbers");
+    std::array<double, N> out{};
+    for (std::size_t i = 0; i < N; ++i) out[i] = (*this)[i].number();
+    return out;
+  }
+
+  Vec3 vec3() const {
+    const auto a = numbers<3>();
+    return {a[0], a[1], a[2]};
+  }
+
+ private:
+  const json& value_;
+  std::string pointer_;
+  const std::string& source_;
+  std::string subject_;
+};
+
+Vec3 deg_to_rad(const Vec3& v) { return v * kDegToRad; }
+
+/// `{"xyz": [3], "rpy_deg": [3]}`, both optional (zero).
+Pose read_pose(const Node& n) {
+  n.expect_object({"xyz", "rpy_deg"});
+  const Vec3 xyz = n.has("xyz") ? n["xyz"].vec3() : Vec3::Zero();
+  const Vec3 rpy = n.has("rpy_deg") ? deg_to_rad(n["rpy_deg"].vec3()) : Vec3::Zero();
+  return make_pose(xyz, rpy);
+}
+
+std::string known_models() { return join(builtin_model_names(), ", "); }
+
+OpwParameters read_opw(const Node& n) {
+  n.expect_object({"a1", "a2", "b", "c1", "c2", "c3", "c4", "offsets_deg", "sign_corrections"});
+  OpwParameters p;
+  const auto required = [&](const char* key) {
+    if (!n.has(key)) n.fail(std::string("missing \"") + key + "\"");
+    return n[key].number();
+  };
+  p.a1 = required("a1");
+  p.a2 = required("a2");
+  p.b = required("b");
+  p.c1 = required("c1");
+  p.c2 = required("c2");
+  p.c3 = required("c3");
+  p.c4 = required("c4");
+  if (!(p.c2 > 0)) n["c2"].fail("the upper arm length c2 must be positive, got " + num(p.c2));
+  if (!(p.c3 > 0)) n["c3"].fail("the forearm length c3 must be positive, got " + num(p.c3));
+  if (n.has("offsets_deg")) {
+    const auto off = n["offsets_deg"].numbers<kJoints>();
+    for (int j = 0; j < kJoints; ++j) p.offsets[j] = off[j] * kDegToRad;
+  }
+  if (n.has("sign_corrections")) {
+    const Node s = n["sign_corrections"];
+    const auto signs = s.numbers<kJoints>();
+    for (std::size_t j = 0; j < kJoints; ++j) {
+      if (signs[j] != 1.0 && signs[j] != -1.0)
+        s[j].fail("a sign correction must be 1 or -1, got " + num(signs[j]));
+      p.sign_corrections[j] = signs[j];
+    }
+  }
+  return p;
+}
+
+Robot read_robot(const Node& n, int index) {
+  n.expect_object({"name", "model", "opw", "joint_limits_deg", "joint_speed_deg_s", "tool",
+                   "link_radius_m", "base", "home_deg"});
+  Robot r;
+  r.name = n.has("name") ? n["name"].string() : "robot" + std::to_string(index + 1);
+
+  if (n.has("model") && n.has("opw")) n.fail("give either \"model\" or \"opw\", not both");
+  if (n.has("model")) {
+    const Node m = n["model"];
+    const std::string name = m.string();
+    auto model = builtin_model(name);
+    if (!model) m.fail("unknown model \"" + name + "\" (known: " + known_models() + ")");
+    r.model = *model;
+  } else if (n.has("opw")) {
+    if (!n.has("joint_limits_deg"))
+      n.fail("a robot given by \"opw\" needs \"joint_limits_deg\"");
+    if (!n.has("joint_speed_deg_s"))
+      n.fail("a robot given by \"opw\" needs \"joint_speed_deg_s\"");
+    r.model = RobotModel{};
+    r.model.name = "opw";
+    r.model.opw = read_opw(n["opw"]);
+    r.model.tool = default_tool();
+    r.model.has_puma_labels = false;
+  } else {
+    n.fail("missing \"model\" (one of " + known_models() + ") or \"opw\"");
+  }
+
+  if (n.has("joint_limits_deg")) {
+    const Node lim = n["joint_limits_deg"];
+    lim.expect_array(kJoints, "[min, max] pairs");
+    for (std::size_t j = 0; j < kJoints; ++j) {
+      const Node pair = lim[j];
+      const auto mm = pair.numbers<2>();
+      if (mm[0] > mm[1])
+        pair.fail("inverted joint limits: min " + num(mm[0]) + " > max " + num(mm[1]));
+      r.model.joint_min[j] = mm[0] * kDegToRad;
+      r.model.joint_max[j] = mm[1] * kDegToRad;
+    }
+  }
+  if (n.has("joint_speed_deg_s")) {
+    const Node sp = n["joint_speed_deg_s"];
+    sp.expect_array(kJoints, "numbers");
+    for (std::size_t j = 0; j < kJoints; ++j) {
+      const Node v = sp[j];
+      const double w = v.number();
+      if (!(w > 0)) v.fail("joint speeds must be positive, got " + num(w));
+      r.model.joint_speed[j] = w * kDegToRad;
+    }
+  }
+  if (n.has("tool")) r.model.tool = read_pose(n["tool"]);
+  if (n.has("link_radius_m")) {
+    const Node lr = n["link_radius_m"];
+    lr.expect_array(kLinks, "numbers");
+    for (std::size_t i = 0; i < kLinks; ++i) {
+      const Node v = lr[i];
+      const double rad = v.number();
+      if (!(rad > 0)) v.fail("link radii must be positive, got " + num(rad));
+      r.model.link_radius[i] = rad;
+    }
+  }
+  if (n.has("base")) r.base = read_pose(n["base"]);
+  if (n.has("home_deg")) {
+    const Node h = n["home_deg"];
+    const auto home = h.numbers<kJoints>();
+    for (std::size_t j = 0; j < kJoints; ++j) r.home[j] = home[j] * kDegToRad;
+  }
+  for (std::size_t j = 0; j < kJoints; ++j) {
+    if (r.home[j] < r.model.joint_min[j] || r.home[j] > r.model.joint_max[j]) {
+      const std::string what = "home joint " + std::to_string(j + 1) + " at " +
+                               num(r.home[j] / kDegToRad) + " deg is outside its limits [" +
+                               num(r.model.joint_min[j] / kDegToRad) + ", " +
+                               num(r.model.joint_max[j] / kDegToRad) + "]";
+      if (n.has("home_deg")) n["home_deg"][j].fail(what);
+      n.fail(what);
+    }
+  }
+  return r;
+}
+
+Task read_task(const Node& raw, int index) {
+  if (!raw.value().is_object()) raw.fail("expected an object, got " + describe_type(raw.value()));
+  Task t;
+  t.id = index + 1;
+  if (raw.has("id")) {
+    t.id = static_cast<int>(
+        raw["id"].integer(std::numeric_limits<int>::min(), std::numeric_limits<int>::max()));
+  }
+  const Node n = raw.about("task id " + std::to_string(t.id));
+  n.expect_object({"id", "xyz", "rpy_deg", "dwell_s"});
+  if (!n.has("xyz")) n.fail("missing \"xyz\"");
+  t.xyz = n["xyz"].vec3();
+  t.rpy = n.has("rpy_deg") ? deg_to_rad(n["rpy_deg"].vec3()) : Vec3(std::numbers::pi, 0, 0);
+  if (n.has("dwell_s")) {
+    const Node d = n["dwell_s"];
+    t.dwell = d.number();
+    if (t.dwell < 0) d.fail("dwell time must be ≥ 0, got " + num(t.dwell));
+  }
+  return t;
+}
+
+CollisionOptions read_collision(const Node& n) {
+  n.expect_object({"enabled", "penalty", "clearance_m"});
+  CollisionOptions c;
+  if (n.has("enabled")) c.enabled = n["enabled"].boolean();
+  if (n.has("penalty")) c.penalty = n["penalty"].number_at_least(0);
+  if (n.has("clearance_m")) c.clearance = n["clearance_m"].number_at_least(0);
+  return c;
+}
+
+SearchOptions read_search(const Node& n) {
+  n.expect_object({"seed", "preset", "population", "generations", "crossover_rate", "mutation_rate",
+                   "seeding_fraction", "islands", "migration_interval", "migrants", "topology",
+                   "threads", "time_limit_s", "target", "stall_generations"});
+  constexpr long long kIntMax = std::numeric_limits<int>::max();
+  SearchOptions s;
+  if (n.has("seed")) s.seed = n["seed"].unsigned_integer();
+  if (n.has("preset")) s.preset = n["preset"].string();
+  if (n.has("population")) s.population = static_cast<int>(n["population"].integer(2, kMaxPopulation));
+  if (n.has("generations")) s.generations = static_cast<int>(n["generations"].integer(0, kIntMax));
+  if (n.has("crossover_rate")) s.crossover_rate = n["crossover_rate"].fraction();
+  if (n.has("mutation_rate")) s.mutation_rate = n["mutation_rate"].fraction();
+  if (n.has("seeding_fraction")) s.seeding_fraction = n["seeding_fraction"].fraction();
+  if (n.has("islands")) s.islands = static_cast<int>(n["islands"].integer(1, kMaxIslands));
+  if (n.has("migration_interval"))
+    s.migration_interval = static_cast<int>(n["migration_interval"].integer(1, kIntMax));
+  if (n.has("migrants")) {
+    const Node m = n["migrants"];
+    s.migrants = static_cast<int>(m.integer(0, kIntMax));
+    if (s.migrants > s.population)
+      m.fail("migrants (" + std::to_string(s.migrants) + ") exceed the population (" +
+             std::to_string(s.population) + ")");
+  }
+  if (n.has("topology")) {
+    const Node t = n["topology"];
+    s.topology = t.string();
+    if (s.topology != "ring" && s.topology != "fully_connected" && s.topology != "none")
+      t.fail("unknown topology \"" + s.topology + "\" (known: ring, fully_connected, none)");
+  }
+  if (n.has("threads")) s.threads = static_cast<int>(n["threads"].integer(0, kMaxThreads));
+  if (n.has("time_limit_s")) s.time_limit_s = n["time_limit_s"].number_at_least(0);
+  if (n.has("target")) s.target = n["target"].number_at_least(0);
+  if (n.has("stall_generations"))
+    s.stall_generations = static_cast<int>(n["stall_generations"].integer(0, kIntMax));
+  return s;
+}
+
+/// Why robot r cannot reach task t in any configuration, for messages.
+std::string unreachable_reason(const Robot& r, const Task& t) {
+  const IkSolutions s = ik(r.model, task_in_base(r, t));
+  for (bool reachable : s.reachable)
+    if (reachable) return "robot " + r.name + ": every solution violates the joint limits";
+  return "robot " + r.name + ": out of reach";
+}
+
+/// Rejects keys that appear twice in one object (nlohmann keeps the last one silently).
+class DuplicateKeyGuard {
+ public:
+  explicit DuplicateKeyGuard(const std::string& source) : source_(source) {}
+
+  bool operator()(int /*depth*/, json::parse_event_t event, json& parsed) {
+    switch (event) {
+      case json::parse_event_t::object_start: frames_.push_back({true}); break;
+      case json::parse_event_t::array_start: frames_.push_back({false}); break;
+      case json::parse_event_t::object_end:
+      case json::parse_event_t::array_end:
+        frames_.pop_back();
+        next_element();
+        break;
+      case json::parse_event_t::key: {
+        Frame& f = frames_.back();
+        f.key = parsed.get<std::string>();
+        if (!f.keys.insert(f.key).second)
+          throw InputError(source_ + ": " + pointer() + ": duplicate key \"" + f.key + "\"");
+        break;
+      }
+      case json::parse_event_t::value: next_element(); break;
+    }
+    return true;
+  }
+
+ private:
+  struct Frame {
+    bool object = true;
+    std::set<std::string> keys{};
+    std::string key{};
+    std::size_t index = 0;
+  };
+
+  void next_element() {
+    if (!frames_.empty() && !frames_.back().object) ++frames_.back().index;
+  }
+
+  std::string pointer() const {
+    std::string p;
+    for (const Frame& f : frames_)
+      p += "/" + (f.object ? escape_pointer_token(f.key) : std::to_string(f.index));
+    return p;
+  }
+
+  const std::string& source_;
+  std::vector<Frame> frames_;
+};
+
+/// 1-based line and column of a byte offset.
+std::pair<std::size_t, std::size_t> line_column(const std::string& text, std::size_t byte) {
+  std::size_t line = 1, column = 1;
+  for (std::size_t i = 0; i < byte && i < text.size(); ++i) {
+    if (text[i] == '\n') {
+      ++line;
+      column = 1;
+    } else {
+      ++column;
+    }
+  }
+  return {line, column};
+}
+
+/// nlohmann's message without its "[json.exception…] parse error at line L, column C: " prefix.
+std::string strip_json_prefix(std::string what) {
+  if (const auto p = what.find("] "); p != std::string::npos) what = what.substr(p + 2);
+  if (what.rfind("parse error", 0) == 0) {
+    if (const auto q = what.find(": "); q != std::string::npos) what = what.substr(q + 2);
+  }
+  return what;
+}
+
+}  // namespace
+
+Cell parse_cell(const nlohmann::json& j, const std::string& source) {
+  const Node root(j, "", source);
+  root.expect_object({"name", "robots", "tasks", "collision", "search"});
+  Cell cell;
+  cell.name = root.has("name") ? root["name"].string(true)
+                               : std::filesystem::path(source).stem().string();
+
+  if (!root.has("robots")) root.fail("missing \"robots\"");
+  const Node robots = root["robots"];
+  if (!robots.value().is_array())
+    robots.fail("expected an array of robots, got " + describe_type(robots.value()));
+  if (robots.size() != kRobotCount)
+    robots.fail("expected exactly " + std::to_string(kRobotCount) + " robots, got " +
+                std::to_string(robots.size()));
+  std::map<std::string, std::size_t> robot_names;
+  for (std::size_t i = 0; i < robots.size(); ++i) {
+    Robot r = read_robot(robots[i], static_cast<int>(i));
+    if (auto [it, fresh] = robot_names.emplace(r.name, i); !fresh) {
+      const Node at = robots[i].has("name") ? robots[i]["name"] : robots[i];
+      at.fail("duplicate robot name \"" + r.name + "\" (also /robots/" + std::to_string(it->second) +
+              ")");
+    }
+    cell.robots.push_back(std::move(r));
+  }
+
+  if (!root.has("tasks")) root.fail("missing \"tasks\"");
+  const Node tasks = root["tasks"];
+  if (!tasks.value().is_array())
+    tasks.fail("expected an array of tasks, got " + describe_type(tasks.value()));
+  if (tasks.size() < static_cast<std::size_t>(kMinTasks))
+    tasks.fail("expected at least " + std::to_string(kMinTasks) + " tasks, got " +
+               std::to_string(tasks.size()));
+  if (tasks.size() > static_cast<std::size_t>(kMaxTasks))
+    tasks.fail("too many tasks: " + std::to_string(tasks.size()) + " (at most " +
+               std::to_string(kMaxTasks) + ")");
+  std::map<int, std::size_t> task_ids;
+  cell.tasks.reserve(tasks.size());
+  for (std::size_t i = 0; i < tasks.size(); ++i) {
+    Task t = read_task(tasks[i], static_cast<int>(i));
+    if (auto [it, fresh] = task_ids.emplace(t.id, i); !fresh) {
+      const Node at = tasks[i].has("id") ? tasks[i]["id"] : tasks[i];
+      at.about("task id " + std::to_string(t.id))
+          .fail("duplicate task id (also /tasks/" + std::to_string(it->second) + ")");
+    }
+    cell.tasks.push_back(t);
+  }
+
+  if (root.has("collision")) cell.collision = read_collision(root["collision"]);
+  if (root.has("search")) cell.search = read_search(root["search"]);
+
+  // MODEL.md §4: a task no robot can reach in any configuration is rejected on load.
+  for (std::size_t i = 0; i < cell.tasks.size(); ++i) {
+    const Task& t = cell.tasks[i];
+    bool reachable = false;
+    for (const Robot& r : cell.robots) {
+      const IkSolutions s = ik(r.model, task_in_base(r, t));
+      for (bool v : s.valid) reachable = reachable || v;
+      if (reachable) break;
+    }
+    if (!reachable) {
+      std::vector<std::string> reasons;
+      for (const Robot& r : cell.robots) reasons.push_back(unreachable_reason(r, t));
+      tasks[i].about("task id " + std::to_string(t.id))
+          .fail("no robot can reach this task in any configuration (" + join(reasons, "; ") + ")");
+    }
+  }
+  return cell;
+}
+
+Cell load_cell(const std::string& path) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  if (ec || !fs::exists(st))
+    throw InputError(path + ": cannot read the file: " +
+                     (ec ? ec.message() : std::string("no such file")));
+  if (fs::is_directory(st)) throw InputError(path + ": cannot read the file: it is a directory");
+  if (!fs::is_regular_file(st)) throw InputError(path + ": cannot read the file: not a regular file");
+  const std::uintmax_t size = fs::file_size(path, ec);
+  if (!ec && size > kMaxConfigBytes)
+    throw InputError(path + ": the file is too large for a cell config (" + std::to_string(size) +
+                     " bytes, at most " + std::to_string(kMaxConfigBytes) + ")");
+
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot read the file: permission denied or unreadable");
+  std::ostringstream buffer;
+  buffer << in.rdbuf();
+  if (in.bad()) throw InputError(path + ": cannot read the file: read error");
+  const std::string text = buffer.str();
+
+  json j;
+  try {
+    DuplicateKeyGuard guard(path);
+    j = json::parse(text, std::ref(guard), /*allow_exceptions=*/true, /*ignore_comments=*/false);
+  } catch (const json::parse_error& e) {
+    // nlohmann's byte is 1-based and points at the last character read.
+    const std::size_t at = e.byte == 0 ? 0 : e.byte - 1;
+    const auto [line, column] = line_column(text, at);
+    throw InputError(path + ": line " + std::to_string(line) + ", column " +
+                     std::to_string(column) + ": JSON syntax error: " + strip_json_prefix(e.what()));
+  } catch (const json::exception& e) {  // e.g. a number too large for a double
+    throw InputError(path + ": invalid JSON: " + strip_json_prefix(e.what()));
+  }
+  return parse_cell(j, path);
+}
+
+}  // namespace cellsched::io

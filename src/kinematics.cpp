@@ -13,6 +13,10 @@ constexpr double kPi = std::numbers::pi;
 constexpr double kDeg = kPi / 180.0;
 /// Slack allowed on joint limits for values that land on a limit up to rounding.
 constexpr double kLimitSlack = 1e-9;
+/// Relative slack on the reach tests (arccos arguments, r² − b²): a pose that is reachable but
+/// lands a few ulps outside by rounding (arm fully stretched, wrist centre at exactly |b| from the
+/// base axis) is solved as the boundary case; the pose error this admits is ~1e-13 m.
+constexpr double kReachSlack = 1e-12;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 std::array<double, kJoints> deg(std::array<double, kJoints> v) {
@@ -35,8 +39,12 @@ RobotModel make_model(std::string name, OpwParameters opw, std::array<double, kJ
   return m;
 }
 
-/// acos that yields NaN outside [−1, 1] (a pose out of reach), never a clamped value.
-double acos_or_nan(double x) noexcept { return (x >= -1.0 && x <= 1.0) ? std::acos(x) : kNaN; }
+/// acos that yields NaN clearly outside [−1, 1] (a pose out of reach); arguments within
+/// kReachSlack of ±1 are rounding on a reachable boundary pose and are clamped.
+double acos_or_nan(double x) noexcept {
+  if (!(std::abs(x) <= 1.0 + kReachSlack)) return kNaN;
+  return std::acos(std::clamp(x, -1.0, 1.0));
+}
 
 /// Rotation of the wrist-centre frame (links 1–3) for θ1 and θ2 + θ3.
 Mat3 r_0c(double theta1, double theta23) noexcept {
@@ -158,7 +166,12 @@ std::array<Joints, kConfigs> ik_flange_raw(const OpwParameters& p, const Pose& f
   const Mat3 r = flange.linear();
   const Vec3 c = flange.translation() - p.c4 * r.col(2);  // wrist centre
 
-  const double nx1 = std::sqrt(c.x() * c.x() + c.y() * c.y() - p.b * p.b) - p.a1;
+  // Distance of the wrist centre from the base axis, less the shoulder offset b; a value a few
+  // ulps below zero is a reachable pose with the two shoulder solutions coinciding.
+  const double b2 = p.b * p.b;
+  double r2_b2 = c.x() * c.x() + c.y() * c.y() - b2;
+  if (r2_b2 < 0.0 && r2_b2 >= -kReachSlack * b2) r2_b2 = 0.0;
+  const double nx1 = std::sqrt(r2_b2) - p.a1;
   const double tmp1 = std::atan2(c.y(), c.x());
   const double tmp2 = std::atan2(p.b, nx1 + p.a1);
   const double theta1_i = tmp1 - tmp2;
@@ -170,21 +183,29 @@ std::array<Joints, kConfigs> ik_flange_raw(const OpwParameters& p, const Pose& f
   const double s2_2 = tmp4 * tmp4 + dz * dz;
   const double kappa_2 = p.a2 * p.a2 + p.c3 * p.c3;
   const double c2_2 = p.c2 * p.c2;
-  const double s1 = std::sqrt(s1_2);
-  const double s2 = std::sqrt(s2_2);
-
-  const double tmp13 = acos_or_nan((s1_2 + c2_2 - kappa_2) / (2.0 * s1 * p.c2));
-  const double tmp14 = std::atan2(nx1, dz);
-  const double tmp15 = acos_or_nan((s2_2 + c2_2 - kappa_2) / (2.0 * s2 * p.c2));
-  const double tmp16 = std::atan2(nx1 + 2.0 * p.a1, dz);
-  const double theta2[4] = {-tmp13 + tmp14, tmp13 + tmp14, -tmp15 - tmp16, tmp15 - tmp16};
 
   const double tmp9 = 2.0 * p.c2 * std::sqrt(kappa_2);
-  const double tmp10 = std::atan2(p.a2, p.c3);
+  const double tmp10 = std::atan2(p.a2, p.c3);  // ψ3
   const double tmp11 = acos_or_nan((s1_2 - c2_2 - kappa_2) / tmp9);
   const double tmp12 = acos_or_nan((s2_2 - c2_2 - kappa_2) / tmp9);
   const double theta3[4] = {tmp11 - tmp10, -tmp11 - tmp10, tmp12 - tmp10, -tmp12 - tmp10};
   const double theta1[4] = {theta1_i, theta1_i, theta1_ii, theta1_ii};
+
+  // θ2 from θ3 rather than from a second arccos (Brandstötter et al.'s tmp13/tmp15): in the arm
+  // plane the wrist centre is the vector v(θ3) = (k·sin(θ3 + ψ3), c2 + k·cos(θ3 + ψ3)) (x, z)
+  // rotated by θ2, so θ2 = ∠(target) − ∠v with ∠(x, z) = atan2(x, z). This pairs each θ3 with the
+  // same θ2 as the paper (mod 2π), and near the stretched-arm singularity, where arccos loses half
+  // the digits, the error left in θ3 only changes |v| to second order, so the pose stays exact.
+  // The target is (nx1, dz) for θ1_i and (−(nx1 + 2·a1), dz) for θ1_ii.
+  const double k_len = std::sqrt(kappa_2);
+  const double target_i = std::atan2(nx1, dz);
+  const double target_ii = std::atan2(-tmp4, dz);
+  double theta2[4];
+  for (int i = 0; i < 4; ++i) {
+    const double a = theta3[i] + tmp10;
+    const double v_angle = std::atan2(k_len * std::sin(a), p.c2 + k_len * std::cos(a));
+    theta2[i] = (i < 2 ? target_i : target_ii) - v_angle;
+  }
 
   for (int i = 0; i < 4; ++i) {
     // Spherical wrist: R_ce = R_0c(θ1, θ2+θ3)ᵀ·R = Rz(θ4)·Ry(θ5)·Rz(θ6). θ4 + θ6 (or θ6 − θ4

@@ -1,0 +1,34 @@
+// Reproducible random cells for tests, benchmarks and timing studies (`cellsched generate`).
+// The same (n_points, seed, layout) gives the same cell on every platform: the generator uses its
+// own uniform mappings over std::mt19937_64 (whose output sequence the standard fixes), and every
+// sampled value lies on a decimal grid (0.1 mm, 0.01°) so that the cell survives a round trip
+// through its JSON config bit for bit.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "cellsched/cell.hpp"
+
+namespace cellsched {
+
+/// Fewest and most task points generate_cell accepts.
+inline constexpr int kGenerateMinPoints = 2;
+inline constexpr int kGenerateMaxPoints = 4096;
+/// Largest angle between a generated tool axis and straight down (degrees).
+inline constexpr double kGenerateMaxTiltDeg = 30.0;
+
+/// Layout names generate_cell accepts: "facing", "side-by-side", "mixed".
+std::vector<std::string> generate_layouts();
+
+/// A cell of two robots and `n_points` tasks, each reachable by both robots in at least one valid
+/// configuration (rejection sampling with ik()). Layouts:
+/// `facing`: two PUMA 560s 1.2 m apart facing each other, tasks in their shared workspace;
+/// `side-by-side`: two PUMA 560s 1.0 m apart along y, both facing +x, tasks in front of them;
+/// `mixed`: an ABB IRB 2400 and a KUKA KR 6 R700 facing each other over a shared workspace.
+/// Tools point down within kGenerateMaxTiltDeg; yaw is random. Collision and search options are
+/// the defaults. Throws io::InputError for n_points outside [2, 4096] or an unknown layout.
+Cell generate_cell(int n_points, std::uint64_t seed, const std::string& layout);
+
+}  // namespace cellsched

@@ -1,0 +1,64 @@
+// `cellsched generate`: a reproducible random cell config (include/cellsched/generate.hpp).
+#include <charconv>
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "cellsched/generate.hpp"
+#include "cellsched/io/cell_json.hpp"
+#include "cellsched/io/config.hpp"
+#include "cellsched/io/files.hpp"
+#include "cli_util.hpp"
+#include "commands.hpp"
+
+namespace cellsched::cli {
+
+namespace {
+
+struct GenerateOptions {
+  int points = 0;
+  std::string seed;
+  std::string layout = "facing";
+  std::string out;
+};
+
+/// The seed as a 64-bit unsigned integer; InputError for anything else (CLI11 would wrap "-1").
+std::uint64_t parse_seed(const std::string& text) {
+  std::uint64_t seed = 0;
+  const char* end = text.data() + text.size();
+  const auto [ptr, ec] = std::from_chars(text.data(), end, seed);
+  if (text.empty() || ec != std::errc() || ptr != end)
+    throw io::InputError("--seed: expected an integer in [0, 2^64 - 1], got \"" + text + "\"");
+  return seed;
+}
+
+void run_generate(const GenerateOptions& o) {
+  const std::uint64_t seed = parse_seed(o.seed);
+  const nlohmann::json config = io::cell_to_json(generate_cell(o.points, seed, o.layout));
+  if (o.out.empty()) {
+    print_json(config);
+  } else {
+    io::write_json_atomically(o.out, config);
+  }
+}
+
+}  // namespace
+
+void register_generate(CLI::App& app) {
+  auto opts = std::make_shared<GenerateOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "generate", "Write a reproducible random cell config whose tasks both robots can reach");
+  sub->add_option("--points", opts->points, "Number of task points N (2…4096)")->required();
+  sub->add_option("--seed", opts->seed, "Random seed; the same seed gives the same cell")
+      ->required();
+  sub->add_option("--layout", opts->layout,
+                  "facing (two PUMA 560s facing each other), side-by-side (two PUMA 560s, both "
+                  "facing +x) or mixed (ABB IRB 2400 and KUKA KR 6 R700)")
+      ->capture_default_str();
+  sub->add_option("--out", opts->out, "Write the config to this file instead of stdout");
+  sub->callback([opts] { run_generate(*opts); });
+}
+
+}  // namespace cellsched::cli

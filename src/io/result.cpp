@@ -1,0 +1,357 @@
+// Result / schedule JSON (MODEL.md §8).
+#include "cellsched/io/result.hpp"
+
+#include <array>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <sstream>
+#include <stdexcept>
+#include <string_view>
+#include <vector>
+
+#include "cellsched/io/config.hpp"
+#include "cellsched/io/files.hpp"
+
+namespace cellsched::io {
+
+namespace {
+
+using nlohmann::json;
+
+constexpr double kRadToDeg = 180.0 / std::numbers::pi;
+constexpr std::array<std::string_view, 5> kStatuses = {"completed", "time_limit", "target_reached",
+                                                       "stalled", "interrupted"};
+/// Missing tasks named in one message before "…".
+constexpr std::size_t kMaxMissingListed = 10;
+
+std::string num(double x) {
+  std::ostringstream s;
+  s.precision(12);
+  s << x;
+  return s.str();
+}
+
+std::string describe_type(const json& v) {
+  switch (v.type()) {
+    case json::value_t::null: return "null";
+    case json::value_t::boolean: return "a boolean";
+    case json::value_t::string: return "a string";
+    case json::value_t::array: return "an array";
+    case json::value_t::object: return "an object";
+    case json::value_t::number_integer:
+    case json::value_t::number_unsigned:
+    case json::value_t::number_float: return "a number";
+    default: return "an unsupported value";
+  }
+}
+
+std::string quoted(const std::string& name) { return "'" + name + "'"; }
+
+/// Where a value sits: the JSON pointer and, inside a visit, "robot 'x', visit i".
+struct Where {
+  const std::string& source;
+  std::string pointer;
+  std::string subject;
+
+  Where at(const std::string& key) const { return {source, pointer + "/" + key, subject}; }
+  Where at(std::size_t i) const { return {source, pointer + "/" + std::to_string(i), subject}; }
+  Where about(std::string s) const { return {source, pointer, std::move(s)}; }
+
+  [[noreturn]] void fail(const std::string& what) const {
+    std::string msg = source + ": " + (pointer.empty() ? "/" : pointer) + ": ";
+    if (!subject.empty()) msg += subject + ": ";
+    throw InputError(msg + what);
+  }
+};
+
+std::string unknown_key_message(const std::string& key, const std::string& allowed) {
+  return "unknown key \"" + key + "\" (allowed: " + allowed + ")";
+}
+
+void expect_object(const json& v, const Where& w, std::initializer_list<std::string_view> allowed) {
+  if (!v.is_object()) w.fail("expected an object, got " + describe_type(v));
+  const auto is_allowed = [&](const std::string& key) {
+    for (std::string_view a : allowed)
+      if (key == a) return true;
+    return false;
+  };
+  for (const auto& [key, _] : v.items()) {
+    if (is_allowed(key)) continue;
+    std::string list;
+    for (std::string_view a : allowed) {
+      if (!list.empty()) list += ", ";
+      list += a;
+    }
+    w.at(key).fail(unknown_key_message(key, list));
+  }
+}
+
+const json& expect_array(const json& v, const Where& w, std::string_view what) {
+  if (!v.is_array())
+    w.fail("expected an array of " + std::string(what) + ", got " + describe_type(v));
+  return v;
+}
+
+/// An integer (3.0 accepted, 3.5 not) in the range of int.
+long long integer(const json& v, const Where& w) {
+  constexpr long long lo = std::numeric_limits<int>::min(), hi = std::numeric_limits<int>::max();
+  if (v.is_number_unsigned()) {
+    const auto u = v.get<std::uint64_t>();
+    if (u > static_cast<std::uint64_t>(hi))
+      w.fail("integer " + std::to_string(u) + " is too large");
+    return static_cast<long long>(u);
+  }
+  if (v.is_number_integer()) {
+    const auto x = v.get<long long>();
+    if (x < lo || x > hi) w.fail("integer " + std::to_string(x) + " is out of range");
+    return x;
+  }
+  if (v.is_number_float()) {
+    const double x = v.get<double>();
+    if (!std::isfinite(x) || x != std::floor(x) || x < lo || x > hi)
+      w.fail("expected an integer, got " + num(x));
+    return static_cast<long long>(x);
+  }
+  w.fail("expected an integer, got " + describe_type(v));
+}
+
+double number(const json& v, const Where& w) {
+  if (!v.is_number()) w.fail("expected a number, got " + describe_type(v));
+  const double x = v.get<double>();
+  if (!std::isfinite(x)) w.fail("expected a finite number, got " + num(x));
+  return x;
+}
+
+std::string valid_list(const RobotTables& t, int task) {
+  std::string out;
+  for (int k = 0; k < kConfigs; ++k)
+    if (t.valid[t.node(task, k)]) out += (out.empty() ? "" : ", ") + std::to_string(k);
+  return out;
+}
+
+/// Where a task was met first, for "visited twice" messages.
+struct FirstSeen {
+  int robot = -1;         ///< −1: not yet seen
+  std::size_t visit = 0;  ///< index in the tour or in unreachable_tasks
+  bool unreachable = false;
+};
+
+std::string first_seen_text(const FirstSeen& f, const Problem& problem) {
+  const std::string name = quoted(problem.cell().robots[f.robot].name);
+  if (f.unreachable)
+    return "first listed by robot " + name + " in unreachable_tasks[" + std::to_string(f.visit) +
+           "]";
+  return "first by robot " + name + " at visit " + std::to_string(f.visit);
+}
+
+/// Task index of the id at `v`; InputError for a non-integer or an id not in the config.
+int task_of(const Problem& problem, const json& v, const Where& w) {
+  const long long id = integer(v, w);
+  const int index = problem.cell().task_index(static_cast<int>(id));
+  if (index < 0) w.fail("unknown task id " + std::to_string(id) + " (not a task of the config)");
+  return index;
+}
+
+Visit read_visit(const Problem& problem, int robot, const json& v, const Where& w,
+                 std::vector<FirstSeen>& seen, std::size_t visit_index) {
+  const Robot& r = problem.cell().robots[robot];
+  const RobotTables& tables = problem.robot(robot);
+  expect_object(v, w, {"task", "config", "label", "joints_deg", "arrive_s"});
+  if (!v.contains("task")) w.fail("missing \"task\"");
+  if (!v.contains("config")) w.fail("missing \"config\"");
+
+  const int task = task_of(problem, v["task"], w.at("task"));
+  const int id = problem.cell().tasks[task].id;
+  if (seen[task].robot >= 0)
+    w.at("task").fail("task " + std::to_string(id) + " is visited twice (" +
+                      first_seen_text(seen[task], problem) + ")");
+  seen[task] = {robot, visit_index, false};
+
+  const long long config = integer(v["config"], w.at("config"));
+  if (config < 0 || config >= kConfigs)
+    w.at("config").fail("config " + std::to_string(config) + " is not in 0…7");
+  const int k = static_cast<int>(config);
+  if (!tables.reachable(task))
+    w.fail("robot " + quoted(r.name) + " cannot reach task " + std::to_string(id) +
+           " in any configuration; list it in \"unreachable_tasks\" of this robot instead");
+  if (!tables.valid[tables.node(task, k)])
+    w.at("config").fail("config " + std::to_string(k) +
+                        " is not a valid IK configuration of robot " + quoted(r.name) +
+                        " at task " + std::to_string(id) + " (valid: " + valid_list(tables, task) +
+                        ")");
+
+  if (v.contains("label") && !v["label"].is_null()) {
+    const json& label = v["label"];
+    if (!label.is_string())
+      w.at("label").fail("expected a string or null, got " + describe_type(label));
+    if (!r.model.has_puma_labels)
+      w.at("label").fail("robot " + quoted(r.name) + " (model " + r.model.name +
+                         ") has no configuration labels; give null or leave it out");
+    const std::string expected(puma_label(k));
+    if (label.get<std::string>() != expected)
+      w.at("label").fail("label \"" + label.get<std::string>() + "\" does not match config " +
+                         std::to_string(k) + " (\"" + expected + "\")");
+  }
+  if (v.contains("joints_deg")) {
+    const json& q = v["joints_deg"];
+    const Where wq = w.at("joints_deg");
+    expect_array(q, wq, "6 numbers");
+    if (q.size() != kJoints) wq.fail("expected 6 numbers, got " + std::to_string(q.size()));
+    const Joints& expected = tables.joints[tables.node(task, k)];
+    for (std::size_t j = 0; j < kJoints; ++j) {
+      const double given = number(q[j], wq.at(j));
+      const double want = expected[j] * kRadToDeg;
+      if (!(std::abs(given - want) <= kJointsMatchToleranceDeg))
+        wq.at(j).fail("joint " + std::to_string(j + 1) + " is " + num(given) + " deg but config " +
+                      std::to_string(k) + " of robot " + quoted(r.name) + " at task " +
+                      std::to_string(id) + " has " + num(want) + " deg");
+    }
+  }
+  if (v.contains("arrive_s")) number(v["arrive_s"], w.at("arrive_s"));
+  return {task, k, 0.0};
+}
+
+RobotTour read_tour(const Problem& problem, int robot, const json& v, const Where& w,
+                    std::vector<FirstSeen>& seen) {
+  const Robot& r = problem.cell().robots[robot];
+  const RobotTables& tables = problem.robot(robot);
+  expect_object(v, w, {"name", "cycle_time_s", "tour", "unreachable_tasks"});
+  if (v.contains("name")) {
+    const json& name = v["name"];
+    if (!name.is_string()) w.at("name").fail("expected a string, got " + describe_type(name));
+    if (name.get<std::string>() != r.name)
+      w.at("name").fail("robot " + quoted(name.get<std::string>()) + " does not match robot " +
+                        std::to_string(robot) + " of the config, " + quoted(r.name) +
+                        " (robots are matched by order)");
+  }
+  if (v.contains("cycle_time_s")) number(v["cycle_time_s"], w.at("cycle_time_s"));
+  if (!v.contains("tour")) w.fail("robot " + quoted(r.name) + ": missing \"tour\"");
+
+  RobotTour tour;
+  const Where wt = w.at("tour");
+  const json& visits = expect_array(v["tour"], wt, "visits");
+  tour.visits.reserve(visits.size());
+  for (std::size_t i = 0; i < visits.size(); ++i) {
+    const Where wv = wt.at(i).about("robot " + quoted(r.name) + ", visit " + std::to_string(i));
+    tour.visits.push_back(read_visit(problem, robot, visits[i], wv, seen, i));
+  }
+
+  if (v.contains("unreachable_tasks")) {
+    const Where wu = w.at("unreachable_tasks");
+    const json& list = expect_array(v["unreachable_tasks"], wu, "task ids");
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      const Where wi = wu.at(i).about("robot " + quoted(r.name));
+      const int task = task_of(problem, list[i], wi);
+      const int id = problem.cell().tasks[task].id;
+      if (seen[task].robot >= 0)
+        wi.fail("task " + std::to_string(id) + " appears twice (" +
+                first_seen_text(seen[task], problem) + ")");
+      seen[task] = {robot, i, true};
+      if (tables.reachable(task))
+        wi.fail("task " + std::to_string(id) + " is listed as unreachable, but robot " +
+                quoted(r.name) + " reaches it in configurations " + valid_list(tables, task));
+      tour.unreachable_tasks.push_back(task);
+    }
+  }
+  return tour;
+}
+
+}  // namespace
+
+bool is_result_status(const std::string& status) noexcept {
+  for (std::string_view s : kStatuses)
+    if (status == s) return true;
+  return false;
+}
+
+nlohmann::json result_to_json(const Problem& problem, const Schedule& schedule,
+                              const Evaluation& evaluation, const ResultInfo& info) {
+  if (!is_result_status(info.status))
+    throw std::invalid_argument("result_to_json: unknown status \"" + info.status + "\"");
+  if (static_cast<int>(schedule.tours.size()) != problem.n_robots())
+    throw std::invalid_argument("result_to_json: the schedule has " +
+                                std::to_string(schedule.tours.size()) + " tours for " +
+                                std::to_string(problem.n_robots()) + " robots");
+  const Cell& cell = problem.cell();
+  json robots = json::array();
+  for (int b = 0; b < problem.n_robots(); ++b) {
+    const Robot& r = cell.robots[b];
+    const RobotTables& tables = problem.robot(b);
+    const RobotTour& tour = schedule.tours[b];
+    json visits = json::array();
+    for (const Visit& v : tour.visits) {
+      json joints = json::array();
+      for (double q : tables.joints[tables.node(v.task, v.config)]) joints.push_back(q * kRadToDeg);
+      visits.push_back({{"task", cell.tasks[v.task].id},
+                        {"config", v.config},
+                        {"label", r.model.has_puma_labels ? json(std::string(puma_label(v.config)))
+                                                          : json(nullptr)},
+                        {"joints_deg", joints},
+                        {"arrive_s", v.arrive}});
+    }
+    json unreachable = json::array();
+    for (int task : tour.unreachable_tasks) unreachable.push_back(cell.tasks[task].id);
+    robots.push_back({{"name", r.name},
+                      {"cycle_time_s", tour.cycle_time},
+                      {"tour", visits},
+                      {"unreachable_tasks", unreachable}});
+  }
+  json out = {{"format", kResultFormat},
+              {"status", info.status},
+              {"objective", evaluation.objective},
+              {"cycle_time_s", evaluation.cycle_time},
+              {"collisions", evaluation.collisions},
+              {"unreachable", evaluation.unreachable},
+              {"robots", robots},
+              {"search", info.search.is_null() ? json::object() : info.search}};
+  if (!info.history.is_null()) out["history"] = info.history;
+  return out;
+}
+
+Schedule read_schedule(const Problem& problem, const nlohmann::json& j, const std::string& source) {
+  const Where root{source, "", ""};
+  expect_object(j, root,
+                {"format", "status", "objective", "cycle_time_s", "collisions", "unreachable",
+                 "robots", "search", "history"});
+  if (j.contains("format")) {
+    const json& f = j["format"];
+    if (!f.is_string() || f.get<std::string>() != kResultFormat)
+      root.at("format").fail(
+          std::string("expected \"") + kResultFormat + "\", got " +
+          (f.is_string() ? "\"" + f.get<std::string>() + "\"" : describe_type(f)));
+  }
+  if (!j.contains("robots")) root.fail("missing \"robots\"");
+  const Where wr = root.at("robots");
+  const json& robots = expect_array(j["robots"], wr, "robots");
+  if (static_cast<int>(robots.size()) != problem.n_robots())
+    wr.fail("expected " + std::to_string(problem.n_robots()) + " robots (as in the config), got " +
+            std::to_string(robots.size()));
+
+  Schedule s;
+  std::vector<FirstSeen> seen(static_cast<std::size_t>(problem.n_tasks()));
+  for (int b = 0; b < problem.n_robots(); ++b)
+    s.tours.push_back(read_tour(problem, b, robots[static_cast<std::size_t>(b)],
+                                wr.at(static_cast<std::size_t>(b)), seen));
+
+  std::string missing;
+  std::size_t n_missing = 0;
+  for (int p = 0; p < problem.n_tasks(); ++p) {
+    if (seen[p].robot >= 0) continue;
+    if (n_missing++ < kMaxMissingListed)
+      missing += (missing.empty() ? "" : ", ") + std::to_string(problem.cell().tasks[p].id);
+  }
+  if (n_missing > kMaxMissingListed) missing += ", …";
+  if (n_missing > 0)
+    wr.fail(std::string(n_missing == 1 ? "task " : "tasks ") + missing +
+            (n_missing == 1 ? " is" : " are") + " in no robot's tour or unreachable_tasks");
+
+  compute_times(problem, s);
+  return s;
+}
+
+Schedule load_schedule(const Problem& problem, const std::string& path) {
+  return read_schedule(problem, read_json_file(path), path);
+}
+
+}  // namespace cellsched::io

@@ -1,0 +1,140 @@
+// Reference solvers of MODEL.md §7: the relaxed optimum T* (collisions ignored) by Held–Karp
+// dynamic programming, and the exact optimum under the collision model by enumerating schedules in
+// increasing cycle time from T* upward.
+//
+// Relaxed problem: a robot may only take tasks it can reach (assigning it an unreachable task costs
+// e^ct and is never part of T*). The exact search enumerates these "reachable" schedules; schedules
+// that assign an unreachable task are covered by the bound E ≥ e^ct·T_drop (see Result).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "cellsched/evaluator.hpp"
+#include "cellsched/problem.hpp"
+#include "cellsched/schedule.hpp"
+
+namespace cellsched::exact {
+
+/// Largest N the solver accepts at all (task sets are 32-bit masks; memory is the real limit).
+inline constexpr int kMaxTasks = 24;
+/// Default --max-memory: 8 GiB.
+inline constexpr std::size_t kDefaultMaxMemory = std::size_t{8} << 30;
+/// Relative slack applied to single-precision DP values used as lower bounds (float round-off of
+/// sums of ≤ 24 terms is below 3·10⁻⁶).
+inline constexpr double kBoundSlack = 1e-5;
+
+/// Counts collisions of a complete schedule. Must be thread-safe (called from several threads).
+using CollisionCount = std::function<int(const Schedule&)>;
+
+/// Solver settings.
+struct Options {
+  double budget_s = 60.0;                      ///< wall-time budget (s), tables included; 0 = none
+  std::size_t max_memory = kDefaultMaxMemory;  ///< DP tables + search state (bytes)
+  int threads = 0;                             ///< 0 = all cores
+  /// Collision counter; empty = the cell's BatchEvaluator (honours collision.enabled).
+  CollisionCount collisions;
+  /// Schedules found elsewhere (e.g. by the GA), kept when no better one is found; a
+  /// collision-free one lets the search stop as soon as it reaches that cycle time. Incomplete
+  /// ones (a task missing or twice, an invalid configuration) are ignored.
+  std::vector<Schedule> incumbents;
+  bool use_two_phase_incumbent = true;         ///< add the two-phase schedule to the incumbents
+};
+
+/// Bytes the Held–Karp tables of both robots need for this problem (computed before allocating).
+std::size_t dp_memory_bytes(const Problem& problem) noexcept;
+/// Throws io::InputError when the problem is outside what exact can solve: not two robots, more
+/// than kMaxTasks tasks, or dp_memory_bytes above `max_memory`. Allocates nothing.
+void check_solvable(const Problem& problem, std::size_t max_memory);
+
+/// Held–Karp tables of one robot: D[S][j][l][c] = least move time of a path that starts at task
+/// min(S) in configuration c, visits every task of S once and ends at task j in configuration l
+/// (single precision), and f(S), the least closed-tour cycle time over S (dwell included).
+/// Only tasks the robot can reach and their valid configurations take part, so a set S with start
+/// s holds Σ_{j ∈ S∖s} |V(j)| · |V(s)| values; sets are global task masks.
+class HeldKarp {
+ public:
+  /// Computes the tables; `threads` 0 = all cores. Call check_solvable first.
+  HeldKarp(const Problem& problem, int robot, int threads = 0);
+
+  int robot() const noexcept { return robot_; }
+  /// Mask of the tasks this robot can reach.
+  std::uint32_t reachable_mask() const noexcept { return reachable_; }
+  /// f_β(S) (s): least cycle time of a closed tour over S with free configurations; 0 for the
+  /// empty set; +inf when S holds an unreachable task. Single-precision accurate.
+  double tour_time(std::uint32_t set) const noexcept;
+  /// D[S][j][l][c] (s, moves only); +inf where no such path exists. Requires j ∈ S, j ≠ min(S).
+  float path_time(std::uint32_t set, int last_task, int last_config, int start_config) const noexcept;
+  /// Least closed-tour move time over S that starts at min(S) in configuration c (no dwell).
+  double closed_time(std::uint32_t set, int start_config) const noexcept;
+  /// One optimal closed tour over S (visits from min(S)), times filled; empty when none exists.
+  RobotTour optimal_tour(const Problem& problem, std::uint32_t set) const;
+  /// Bytes held by the tables.
+  std::size_t memory_bytes() const noexcept;
+
+ private:
+  std::uint32_t to_local(std::uint32_t set) const noexcept;
+  int n_configs(int local_task) const noexcept { return first_node_[local_task + 1] - first_node_[local_task]; }
+  /// Index of D[S][j][·][·] in path_: the valid nodes of S∖{min S} before j, times the lanes.
+  std::size_t block(std::uint32_t local_set, int local_last) const noexcept;
+  /// closed_time for a local set.
+  double closed_local(std::uint32_t local_set, int start_config) const noexcept;
+
+  int robot_ = 0;
+  int n_local_ = 0;
+  std::uint32_t reachable_ = 0;
+  std::vector<int> local_of_;          ///< [global task]: local index or −1
+  std::vector<int> global_of_;         ///< [local task]: global task index
+  std::vector<int> first_node_;        ///< [local task]: its first valid node; [n] = node count
+  std::vector<std::uint8_t> config_of_;///< [valid node]: configuration index
+  std::vector<std::int8_t> lane_of_;   ///< [local task · 8 + k]: index of k among V(task), or −1
+  std::vector<float> tau_;             ///< [valid node · nodes + valid node]: τ
+  std::vector<double> dwell_;          ///< [local task]
+  std::vector<std::uint64_t> offset_;  ///< [local set]: first value of D[S]
+  std::vector<float> path_;            ///< D
+  std::vector<double> tour_;           ///< [local set]: f(S)
+};
+
+/// Why the search stopped.
+enum class StopReason {
+  Optimal,    ///< no unchecked schedule can beat the written one
+  Exhausted,  ///< every schedule was checked
+  Budget,     ///< --budget ran out
+  Memory,     ///< the search state reached --max-memory
+};
+/// "optimal", "exhausted", "budget", "memory".
+std::string to_string(StopReason r);
+
+/// What exact::solve yields.
+struct Result {
+  Schedule schedule;             ///< the written schedule (least E found)
+  Evaluation evaluation;         ///< its E, T, n_coll, n_unreach
+  Schedule relaxed_schedule;     ///< a schedule attaining T* (collisions ignored)
+  double relaxed_optimum = 0;    ///< T* (s)
+  /// Every schedule that assigns only reachable tasks and has T below this collides (s);
+  /// +inf when all of them were checked and all collide.
+  double lower_bound = 0;
+  /// Proven lower bound on E over all schedules (unreachable assignments included).
+  double objective_lower_bound = 0;
+  bool certified = false;        ///< the written schedule is proven optimal in E
+  StopReason stop = StopReason::Optimal;
+  std::uint64_t schedules_checked = 0;   ///< complete schedules whose collisions were counted
+  std::uint64_t tours_enumerated = 0;    ///< closed tours (one start, one direction) generated
+  std::uint64_t partitions_opened = 0;   ///< task splits whose tours were enumerated
+  std::size_t dp_memory_bytes = 0;       ///< Held–Karp tables, both robots
+  std::size_t search_memory_bytes = 0;   ///< peak search state
+  double dp_time_s = 0;                  ///< wall time of the tables
+  double search_time_s = 0;              ///< wall time of the enumeration
+  int threads = 0;                       ///< worker threads used
+};
+
+/// T* only: the tables and the best partition (collisions ignored). Exact in double precision.
+Result relaxed_optimum(const Problem& problem, const Options& options = {});
+/// The exact optimum under the collision model (MODEL.md §7), within the budget.
+Result solve(const Problem& problem, const Options& options = {});
+
+}  // namespace cellsched::exact

@@ -1,0 +1,68 @@
+// The two-phase method, the paper's Table 1 baseline (MODEL.md §7). Phase 1, task scheduling in
+// Cartesian space: split and order the tasks to minimise the longer of the two robots' closed
+// Euclidean tour lengths between task positions, ignoring kinematics and collisions (a robot only
+// takes tasks it can reach where any split allows it). Phase 2, path planning: for the fixed tours choose the configurations
+// that minimise each robot's cycle time. E is evaluated with collisions at the end.
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <span>
+#include <vector>
+
+#include "cellsched/evaluator.hpp"
+#include "cellsched/problem.hpp"
+#include "cellsched/schedule.hpp"
+
+namespace cellsched::two_phase {
+
+/// Phase 1 is exact (Held–Karp over Euclidean distances) up to this many tasks, heuristic beyond.
+inline constexpr int kExactMaxTasks = 12;
+
+/// Phase 1 result: per robot a closed visiting order of task indices, starting at its lowest task
+/// and, for three or more tasks, running in the direction whose second task is the lower.
+struct CartesianPlan {
+  std::array<std::vector<int>, 2> tours;   ///< task indices in visiting order
+  std::array<double, 2> length{};          ///< closed Euclidean tour lengths (m)
+  bool exact = false;                      ///< phase 1 solved to optimality
+  double longest() const noexcept { return std::max(length[0], length[1]); }
+};
+
+/// Phase 2 result for one robot: the configuration of every visit and the cycle time t_β.
+struct ConfigPlan {
+  std::vector<int> configs;                ///< configs[i] for order[i]
+  double cycle_time = 0;                   ///< t_β (s), dwell included
+};
+
+/// Closed Euclidean tour length through the task positions in this order (0 for one task).
+double tour_length(const Problem& problem, std::span<const int> order);
+/// Phase 1: exact for N ≤ kExactMaxTasks, otherwise insertion + 2-opt with split moves.
+/// Requires two robots. Splits are ranked by (tasks assigned to a robot that cannot reach them,
+/// longer tour, total length), so a robot gets an unreachable task only when no split avoids it;
+/// each robot gets at least one task.
+CartesianPlan plan_cartesian(const Problem& problem);
+/// Phase 1 by Held–Karp over all splits (N ≤ 16; exponential).
+CartesianPlan plan_cartesian_exact(const Problem& problem);
+/// Phase 1 heuristic (any N).
+CartesianPlan plan_cartesian_heuristic(const Problem& problem);
+/// Phase 2 for one robot and a fixed closed order of reachable tasks: least cycle time over all
+/// configuration choices (layered shortest path, one pass per start configuration).
+ConfigPlan choose_configs(const Problem& problem, int robot, std::span<const int> order);
+
+/// The two-phase schedule (times filled in).
+Schedule schedule(const Problem& problem);
+/// Phase 2 for a given phase-1 plan: configurations chosen per robot; tasks a robot cannot reach
+/// become its unreachable tasks.
+Schedule schedule(const Problem& problem, const CartesianPlan& plan);
+
+/// What two_phase::solve yields.
+struct Result {
+  Schedule schedule;
+  Evaluation evaluation;                   ///< E with collisions (per the cell's collision.enabled)
+  CartesianPlan plan;
+  double wall_time_s = 0;
+};
+/// Both phases and the evaluation.
+Result solve(const Problem& problem);
+
+}  // namespace cellsched::two_phase

@@ -1,0 +1,569 @@
+#!/usr/bin/env python3
+"""The studies of docs/studies.md: Table 1 (compare), the timing study and the island study.
+
+Python 3 standard library only. Called by scripts/compare.sh, scripts/timing_study.sh and
+scripts/island_study.sh (which build the CLI first); run directly as
+
+    scripts/studies.py {compare|timing|island} --cli build/cellsched [--quick] [--jobs J]
+
+Every run's raw figures go to a CSV under out/studies/; the summary table replaces this study's
+section of docs/studies.md (between `<!-- study:NAME begin/end -->` markers, other sections kept).
+Plots are drawn with gnuplot when it is installed; without it the study says so and goes on.
+"""
+
+from __future__ import annotations
+
+import argparse
+import concurrent.futures
+import csv
+import fcntl
+import json
+import math
+import os
+import shutil
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+PAPER_CASES = ["paper_case1", "paper_case2", "paper_case3"]
+
+
+# ----------------------------------------------------------------------------- running the CLI
+
+class RunError(RuntimeError):
+    """A CLI run that exited non-zero."""
+
+
+def run_timed(cmd: list[str]) -> tuple[float, float, str]:
+    """Runs `cmd`; returns (wall seconds, CPU seconds user+sys of that child, stderr).
+
+    CPU time comes from wait4's rusage of that very child, so it is exact even when several runs
+    go on at once in threads."""
+    start = time.perf_counter()
+    with subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE) as p:
+        err = p.stderr.read().decode(errors="replace")
+        _, status, usage = os.wait4(p.pid, 0)
+        p.returncode = os.waitstatus_to_exitcode(status)
+    wall = time.perf_counter() - start
+    if p.returncode != 0:
+        raise RunError(f"{' '.join(cmd)} exited {p.returncode}: {err.strip()[-400:]}")
+    return wall, usage.ru_utime + usage.ru_stime, err
+
+
+def load(path: Path) -> dict:
+    with open(path) as f:
+        return json.load(f)
+
+
+def parallel(jobs: int, fn, items):
+    """Maps `fn` over `items` with `jobs` worker threads (each one runs a CLI process); keeps order."""
+    with concurrent.futures.ThreadPoolExecutor(max_workers=max(1, jobs)) as ex:
+        return list(ex.map(fn, items))
+
+
+def generate(cli: str, n: int, seed: int, out: Path, layout: str = "facing") -> Path:
+    if not out.exists():
+        subprocess.run([cli, "generate", "--points", str(n), "--seed", str(seed), "--layout",
+                        layout, "--out", str(out)], check=True)
+    return out
+
+
+def ga_run(cli: str, config: Path, seed: int, out: Path, extra: list[str] | None = None,
+           threads: int = 1, history: Path | None = None) -> dict:
+    cmd = [cli, "solve", str(config), "--preset", "paper", "--seed", str(seed), "--threads",
+           str(threads), "--quiet", "--out", str(out)] + (extra or [])
+    if history is not None:
+        cmd += ["--history", str(history)]
+    wall, cpu, _ = run_timed(cmd)
+    r = load(out)
+    return {"cycle_time_s": r["cycle_time_s"], "objective": r["objective"],
+            "collisions": r["collisions"], "evaluations": r["search"].get("evaluations"),
+            "cache_hits": r["search"].get("cache_hits"),
+            "members": (r["search"].get("evaluations") or 0) + (r["search"].get("cache_hits") or 0),
+            "generations": r["search"].get("generations"), "status": r.get("status"),
+            "wall_s": wall, "cpu_s": cpu, "reported_wall_s": r["search"].get("wall_time_s")}
+
+
+# ----------------------------------------------------------------------------- statistics
+
+def quantile(xs: list[float], q: float) -> float:
+    """Linear-interpolation quantile (the usual 'type 7')."""
+    s = sorted(xs)
+    if not s:
+        return math.nan
+    pos = (len(s) - 1) * q
+    lo, hi = math.floor(pos), math.ceil(pos)
+    return s[lo] + (s[hi] - s[lo]) * (pos - lo)
+
+
+def least_squares(xs: list[float], ys: list[float]) -> tuple[float, float, float]:
+    """Fit y = a + b x; returns (a, b, R²)."""
+    n = len(xs)
+    mx, my = sum(xs) / n, sum(ys) / n
+    sxx = sum((x - mx) ** 2 for x in xs)
+    sxy = sum((x - mx) * (y - my) for x, y in zip(xs, ys))
+    syy = sum((y - my) ** 2 for y in ys)
+    b = sxy / sxx
+    a = my - b * mx
+    r2 = (sxy * sxy / (sxx * syy)) if syy > 0 else 1.0
+    return a, b, r2
+
+
+def sign_test(xs: list[float], ys: list[float]) -> tuple[int, int, float]:
+    """Paired two-sided exact sign test of xs vs ys; ties dropped.
+
+    Returns (wins of xs = xs < ys, losses, p-value)."""
+    wins = sum(1 for x, y in zip(xs, ys) if x < y)
+    losses = sum(1 for x, y in zip(xs, ys) if x > y)
+    n = wins + losses
+    if n == 0:
+        return 0, 0, 1.0
+    k = min(wins, losses)
+    tail = sum(math.comb(n, i) for i in range(k + 1)) / 2 ** n
+    return wins, losses, min(1.0, 2 * tail)
+
+
+def fmt(x, digits: int = 3) -> str:
+    if x is None or (isinstance(x, float) and math.isnan(x)):
+        return "–"
+    return f"{x:.{digits}f}"
+
+
+def pct(a, b) -> str:
+    """(a - b) / b in percent, or a dash."""
+    if a is None or b is None or b == 0 or any(isinstance(v, float) and math.isnan(v) for v in (a, b)):
+        return "–"
+    return f"{100.0 * (a - b) / b:+.1f} %"
+
+
+# ----------------------------------------------------------------------------- docs and plots
+
+DOC_HEADER = """# Studies
+
+The studies of issue 5, each made by one command (see each section). Raw per-run figures are in
+`out/studies/*.csv` (not committed); the sections below are rewritten by the scripts, each between
+its own markers, so one study can be rerun without touching the others.
+"""
+
+
+def update_doc(doc: Path, name: str, body: str) -> None:
+    """Replaces the section between this study's markers (or appends it), under a file lock."""
+    begin, end = f"<!-- study:{name} begin -->", f"<!-- study:{name} end -->"
+    section = f"{begin}\n{body.rstrip()}\n{end}\n"
+    doc.parent.mkdir(parents=True, exist_ok=True)
+    with open(doc.with_suffix(".lock"), "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        text = doc.read_text() if doc.exists() else DOC_HEADER
+        if begin in text and end in text:
+            head, rest = text.split(begin, 1)
+            _, tail = rest.split(end, 1)
+            text = head + section + tail.lstrip("\n")
+        else:
+            text = text.rstrip() + "\n\n" + section
+        tmp = doc.with_name("." + doc.name + ".tmp")
+        tmp.write_text(text)
+        tmp.replace(doc)
+    try:
+        doc.with_suffix(".lock").unlink()
+    except FileNotFoundError:
+        pass
+
+
+def gnuplot(script: str) -> bool:
+    """Runs a gnuplot script; False (with a note) when gnuplot is missing or fails."""
+    exe = shutil.which("gnuplot")
+    if exe is None:
+        print("studies: gnuplot not installed; plot skipped", file=sys.stderr)
+        return False
+    p = subprocess.run([exe], input=script.encode(), capture_output=True)
+    if p.returncode != 0:
+        print("studies: gnuplot failed: " + p.stderr.decode(errors="replace"), file=sys.stderr)
+        return False
+    return True
+
+
+def write_csv(path: Path, rows: list[dict]) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    keys: list[str] = []
+    for r in rows:
+        keys += [k for k in r if k not in keys]
+    with open(path, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=keys)
+        w.writeheader()
+        w.writerows(rows)
+
+
+def command_line(script: str, quick: bool) -> str:
+    return f"scripts/{script}" + (" --quick" if quick else "")
+
+
+def stamp() -> str:
+    """When the study ran, with the machine's load then (wall times depend on it)."""
+    load1, _, load15 = os.getloadavg()
+    return (time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
+            + f" on {os.cpu_count()} cores, load average {load1:.1f} (15 min: {load15:.1f})")
+
+
+# ----------------------------------------------------------------------------- Table 1
+
+def study_compare(a: argparse.Namespace) -> None:
+    out = a.out_dir
+    work = out / "compare"
+    work.mkdir(parents=True, exist_ok=True)
+    seeds = list(range(1, (3 if a.quick else 10) + 1))
+    n_generated = 2 if a.quick else 20
+    budget = 2 if a.quick else 10
+    cells: list[tuple[str, Path]] = [(c, ROOT / "configs" / f"{c}.json")
+                                     for c in (PAPER_CASES[:1] if a.quick else PAPER_CASES)]
+    for i in range(n_generated):
+        n = 8 + i % 5
+        name = f"facing_n{n}_s{i + 1}"
+        cells.append((name, generate(a.cli, n, i + 1, work / f"{name}.json")))
+
+    def per_cell(cell):
+        name, cfg = cell
+        row: dict = {"cell": name, "n": len(load(cfg)["tasks"])}
+        wall, cpu, _ = run_timed([a.cli, "two-phase", str(cfg), "--out", str(work / f"{name}.2p.json")])
+        tp = load(work / f"{name}.2p.json")
+        row.update(two_phase_cycle_s=tp["cycle_time_s"], two_phase_objective=tp["objective"],
+                   two_phase_collisions=tp["collisions"], two_phase_wall_s=wall)
+        try:
+            wall, cpu, _ = run_timed([a.cli, "exact", str(cfg), "--budget", str(budget), "--threads",
+                                      "1", "--out", str(work / f"{name}.exact.json")])
+            ex = load(work / f"{name}.exact.json")
+            s = ex["search"]
+            row.update(t_star_s=s.get("relaxed_optimum_s"), lower_bound_s=s.get("lower_bound_s"),
+                       certified=bool(s.get("certified")), exact_cycle_s=ex["cycle_time_s"],
+                       exact_objective=ex["objective"], exact_collisions=ex["collisions"],
+                       exact_wall_s=wall)
+        except RunError as e:
+            print(f"studies: exact on {name} failed: {e}", file=sys.stderr)
+        return row
+
+    rows = parallel(a.jobs, per_cell, cells)
+    ga_jobs = [(name, cfg, s) for name, cfg in cells for s in seeds]
+    ga = parallel(a.jobs, lambda j: dict(cell=j[0], seed=j[2], **ga_run(
+        a.cli, j[1], j[2], work / f"{j[0]}.ga{j[2]}.json")), ga_jobs)
+    write_csv(out / "compare_runs.csv", ga)
+
+    for row in rows:
+        runs = sorted((g for g in ga if g["cell"] == row["cell"]), key=lambda g: g["objective"])
+        best, med = runs[0], runs[(len(runs) - 1) // 2]  # the median run: the lower median, a real run
+        row.update(ga_best_objective=best["objective"], ga_best_cycle_s=best["cycle_time_s"],
+                   ga_best_collisions=best["collisions"], ga_median_objective=med["objective"],
+                   ga_median_cycle_s=med["cycle_time_s"], ga_median_collisions=med["collisions"],
+                   ga_median_wall_s=statistics.median(g["wall_s"] for g in runs),
+                   ga_collision_free_runs=sum(1 for g in runs if g["collisions"] == 0),
+                   ga_runs=len(runs))
+    write_csv(out / "compare.csv", rows)
+
+    def cell_t(t, coll) -> str:
+        return f"{t:.3f}" + (f" ({coll} coll.)" if coll else "")
+
+    def impr(r, key):
+        """Relative improvement in cycle time of the GA run `key` over two-phase; None when either collides."""
+        if r["two_phase_collisions"] or r[f"ga_{key}_collisions"]:
+            return None
+        return (r["two_phase_cycle_s"] - r[f"ga_{key}_cycle_s"]) / r["two_phase_cycle_s"]
+
+    def gap(t, coll, t_star) -> str:
+        return "coll." if coll else pct(t, t_star)
+
+    lines = [
+        "## Table 1: integrated GA vs two-phase vs T*",
+        "",
+        f"Made by `{command_line('compare.sh', a.quick)}` on {stamp()} ({len(cells)} cells: "
+        + ("`paper_case1`" if a.quick else "`paper_case1…3`")
+        + f" and {n_generated} cells of `generate --layout facing --points N --seed i`, "
+        f"N = 8 + (i−1) mod 5; GA = `solve --preset paper --threads 1`, seeds 1…{len(seeds)}; "
+        f"`exact --budget {budget}`). Cycle time T in seconds; a schedule with collisions shows "
+        "their count (its objective E = T·e^(penalty·collisions) is then far above T). *GA median* "
+        "is the run of median objective (the lower median, so a real run). *Impr.* is the relative "
+        "improvement of the GA over two-phase, (T_2p − T_GA)/T_2p, for collision-free pairs; *gap* "
+        "is (T − T*)/T*, with T* the relaxed optimum (collisions ignored: a lower bound). *Opt.* is "
+        "the optimum under the collision model where `exact` certified it within the budget.",
+        "",
+        "| Cell | N | Two-phase T | GA best T | GA median T | GA runs coll.-free | Impr. best | "
+        "Impr. median | T* | Opt. | Gap 2p | Gap GA best | Gap GA median | Gap opt. |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
+    ]
+    for r in rows:
+        t_star = r.get("t_star_s")
+        opt = r.get("exact_cycle_s") if r.get("certified") else None
+        ib, im = impr(r, "best"), impr(r, "median")
+        lines.append(
+            f"| {r['cell']} | {r['n']} | {cell_t(r['two_phase_cycle_s'], r['two_phase_collisions'])} | "
+            f"{cell_t(r['ga_best_cycle_s'], r['ga_best_collisions'])} | "
+            f"{cell_t(r['ga_median_cycle_s'], r['ga_median_collisions'])} | "
+            f"{r['ga_collision_free_runs']}/{r['ga_runs']} | "
+            f"{'–' if ib is None else f'{100 * ib:.1f} %'} | {'–' if im is None else f'{100 * im:.1f} %'} | "
+            f"{fmt(t_star)} | {fmt(opt)} | "
+            f"{gap(r['two_phase_cycle_s'], r['two_phase_collisions'], t_star)} | "
+            f"{gap(r['ga_best_cycle_s'], r['ga_best_collisions'], t_star)} | "
+            f"{gap(r['ga_median_cycle_s'], r['ga_median_collisions'], t_star)} | "
+            f"{pct(opt, t_star)} |")
+    ib = [x for x in (impr(r, "best") for r in rows) if x is not None]
+    im = [x for x in (impr(r, "median") for r in rows) if x is not None]
+    tp_coll = sum(1 for r in rows if r["two_phase_collisions"])
+    lines.append("")
+    if ib:
+        lines.append(
+            f"Relative improvement of the GA over two-phase on the {len(ib)} cells where both are "
+            f"collision-free: best run median {100 * statistics.median(ib):.1f} % (range "
+            f"{100 * min(ib):.1f} … {100 * max(ib):.1f} %); median run median "
+            f"{100 * statistics.median(im):.1f} % over {len(im)} cells (range {100 * min(im):.1f} … "
+            f"{100 * max(im):.1f} %). The paper reports 10–25 %.")
+    lines.append(
+        f"Two-phase schedules with collisions: {tp_coll} of {len(rows)}; GA best runs with "
+        f"collisions: {sum(1 for r in rows if r['ga_best_collisions'])}. Certified optima: "
+        f"{sum(1 for r in rows if r.get('certified'))} of {len(rows)}. Raw figures: "
+        "`out/studies/compare.csv` (per cell), `out/studies/compare_runs.csv` (per GA run).")
+    update_doc(a.doc, "compare", "\n".join(lines))
+    print("\n".join(lines))
+
+
+# ----------------------------------------------------------------------------- timing study
+
+def study_timing(a: argparse.Namespace) -> None:
+    out = a.out_dir
+    work = out / "timing"
+    work.mkdir(parents=True, exist_ok=True)
+    ns = [8, 13, 18] if a.quick else list(range(8, 19))
+    cells_per_n = 1 if a.quick else 5
+    seeds = [1] if a.quick else [1, 2, 3]
+    jobs = []
+    for n in ns:
+        for c in range(1, cells_per_n + 1):
+            cfg = generate(a.cli, n, 1000 * n + c, work / f"facing_n{n}_c{c}.json")
+            jobs += [(n, c, cfg, s) for s in seeds]
+    # Run one at a time by default: wall time per run is only meaningful without contention.
+    runs = parallel(a.jobs, lambda j: dict(n=j[0], cell=j[1], seed=j[3], **ga_run(
+        a.cli, j[2], j[3], work / f"n{j[0]}_c{j[1]}_s{j[3]}.json")), jobs)
+    write_csv(out / "timing.csv", runs)
+
+    by_n = {n: [r for r in runs if r["n"] == n] for n in ns}
+    summary = [{"n": n, "cpu_median_s": statistics.median(r["cpu_s"] for r in rs),
+                "cpu_q1_s": quantile([r["cpu_s"] for r in rs], 0.25),
+                "cpu_q3_s": quantile([r["cpu_s"] for r in rs], 0.75),
+                "wall_median_s": statistics.median(r["wall_s"] for r in rs),
+                "evaluations_median": statistics.median(r["evaluations"] for r in rs),
+                "runs": len(rs)} for n, rs in by_n.items()]
+    write_csv(out / "timing_summary.csv", summary)
+    xs_log = [math.log(r["n"]) for r in runs]
+    ys_log = [math.log(r["cpu_s"]) for r in runs]
+    la, lb, lr2 = least_squares(xs_log, ys_log)
+    a0, a1, ar2 = least_squares([float(r["n"]) for r in runs], [r["cpu_s"] for r in runs])
+    wa, wb, wr2 = least_squares(xs_log, [math.log(r["wall_s"]) for r in runs])
+
+    img = a.doc.parent / "img" / "timing.png"
+    img.parent.mkdir(parents=True, exist_ok=True)
+    data = work / "timing_plot.dat"
+    data.write_text("".join(f"{r['n']} {r['cpu_s']} {r['wall_s']}\n" for r in runs))
+    med = work / "timing_median.dat"
+    med.write_text("".join(f"{s['n']} {s['cpu_median_s']} {s['cpu_q1_s']} {s['cpu_q3_s']}\n"
+                           for s in summary))
+    plotted = gnuplot(f"""
+set terminal pngcairo size 800,520 noenhanced
+set output '{img}'
+set title 'cellsched solve --preset paper --threads 1: CPU time vs N'
+set xlabel 'task points N'; set ylabel 'CPU time per run (s)'
+set key top left; set grid
+f(x) = {a0!r} + {a1!r}*x
+g(x) = exp({la!r}) * x**{lb!r}
+plot '{data}' using 1:2 with points pt 7 ps 0.6 lc rgb '#9999cc' title 'runs (CPU)', \\
+     '{med}' using 1:2:3:4 with yerrorlines lw 2 lc rgb '#0000aa' title 'median, quartiles', \\
+     f(x) lw 1 dt 2 lc rgb '#aa0000' title sprintf('linear fit %.4f + %.4f N', {a0!r}, {a1!r}), \\
+     g(x) lw 1 dt 3 lc rgb '#008800' title sprintf('power fit N^%.2f', {lb!r})
+""")
+    lines = [
+        "## Timing study (paper Fig. 12)",
+        "",
+        f"Made by `{command_line('timing_study.sh', a.quick)}` on {stamp()}: N ∈ {{{', '.join(map(str, ns))}}}, "
+        f"{cells_per_n} generated facing cell(s) per N × {len(seeds)} seed(s), "
+        "`solve --preset paper --threads 1` (150 members, 400 generations), "
+        f"{a.jobs} run(s) at a time. CPU = user + sys of the run's process (wait4 rusage); "
+        "wall = its elapsed time (inflated when the machine is loaded: see the load average).",
+        "",
+        "| N | runs | CPU median (s) | CPU quartiles (s) | wall median (s) | evaluations (median) |",
+        "|---:|---:|---:|---:|---:|---:|",
+    ]
+    for s in summary:
+        lines.append(f"| {s['n']} | {s['runs']} | {fmt(s['cpu_median_s'])} | "
+                     f"{fmt(s['cpu_q1_s'])} … {fmt(s['cpu_q3_s'])} | {fmt(s['wall_median_s'])} | "
+                     f"{s['evaluations_median']:.0f} |")
+    lines += ["",
+              f"Least squares over all {len(runs)} runs: log(CPU) = {la:.3f} + **{lb:.3f}**·log(N) "
+              f"(R² = {lr2:.3f}), so CPU time grows like N^{lb:.2f}; linear fit CPU = {a0:.4f} + "
+              f"{a1:.4f}·N s (R² = {ar2:.3f}). Wall time: exponent {wb:.3f} (R² = {wr2:.3f}).",
+              ""]
+    lines.append("![CPU time vs N](img/timing.png)" if plotted else
+                 "(No plot: gnuplot was not installed when this ran.)")
+    lines.append("")
+    lines.append("Raw figures: `out/studies/timing.csv`, `out/studies/timing_summary.csv`.")
+    update_doc(a.doc, "timing", "\n".join(lines))
+    print("\n".join(lines))
+
+
+# ----------------------------------------------------------------------------- island study
+
+BASE_GENERATIONS = 400
+BASE_POPULATION = 150
+
+
+def study_island(a: argparse.Namespace) -> None:
+    out = a.out_dir
+    work = out / "island"
+    work.mkdir(parents=True, exist_ok=True)
+    n_seeds = 4 if a.quick else 20
+    n_points = 18
+    cfg = generate(a.cli, n_points, 18, work / "facing_n18.json")
+    settings = [(1, "none")] + [(k, t) for k in (2, 4, 8) for t in ("ring", "fully_connected")]
+    if a.quick:
+        settings = [(1, "none"), (2, "ring"), (4, "fully_connected")]
+    threads = max(1, a.threads)
+
+    # Equal evaluations: every island keeps the paper's 150 members (so selection pressure, migrant
+    # share and operator rates are those of the paper) and the generation budget is divided by K,
+    # so K·150·(400/K) = 60 000 evaluations for every K.
+    # Equal wall time: the paper's generation budget is lifted and each run stops at --time-limit,
+    # set to the median wall time of the one-island equal-evaluation runs (all on `threads` threads).
+    def equal_evals(job):
+        (k, topo), seed = job
+        tag = f"evals_k{k}_{topo}_s{seed}"
+        return dict(mode="equal_evaluations", islands=k, topology=topo, seed=seed, **ga_run(
+            a.cli, cfg, seed, work / f"{tag}.json", threads=threads, history=work / f"{tag}.csv",
+            extra=["--islands", str(k), "--topology", topo, "--generations",
+                   str(BASE_GENERATIONS // k)]))
+
+    seeds = list(range(1, n_seeds + 1))
+    runs = [equal_evals(((k, t), s)) for k, t in settings for s in seeds]
+    time_limit = statistics.median(r["reported_wall_s"] or r["wall_s"] for r in runs
+                                   if r["islands"] == 1)
+    time_limit = max(0.05, round(time_limit, 3))
+
+    def equal_time(job):
+        (k, topo), seed = job
+        tag = f"time_k{k}_{topo}_s{seed}"
+        return dict(mode="equal_wall_time", islands=k, topology=topo, seed=seed, **ga_run(
+            a.cli, cfg, seed, work / f"{tag}.json", threads=threads, history=work / f"{tag}.csv",
+            extra=["--islands", str(k), "--topology", topo, "--generations", "1000000",
+                   "--time-limit", str(time_limit)]))
+
+    runs += [equal_time(((k, t), s)) for k, t in settings for s in seeds]
+    write_csv(out / "island.csv", runs)
+
+    lines = [
+        "## Island study",
+        "",
+        f"Made by `{command_line('island_study.sh', a.quick)}` on {stamp()}: one generated facing "
+        f"cell with N = {n_points} (`generate --points 18 --seed 18`), {n_seeds} seeds per setting, "
+        f"`solve --preset paper --threads {threads}`, runs one after another.",
+        "",
+        "* **Equal evaluations**: each island keeps the paper's 150 members and the 400 generations "
+        "are divided by the island count K (K·150·400/K = 60 000 evaluations for every K), so the "
+        "per-island dynamics (selection, migrant share, rates) stay the paper's and only the split "
+        "of the budget changes.",
+        f"* **Equal wall time**: no generation budget, each run stops at `--time-limit {time_limit}` "
+        "(the median wall time of the one-island equal-evaluation runs).",
+        "",
+        "Final objective E (= cycle time when collision-free); sign test = paired two-sided exact "
+        "binomial test against one island over the same seeds (ties dropped); W/L = seeds where "
+        "the setting is better / worse than one island.",
+        "",
+        "| Mode | K | Topology | median E | Q1 … Q3 | collision-free | median members (evaluator calls) | "
+        "W/L vs K=1 | sign-test p |",
+        "|---|---:|---|---:|---:|---:|---:|---:|---:|",
+    ]
+    summary = []
+    for mode in ("equal_evaluations", "equal_wall_time"):
+        base = {r["seed"]: r["objective"] for r in runs if r["mode"] == mode and r["islands"] == 1}
+        for k, topo in settings:
+            rs = sorted((r for r in runs if r["mode"] == mode and r["islands"] == k
+                         and r["topology"] == topo), key=lambda r: r["seed"])
+            objs = [r["objective"] for r in rs]
+            w, l, p = sign_test(objs, [base[r["seed"]] for r in rs]) if k > 1 else (0, 0, math.nan)
+            s = {"mode": mode, "islands": k, "topology": topo, "median": statistics.median(objs),
+                 "q1": quantile(objs, 0.25), "q3": quantile(objs, 0.75),
+                 "collision_free": sum(1 for r in rs if r["collisions"] == 0), "runs": len(rs),
+                 "evaluations_median": statistics.median(r["evaluations"] for r in rs),
+                 "members_median": statistics.median(r["members"] for r in rs),
+                 "wins": w, "losses": l, "p": p}
+            summary.append(s)
+            lines.append(f"| {mode.replace('_', ' ')} | {k} | {topo} | {fmt(s['median'])} | "
+                         f"{fmt(s['q1'])} … {fmt(s['q3'])} | {s['collision_free']}/{s['runs']} | "
+                         f"{s['members_median']:.0f} ({s['evaluations_median']:.0f}) | "
+                         + (f"{w}/{l} | {p:.3g} |" if k > 1 else "– | – |"))
+    write_csv(out / "island_summary.csv", summary)
+
+    # Convergence: median over seeds of the best E against evaluations, per setting.
+    img = a.doc.parent / "img" / "island_convergence.png"
+    img.parent.mkdir(parents=True, exist_ok=True)
+    plots = []
+    for k, topo in settings:
+        curve = convergence(work, "evals", k, topo, seeds)
+        dat = work / f"conv_k{k}_{topo}.dat"
+        dat.write_text("".join(f"{e} {b}\n" for e, b in curve))
+        plots.append(f"'{dat}' using 1:2 with lines lw 2 title 'K={k} {topo}'")
+    plotted = gnuplot(f"""
+set terminal pngcairo size 800,520 noenhanced
+set output '{img}'
+set title 'Island study, equal evaluations: median best E over {n_seeds} seeds (N = {n_points})'
+set xlabel 'members evaluated (evaluator calls + cache hits)'; set ylabel 'best objective E'
+set grid; set key top right
+plot {', '.join(plots)}
+""")
+    lines += ["", "![convergence](img/island_convergence.png)" if plotted else
+              "(No plot: gnuplot was not installed when this ran.)", "",
+              "Raw figures: `out/studies/island.csv`, `out/studies/island_summary.csv`; per-run "
+              "histories `out/studies/island/*.csv`."]
+    update_doc(a.doc, "island", "\n".join(lines))
+    print("\n".join(lines))
+
+
+def convergence(work: Path, mode: str, k: int, topo: str, seeds: list[int]):
+    """Median over seeds of the best E at the evaluation counts of the first seed's history."""
+    histories = []
+    for s in seeds:
+        with open(work / f"{mode}_k{k}_{topo}_s{s}.csv") as f:
+            histories.append([(int(r["evaluations"]) + int(r.get("cache_hits") or 0), float(r["best"])) for r in csv.DictReader(f)])
+    grid = [e for e, _ in histories[0]]
+
+    def best_at(h, e):
+        b = math.inf
+        for ev, v in h:
+            if ev > e:
+                break
+            b = v
+        return b if b < math.inf else h[0][1]
+
+    return [(e, statistics.median(best_at(h, e) for h in histories)) for e in grid]
+
+
+# ----------------------------------------------------------------------------- main
+
+def main() -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("study", choices=["compare", "timing", "island"])
+    p.add_argument("--cli", required=True, help="path of the cellsched binary")
+    p.add_argument("--quick", action="store_true", help="few cells and seeds, for smoke testing")
+    p.add_argument("--jobs", type=int, default=None,
+                   help="runs at a time (default: 2 for compare, 1 for timing and island)")
+    p.add_argument("--threads", type=int, default=min(2, os.cpu_count() or 1),
+                   help="solver threads per run (island study)")
+    p.add_argument("--out-dir", type=Path, default=ROOT / "out" / "studies")
+    p.add_argument("--doc", type=Path, default=ROOT / "docs" / "studies.md")
+    a = p.parse_args()
+    a.cli = str(Path(a.cli).resolve())
+    if a.jobs is None:
+        a.jobs = min(2, os.cpu_count() or 1) if a.study == "compare" else 1
+    start = time.perf_counter()
+    {"compare": study_compare, "timing": study_timing, "island": study_island}[a.study](a)
+    print(f"studies: {a.study} took {time.perf_counter() - start:.0f} s", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

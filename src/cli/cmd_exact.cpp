@@ -1,0 +1,140 @@
+// `cellsched exact`: the relaxed optimum T* and the exact optimum under the collision model
+// (MODEL.md §7, include/cellsched/solvers/exact.hpp).
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <memory>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "cellsched/io/files.hpp"
+#include "cellsched/io/result.hpp"
+#include "cellsched/problem.hpp"
+#include "cellsched/solvers/exact.hpp"
+#include "cli_util.hpp"
+#include "commands.hpp"
+
+namespace cellsched::cli {
+
+namespace {
+
+struct ExactOptions {
+  std::string config;
+  std::string out;
+  double budget_s = 60.0;
+  std::string max_memory = "8G";
+  int threads = -1;  // −1: the config's search.threads
+  bool relaxed_only = false;
+};
+
+/// "8G", "512M", "1.5GiB", "1048576": bytes (K, M, G, T are powers of 1024).
+std::size_t parse_bytes(const std::string& text) {
+  auto fail = [&](const std::string& why) -> std::size_t {
+    throw io::InputError("--max-memory: \"" + text + "\" " + why +
+                         " (give bytes, or a number with K, M, G or T, e.g. 8G)");
+  };
+  std::size_t used = 0;
+  double value = 0;
+  try {
+    value = std::stod(text, &used);
+  } catch (const std::exception&) {
+    return fail("is not a size");
+  }
+  std::string unit = text.substr(used);
+  if (unit.size() >= 2 && (unit.substr(1) == "B" || unit.substr(1) == "iB"))
+    unit = unit.substr(0, 1);
+  double scale = 1;
+  if (unit.empty() || unit == "B") scale = 1;
+  else if (unit == "K" || unit == "k") scale = 1024.0;
+  else if (unit == "M" || unit == "m") scale = 1024.0 * 1024;
+  else if (unit == "G" || unit == "g") scale = 1024.0 * 1024 * 1024;
+  else if (unit == "T" || unit == "t") scale = 1024.0 * 1024 * 1024 * 1024;
+  else return fail("has an unknown unit");
+  if (!std::isfinite(value) || value <= 0) return fail("is not a positive size");
+  const double bytes = value * scale;
+  if (bytes >= static_cast<double>(std::numeric_limits<std::size_t>::max())) return fail("is too large");
+  return static_cast<std::size_t>(bytes);
+}
+
+nlohmann::json finite_or_null(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+}
+
+void run_exact(const ExactOptions& o) {
+  const auto start = std::chrono::steady_clock::now();
+  if (!(o.budget_s >= 0) || !std::isfinite(o.budget_s))
+    throw io::InputError("--budget: must be a number of seconds ≥ 0 (0 = no limit)");
+  if (o.threads < -1) throw io::InputError("--threads: must be ≥ 0 (0 = all cores)");
+  exact::Options opts;
+  opts.budget_s = o.budget_s;
+  opts.max_memory = parse_bytes(o.max_memory);
+
+  const Cell cell = read_cell(o.config);
+  opts.threads = o.threads >= 0 ? o.threads : cell.search.threads;
+  const Problem problem(cell);
+  try {
+    exact::check_solvable(problem, opts.max_memory);  // before any table is allocated
+  } catch (const io::InputError& e) {
+    throw io::InputError(o.config + ": " + e.what());
+  }
+
+  const exact::Result r =
+      o.relaxed_only ? exact::relaxed_optimum(problem, opts) : exact::solve(problem, opts);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+  io::ResultInfo info;
+  switch (r.stop) {
+    case exact::StopReason::Optimal:
+    case exact::StopReason::Exhausted: info.status = "completed"; break;
+    case exact::StopReason::Budget: info.status = "time_limit"; break;
+    case exact::StopReason::Memory: info.status = "stalled"; break;
+  }
+  info.search = {{"solver", "exact"},
+                 {"mode", o.relaxed_only ? "relaxed" : "collisions"},
+                 {"relaxed_optimum_s", finite_or_null(r.relaxed_optimum)},
+                 {"lower_bound_s", finite_or_null(r.lower_bound)},
+                 {"objective_lower_bound", finite_or_null(r.objective_lower_bound)},
+                 {"certified", r.certified},
+                 {"stop_reason", exact::to_string(r.stop)},
+                 {"budget_s", o.budget_s},
+                 {"max_memory_bytes", opts.max_memory},
+                 {"dp_memory_bytes", r.dp_memory_bytes},
+                 {"search_memory_bytes", r.search_memory_bytes},
+                 {"threads", r.threads},
+                 {"schedules_checked", r.schedules_checked},
+                 {"tours_enumerated", r.tours_enumerated},
+                 {"partitions_opened", r.partitions_opened},
+                 {"dp_time_s", r.dp_time_s},
+                 {"search_time_s", r.search_time_s},
+                 {"wall_time_s", wall}};
+  const nlohmann::json result = io::result_to_json(problem, r.schedule, r.evaluation, info);
+  if (o.out.empty()) {
+    print_json(result);
+  } else {
+    io::write_json_atomically(o.out, result);
+  }
+}
+
+}  // namespace
+
+void register_exact(CLI::App& app) {
+  auto opts = std::make_shared<ExactOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "exact", "Relaxed optimum T* (Held-Karp, collisions ignored) and the exact optimum under the "
+               "collision model (schedules enumerated in increasing cycle time from T*)");
+  sub->add_option("CONFIG", opts->config, "Cell config (JSON)")->required();
+  sub->add_option("--out", opts->out, "Write the result to this file instead of stdout");
+  sub->add_option("--budget", opts->budget_s,
+                  "Wall-time budget in seconds (default 60; 0 = none); when it runs out the best "
+                  "schedule found and the proven lower bound are reported");
+  sub->add_option("--max-memory", opts->max_memory,
+                  "Memory for the tables and the search, e.g. 8G (default), 512M or bytes");
+  sub->add_option("--threads", opts->threads, "Worker threads (default: the config's; 0 = all cores)");
+  sub->add_flag("--relaxed-only", opts->relaxed_only,
+                "Stop at T*: write the relaxed optimum schedule with its real collision count");
+  sub->callback([opts] { run_exact(*opts); });
+}
+
+}  // namespace cellsched::cli

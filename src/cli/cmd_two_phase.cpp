@@ -1,0 +1,56 @@
+// `cellsched two-phase`: the paper's Table 1 baseline (MODEL.md §7,
+// include/cellsched/solvers/two_phase.hpp).
+#include <memory>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "cellsched/io/files.hpp"
+#include "cellsched/io/result.hpp"
+#include "cellsched/problem.hpp"
+#include "cellsched/solvers/two_phase.hpp"
+#include "cli_util.hpp"
+#include "commands.hpp"
+
+namespace cellsched::cli {
+
+namespace {
+
+struct TwoPhaseOptions {
+  std::string config;
+  std::string out;
+};
+
+void run_two_phase(const TwoPhaseOptions& o) {
+  const Cell cell = read_cell(o.config);
+  const Problem problem(cell);
+  if (problem.n_robots() != 2)
+    throw io::InputError(o.config + ": /robots: the two-phase method needs exactly two robots, got " +
+                         std::to_string(problem.n_robots()));
+  const two_phase::Result r = two_phase::solve(problem);
+  io::ResultInfo info;
+  info.search = {{"solver", "two-phase"},
+                 {"phase1_exact", r.plan.exact},
+                 {"phase1_tour_length_m", {r.plan.length[0], r.plan.length[1]}},
+                 {"wall_time_s", r.wall_time_s}};
+  const nlohmann::json result = io::result_to_json(problem, r.schedule, r.evaluation, info);
+  if (o.out.empty()) {
+    print_json(result);
+  } else {
+    io::write_json_atomically(o.out, result);
+  }
+}
+
+}  // namespace
+
+void register_two_phase(CLI::App& app) {
+  auto opts = std::make_shared<TwoPhaseOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "two-phase", "The two-phase baseline: Cartesian split and tours first (exact for N <= 12), "
+                   "then the best configurations for those tours; E evaluated with collisions");
+  sub->add_option("CONFIG", opts->config, "Cell config (JSON)")->required();
+  sub->add_option("--out", opts->out, "Write the result to this file instead of stdout");
+  sub->callback([opts] { run_two_phase(*opts); });
+}
+
+}  // namespace cellsched::cli

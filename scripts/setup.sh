@@ -1,12 +1,28 @@
 #!/usr/bin/env bash
 # Installs the Debian packages cellsched needs (skipping those already there), then configures a
 # Release build with Ninja in build/ and builds it. Safe to run any number of times.
+#
+# Options (for the optional tool paths; the default stays lean):
+#   --fuzz       also install clang and libFuzzer (scripts/fuzz.sh)
+#   --sanitize   also install the sanitizer runtimes of g++ (scripts/test.sh --sanitize)
+#   --lint       also install clang-tidy (scripts/lint.sh)
+#   --no-build   install packages only; configure and build nothing
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build_dir="${CELLSCHED_BUILD_DIR:-$root/build}"
 
 packages=(cmake ninja-build g++ libeigen3-dev libtbb-dev libspdlog-dev nlohmann-json3-dev
           libcli11-dev libgtest-dev libbenchmark-dev)
+build=1
+for arg in "$@"; do
+  case "$arg" in
+    --fuzz) packages+=(clang-14 libclang-rt-14-dev libfuzzer-14-dev) ;;
+    --sanitize) packages+=(libasan8 libubsan1 libtsan2) ;;
+    --lint) packages+=(clang-14 clang-tidy-14) ;;
+    --no-build) build=0 ;;
+    *) echo "setup: unknown option $arg (known: --fuzz --sanitize --lint --no-build)" >&2; exit 2 ;;
+  esac
+done
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -18,9 +34,11 @@ if ((${#missing[@]})); then
   $sudo_cmd apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $sudo_cmd apt-get install -y -qq "${missing[@]}" >/dev/null
 fi
+((build)) || exit 0
 
 if [ ! -f "$build_dir/build.ninja" ]; then
   cmake -S "$root" -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release ${CELLSCHED_CMAKE_ARGS:-} >/dev/null
 fi
-cmake --build "$build_dir" -- -j"$(nproc)" | grep -v '^\[' || true
-test "${PIPESTATUS[0]}" -eq 0
+# pipefail: the pipeline fails when the build does (grep finding no line is not a failure; the
+# former `|| true; test "${PIPESTATUS[0]}"` read the status of `true` and let a failed build pass).
+cmake --build "$build_dir" -- -j"$(nproc)" | { grep -v '^\[' || true; }

@@ -1,10 +1,29 @@
+// Objective evaluation (MODEL.md §4, §5). The chromosome path decodes straight from the genes with
+// table gathers (no Schedule is built); with collisions it fills per-thread timeline buffers that
+// keep their capacity, so steady-state evaluation allocates nothing.
 #include "cellsched/evaluator.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "cellsched/collision.hpp"
 
 namespace cellsched {
+
+namespace {
+
+/// Per-thread buffers of the collision path.
+struct Workspace {
+  std::vector<int> nodes[2];
+  Timeline timeline[2];
+};
+
+Workspace& workspace() {
+  thread_local Workspace ws;
+  return ws;
+}
+
+}  // namespace
 
 BatchEvaluator::BatchEvaluator(const Problem& problem)
     : BatchEvaluator(problem, problem.cell().collision.enabled) {}
@@ -12,30 +31,84 @@ BatchEvaluator::BatchEvaluator(const Problem& problem)
 BatchEvaluator::BatchEvaluator(const Problem& problem, bool check_collisions)
     : problem_(problem),
       check_collisions_(check_collisions),
-      collision_(std::make_unique<CollisionChecker>(problem)) {}
+      collision_(check_collisions ? std::make_unique<CollisionChecker>(problem) : nullptr) {
+  has_dwell_ = problem.total_dwell() > 0.0;
+}
 
 BatchEvaluator::~BatchEvaluator() = default;
 
 Evaluation BatchEvaluator::evaluate(const Schedule& s) const {
   Evaluation e;
-  for (std::size_t b = 0; b < s.tours.size() && b < 2; ++b) {
-    e.robot_cycle_time[b] = s.tours[b].cycle_time;
-    e.unreachable += static_cast<int>(s.tours[b].unreachable_tasks.size());
+  Schedule timed = s;
+  compute_times(problem_, timed);
+  for (std::size_t b = 0; b < timed.tours.size(); ++b) {
+    if (b < e.robot_cycle_time.size()) e.robot_cycle_time[b] = timed.tours[b].cycle_time;
+    e.unreachable += static_cast<int>(timed.tours[b].unreachable_tasks.size());
   }
-  e.cycle_time = s.cycle_time();
-  e.collisions = check_collisions_ ? collision_->count(s) : 0;
-  e.objective =
-      std::exp(problem_.cell().collision.penalty * (e.collisions + e.unreachable)) * e.cycle_time;
+  e.cycle_time = timed.cycle_time();
+  e.collisions = check_collisions_ ? collision_->count(timed) : 0;
+  e.objective = objective(e.cycle_time, e.collisions + e.unreachable);
   return e;
 }
 
+double BatchEvaluator::objective(double cycle_time, int penalties) const noexcept {
+  return penalties == 0 ? cycle_time
+                        : std::exp(problem_.cell().collision.penalty * penalties) * cycle_time;
+}
+
 Evaluation BatchEvaluator::evaluate(const Chromosome& c) const {
-  return evaluate(decode(problem_, c));
+  const int n = problem_.n_tasks();
+  const int n1 = c.n1();
+  const int* seq = c.seq.data();
+  const std::uint8_t* cfg = c.cfg.data();
+  Evaluation e;
+  Workspace* ws = check_collisions_ ? &workspace() : nullptr;
+  for (int b = 0; b < 2; ++b) {
+    const RobotTables& tab = problem_.robot(b);
+    const std::uint8_t* resolve = tab.resolve.data();
+    const double* tau = tab.move_time.data();
+    const std::size_t stride = static_cast<std::size_t>(n) * kConfigs;
+    const int lo = b == 0 ? 0 : n1, hi = b == 0 ? n1 : n;
+    if (ws) ws->nodes[b].clear();
+    // Same arithmetic as compute_times(): t += τ(prev, node); t += dwell; closing move last.
+    double t = 0.0;
+    int first = -1, prev = -1;
+    for (int i = lo; i < hi; ++i) {
+      const int task = seq[i];
+      const std::uint8_t k = resolve[task * kConfigs + (cfg[i] & 7)];
+      if (k == kNoConfig) {
+        ++e.unreachable;
+        continue;
+      }
+      const int node = task * kConfigs + k;
+      if (prev >= 0) {
+        t += tau[static_cast<std::size_t>(prev) * stride + node];
+      } else {
+        first = node;
+      }
+      if (has_dwell_) t += problem_.dwell(task);  // adding 0.0 would not change t
+      prev = node;
+      if (ws) ws->nodes[b].push_back(node);
+    }
+    if (prev >= 0 && prev != first) t += tau[static_cast<std::size_t>(prev) * stride + first];
+    e.robot_cycle_time[b] = t;
+  }
+  e.cycle_time = std::max(e.robot_cycle_time[0], e.robot_cycle_time[1]);
+  if (ws) {
+    for (int b = 0; b < 2; ++b) {
+      ws->timeline[b].clear();
+      append_timeline(problem_, b, ws->nodes[b], e.cycle_time, ws->timeline[b]);
+    }
+    e.collisions = collision_->count(0, ws->timeline[0], 1, ws->timeline[1]);
+  }
+  e.objective = objective(e.cycle_time, e.collisions + e.unreachable);
+  return e;
 }
 
 void BatchEvaluator::evaluate(std::span<const Chromosome> chromosomes,
                               std::span<Evaluation> results) const {
-  for (std::size_t i = 0; i < chromosomes.size(); ++i) results[i] = evaluate(chromosomes[i]);
+  const std::size_t n = std::min(chromosomes.size(), results.size());
+  for (std::size_t i = 0; i < n; ++i) results[i] = evaluate(chromosomes[i]);
 }
 
 }  // namespace cellsched

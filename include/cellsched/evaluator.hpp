@@ -34,16 +34,20 @@ class BatchEvaluator {
   /// results[i] = evaluation of chromosomes[i]; the spans have equal length.
   void evaluate(std::span<const Chromosome> chromosomes, std::span<Evaluation> results) const;
   Evaluation evaluate(const Chromosome& c) const;
-  /// Evaluates a decoded schedule (times are recomputed from its visits into a copy).
+  /// Evaluates a decoded schedule (times are recomputed from its visits into a copy). Agrees
+  /// exactly with evaluate(c) for the schedule decode(problem, c).
   Evaluation evaluate(const Schedule& s) const;
 
   const Problem& problem() const noexcept { return problem_; }
   bool checks_collisions() const noexcept { return check_collisions_; }
+  /// E = exp(ct·penalties)·T (Eq. 7), with penalties = n_coll + n_unreach.
+  double objective(double cycle_time, int penalties) const noexcept;
 
  private:
   const Problem& problem_;
   bool check_collisions_;
-  std::unique_ptr<CollisionChecker> collision_;
+  bool has_dwell_ = false;                       ///< some task has a dwell time
+  std::unique_ptr<CollisionChecker> collision_;  ///< only when checking collisions
 };
 
 }  // namespace cellsched

@@ -90,6 +90,8 @@ void ToolOptions::apply(RobotModel& m) const {
 
 Cell read_cell(const std::string& path) { return io::load_cell(path); }
 
-void print_json(const Json& j) { std::cout << j.dump(2) << '\n' << std::flush; }
+void print_json(const Json& j) {
+  std::cout << j.dump(2, ' ', false, Json::error_handler_t::replace) << '\n' << std::flush;
+}
 
 }  // namespace cellsched::cli

@@ -56,12 +56,13 @@ struct ToolOptions {
 /// Loads and validates a cell config (io::load_cell); errors are io::InputError.
 Cell read_cell(const std::string& path);
 
-/// Prints JSON with a two-space indent and a final newline on stdout.
+/// Prints JSON with a two-space indent and a final newline on stdout; bytes of strings that are
+/// not UTF-8 are printed as U+FFFD instead of failing.
 void print_json(const Json& j);
 /// Same for any other nlohmann JSON type (e.g. nlohmann::json from the io layer).
 template <typename BasicJson>
 void print_json(const BasicJson& j) {
-  std::cout << j.dump(2) << '\n' << std::flush;
+  std::cout << j.dump(2, ' ', false, BasicJson::error_handler_t::replace) << '\n' << std::flush;
 }
 
 }  // namespace cellsched::cli

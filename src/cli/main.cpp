@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   cellsched::cli::register_inspect(app);
   cellsched::cli::register_generate(app);
   cellsched::cli::register_evaluate(app);
+  cellsched::cli::register_solve(app);
   cellsched::cli::register_exact(app);
   cellsched::cli::register_two_phase(app);
 

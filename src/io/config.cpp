@@ -9,12 +9,13 @@
 #include <limits>
 #include <map>
 #include <numbers>
-#include <set>
 #include <sstream>
 #include <string_view>
 #include <system_error>
 #include <utility>
 #include <vector>
+
+#include "cellsched/io/files.hpp"
 
 namespace cellsched::io {
 
@@ -35,6 +36,11 @@ constexpr std::uintmax_t kMaxConfigBytes = 16u << 20;
 constexpr int kMaxPopulation = 1'000'000;
 constexpr int kMaxIslands = 4096;
 constexpr int kMaxThreads = 4096;
+/// Most genes the search may hold at once (population × islands × N): about a gigabyte of
+/// chromosomes counting parents and offspring, far above any useful run.
+constexpr long long kMaxSearchGenes = 1LL << 27;
+/// Replacement for bytes of a derived name that are not UTF-8 (U+FFFD).
+constexpr std::string_view kReplacementCharacter = "\xEF\xBF\xBD";
 
 /// Escapes a key for use in a JSON pointer (RFC 6901).
 std::string escape_pointer_token(std::string_view key) {
@@ -62,6 +68,48 @@ std::string num(double x) {
   s.precision(12);
   s << x;
   return s.str();
+}
+
+/// Length of the well-formed UTF-8 sequence at s[i], or 0 if the bytes there are not one.
+std::size_t utf8_sequence_length(std::string_view s, std::size_t i) {
+  const auto byte = [&](std::size_t k) { return static_cast<unsigned char>(s[k]); };
+  const unsigned char c = byte(i);
+  if (c < 0x80) return 1;
+  std::size_t n;
+  unsigned char lo = 0x80, hi = 0xBF;  // range of the second byte (RFC 3629 table)
+  if (c >= 0xC2 && c <= 0xDF) n = 2;
+  else if (c >= 0xE0 && c <= 0xEF) {
+    n = 3;
+    if (c == 0xE0) lo = 0xA0;
+    if (c == 0xED) hi = 0x9F;
+  } else if (c >= 0xF0 && c <= 0xF4) {
+    n = 4;
+    if (c == 0xF0) lo = 0x90;
+    if (c == 0xF4) hi = 0x8F;
+  } else {
+    return 0;
+  }
+  if (i + n > s.size()) return 0;
+  if (byte(i + 1) < lo || byte(i + 1) > hi) return 0;
+  for (std::size_t k = 2; k < n; ++k)
+    if (byte(i + k) < 0x80 || byte(i + k) > 0xBF) return 0;
+  return n;
+}
+
+/// `s` with every byte that is not part of well-formed UTF-8 replaced by U+FFFD, so that names
+/// taken from file names can be written to JSON.
+std::string valid_utf8(std::string_view s) {
+  std::string out;
+  for (std::size_t i = 0; i < s.size();) {
+    if (const std::size_t n = utf8_sequence_length(s, i); n > 0) {
+      out.append(s.substr(i, n));
+      i += n;
+    } else {
+      out.append(kReplacementCharacter);
+      ++i;
+    }
+  }
+  return out;
 }
 
 /// "a string", "an array", … for messages.
@@ -413,76 +461,50 @@ std::string unreachable_reason(const Robot& r, const Task& t) {
   return "robot " + r.name + ": out of reach";
 }
 
-/// Rejects keys that appear twice in one object (nlohmann keeps the last one silently).
-class DuplicateKeyGuard {
- public:
-  explicit DuplicateKeyGuard(const std::string& source) : source_(source) {}
-
-  bool operator()(int /*depth*/, json::parse_event_t event, json& parsed) {
-    switch (event) {
-      case json::parse_event_t::object_start: frames_.push_back({true}); break;
-      case json::parse_event_t::array_start: frames_.push_back({false}); break;
-      case json::parse_event_t::object_end:
-      case json::parse_event_t::array_end:
-        frames_.pop_back();
-        next_element();
-        break;
-      case json::parse_event_t::key: {
-        Frame& f = frames_.back();
-        f.key = parsed.get<std::string>();
-        if (!f.keys.insert(f.key).second)
-          throw InputError(source_ + ": " + pointer() + ": duplicate key \"" + f.key + "\"");
-        break;
-      }
-      case json::parse_event_t::value: next_element(); break;
-    }
-    return true;
-  }
-
- private:
-  struct Frame {
-    bool object = true;
-    std::set<std::string> keys{};
-    std::string key{};
-    std::size_t index = 0;
-  };
-
-  void next_element() {
-    if (!frames_.empty() && !frames_.back().object) ++frames_.back().index;
-  }
-
-  std::string pointer() const {
-    std::string p;
-    for (const Frame& f : frames_)
-      p += "/" + (f.object ? escape_pointer_token(f.key) : std::to_string(f.index));
-    return p;
-  }
-
-  const std::string& source_;
-  std::vector<Frame> frames_;
-};
-
-/// 1-based line and column of a byte offset.
-std::pair<std::size_t, std::size_t> line_column(const std::string& text, std::size_t byte) {
-  std::size_t line = 1, column = 1;
-  for (std::size_t i = 0; i < byte && i < text.size(); ++i) {
-    if (text[i] == '\n') {
-      ++line;
-      column = 1;
-    } else {
-      ++column;
-    }
-  }
-  return {line, column};
+/// Refuses a search that would hold more than kMaxSearchGenes genes, before anything is allocated.
+void check_search_size(const Node& n, const SearchOptions& s, long long n_tasks) {
+  const long long genes = static_cast<long long>(s.population) * s.islands * n_tasks;
+  if (genes > kMaxSearchGenes)
+    n.fail("the search is too large: population " + std::to_string(s.population) + " × islands " +
+           std::to_string(s.islands) + " × " + std::to_string(n_tasks) + " tasks = " +
+           std::to_string(genes) + " genes (at most " + std::to_string(kMaxSearchGenes) + ")");
 }
 
-/// nlohmann's message without its "[json.exception…] parse error at line L, column C: " prefix.
-std::string strip_json_prefix(std::string what) {
-  if (const auto p = what.find("] "); p != std::string::npos) what = what.substr(p + 2);
-  if (what.rfind("parse error", 0) == 0) {
-    if (const auto q = what.find(": "); q != std::string::npos) what = what.substr(q + 2);
+/// The column capsule P0P1 of a robot in world coordinates (MODEL.md §1: it does not move).
+Capsule base_column(const Robot& r) {
+  const auto p = link_points(r.model, r.home);
+  return {r.base * p[0], r.base * p[1], r.model.link_radius[0]};
+}
+
+/// MODEL.md §8: two robots whose base columns touch (within the clearance when collisions count)
+/// are in contact at every instant, so no schedule of the cell is collision-free: refused.
+void check_base_columns(const Node& robots, const Cell& cell) {
+  const double clearance = cell.collision.enabled ? cell.collision.clearance : 0.0;
+  for (std::size_t a = 0; a < cell.robots.size(); ++a) {
+    for (std::size_t b = a + 1; b < cell.robots.size(); ++b) {
+      const double gap = capsule_distance(base_column(cell.robots[a]), base_column(cell.robots[b]));
+      if (gap > clearance) continue;
+      const Node at = robots[b].has("base") ? robots[b]["base"] : robots[b];
+      at.fail("robots " + cell.robots[a].name + " and " + cell.robots[b].name +
+              " stand too close: their base columns are " +
+              (gap < 0 ? "overlapping" : num(gap) + " m apart") +
+              (clearance > 0 ? " (clearance " + num(clearance) + " m)" : std::string()) +
+              ", so they would collide at every instant; move the bases apart");
+    }
   }
-  return what;
+}
+
+/// MODEL.md §8: a task point inside some robot's base column cannot be served: refused.
+void check_task_clear_of_columns(const Node& task_node, const Cell& cell, std::size_t i) {
+  const Task& t = cell.tasks[i];
+  for (const Robot& r : cell.robots) {
+    const Capsule column = base_column(r);
+    const double d = segment_distance(t.xyz, t.xyz, column.a, column.b);
+    if (d >= column.radius) continue;
+    task_node.about("task id " + std::to_string(t.id))
+        .fail("the task point lies inside the base column of robot " + r.name + " (" + num(d) +
+              " m from its axis, column radius " + num(column.radius) + " m)");
+  }
 }
 
 }  // namespace
@@ -491,8 +513,9 @@ Cell parse_cell(const nlohmann::json& j, const std::string& source) {
   const Node root(j, "", source);
   root.expect_object({"name", "robots", "tasks", "collision", "search"});
   Cell cell;
+  // A name from the JSON is UTF-8 (the parser checks); one derived from the file name may not be.
   cell.name = root.has("name") ? root["name"].string(true)
-                               : std::filesystem::path(source).stem().string();
+                               : valid_utf8(std::filesystem::path(source).stem().string());
 
   if (!root.has("robots")) root.fail("missing \"robots\"");
   const Node robots = root["robots"];
@@ -535,7 +558,13 @@ Cell parse_cell(const nlohmann::json& j, const std::string& source) {
   }
 
   if (root.has("collision")) cell.collision = read_collision(root["collision"]);
-  if (root.has("search")) cell.search = read_search(root["search"]);
+  if (root.has("search")) {
+    const Node search = root["search"];
+    cell.search = read_search(search);
+    check_search_size(search, cell.search, static_cast<long long>(cell.tasks.size()));
+  }
+  check_base_columns(robots, cell);
+  for (std::size_t i = 0; i < cell.tasks.size(); ++i) check_task_clear_of_columns(tasks[i], cell, i);
 
   // MODEL.md §4: a task no robot can reach in any configuration is rejected on load.
   for (std::size_t i = 0; i < cell.tasks.size(); ++i) {
@@ -575,22 +604,14 @@ Cell load_cell(const std::string& path) {
   std::ostringstream buffer;
   buffer << in.rdbuf();
   if (in.bad()) throw InputError(path + ": cannot read the file: read error");
-  const std::string text = buffer.str();
+  return parse_cell_text(buffer.str(), path);
+}
 
-  json j;
-  try {
-    DuplicateKeyGuard guard(path);
-    j = json::parse(text, std::ref(guard), /*allow_exceptions=*/true, /*ignore_comments=*/false);
-  } catch (const json::parse_error& e) {
-    // nlohmann's byte is 1-based and points at the last character read.
-    const std::size_t at = e.byte == 0 ? 0 : e.byte - 1;
-    const auto [line, column] = line_column(text, at);
-    throw InputError(path + ": line " + std::to_string(line) + ", column " +
-                     std::to_string(column) + ": JSON syntax error: " + strip_json_prefix(e.what()));
-  } catch (const json::exception& e) {  // e.g. a number too large for a double
-    throw InputError(path + ": invalid JSON: " + strip_json_prefix(e.what()));
-  }
-  return parse_cell(j, path);
+Cell parse_cell_text(const std::string& text, const std::string& source) {
+  // The task count is checked while parsing, so that a config of a million tasks is refused
+  // without building its document.
+  const json j = parse_json_text(text, source, TopLevelArrayLimit{"tasks", kMaxTasks, "tasks"});
+  return parse_cell(j, source);
 }
 
 }  // namespace cellsched::io

@@ -19,6 +19,9 @@ class InputError : public std::runtime_error {
 
 /// Parses and validates a cell config file. Throws InputError ("FILE: /json/path: what").
 Cell load_cell(const std::string& path);
+/// Parses and validates the text of a config (as load_cell does after reading the file); `source`
+/// names it in messages.
+Cell parse_cell_text(const std::string& text, const std::string& source);
 /// Validates an already parsed config; `source` names it in messages.
 Cell parse_cell(const nlohmann::json& j, const std::string& source);
 

@@ -1,0 +1,129 @@
+// Evaluations per second of the BatchEvaluator (one thread) on generated `facing` cells with random
+// chromosomes: cycle time only, with collisions, and the dense oracle (1 ms sampling) over the
+// same chromosomes, whose benchmark also reports the fast check's speed-up measured in the same run.
+//
+//   build/bench/bench_evaluator --benchmark_counters_tabular=true
+//
+// Rates are per CPU second of the benchmark thread (Google Benchmark's items_per_second uses CPU
+// time too), so that other load on a shared machine distorts them less.
+#include <benchmark/benchmark.h>
+
+#include <ctime>
+#include <map>
+#include <memory>
+#include <random>
+#include <vector>
+
+#include "cellsched/collision.hpp"
+#include "cellsched/evaluator.hpp"
+#include "cellsched/generate.hpp"
+
+namespace cellsched {
+namespace {
+
+constexpr int kBatch = 1024;          ///< chromosomes per evaluate(span) call
+constexpr int kOracleSchedules = 24;  ///< chromosomes the dense oracle evaluates
+constexpr double kOracleDt = 1e-3;    ///< oracle sampling step (s)
+constexpr std::uint64_t kCellSeed = 1;
+
+struct Fixture {
+  Problem problem;
+  std::vector<Chromosome> chromosomes;
+  explicit Fixture(int n) : problem(generate_cell(n, kCellSeed, "facing")) {
+    std::mt19937_64 rng(1000 + n);
+    std::uniform_int_distribution<int> gene(0, 7), bit(0, 1);
+    for (int k = 0; k < kBatch; ++k) {
+      Chromosome c;
+      for (int i = 0; i < n; ++i) c.seq.push_back(i);
+      std::shuffle(c.seq.begin(), c.seq.end(), rng);
+      for (int i = 0; i < n; ++i) c.cfg.push_back(static_cast<std::uint8_t>(gene(rng)));
+      for (int i = 0; i < n - 2; ++i) c.split.push_back(static_cast<std::uint8_t>(bit(rng)));
+      chromosomes.push_back(std::move(c));
+    }
+  }
+};
+
+const Fixture& fixture(int n) {
+  static std::map<int, std::unique_ptr<Fixture>> cache;
+  auto& f = cache[n];
+  if (!f) f = std::make_unique<Fixture>(n);
+  return *f;
+}
+
+void run_batch(benchmark::State& state, bool collisions) {
+  const Fixture& f = fixture(static_cast<int>(state.range(0)));
+  const BatchEvaluator eval(f.problem, collisions);
+  std::vector<Evaluation> results(f.chromosomes.size());
+  for (auto _ : state) {
+    eval.evaluate(f.chromosomes, results);
+    benchmark::DoNotOptimize(results.data());
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(f.chromosomes.size()));
+  double coll = 0, cycle = 0;
+  for (const Evaluation& e : results) {
+    coll += e.collisions;
+    cycle += e.cycle_time;
+  }
+  state.counters["collisions"] = coll / static_cast<double>(results.size());
+  state.counters["T_s"] = cycle / static_cast<double>(results.size());
+}
+
+void BM_CycleTimeOnly(benchmark::State& state) { run_batch(state, false); }
+void BM_WithCollisions(benchmark::State& state) { run_batch(state, true); }
+
+/// CPU time of this thread (s): unlike wall time, it does not count other processes' turns on a
+/// shared machine.
+double thread_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+void BM_DenseOracle1ms(benchmark::State& state) {
+  const Fixture& f = fixture(static_cast<int>(state.range(0)));
+  const std::vector<Chromosome> subset(f.chromosomes.begin(), f.chromosomes.begin() + kOracleSchedules);
+  std::vector<Schedule> schedules;
+  for (const Chromosome& c : subset) schedules.push_back(decode(f.problem, c));
+  int oracle_collisions = 0;
+  const double start = thread_seconds();
+  for (auto _ : state) {
+    oracle_collisions = 0;
+    for (const Schedule& s : schedules)
+      oracle_collisions += count_collisions_dense(f.problem, s, kOracleDt, 0.0);
+    benchmark::DoNotOptimize(oracle_collisions);
+  }
+  const double oracle_s = thread_seconds() - start;
+  state.SetItemsProcessed(state.iterations() * kOracleSchedules);
+
+  // The fast check over the same chromosomes, timed here so both figures come from one run.
+  const BatchEvaluator eval(f.problem, true);
+  std::vector<Evaluation> results(subset.size());
+  int fast_collisions = 0;
+  long fast_evals = 0;
+  const double t0 = thread_seconds();
+  double fast_s = 0;
+  do {
+    eval.evaluate(subset, results);
+    fast_evals += static_cast<long>(subset.size());
+    fast_s = thread_seconds() - t0;
+  } while (fast_s < 0.5);
+  for (const Evaluation& e : results) fast_collisions += e.collisions;
+
+  const double fast_rate = static_cast<double>(fast_evals) / fast_s;
+  const double oracle_rate = static_cast<double>(state.iterations() * kOracleSchedules) / oracle_s;
+  state.counters["fast_evals_per_s"] = fast_rate;
+  state.counters["oracle_evals_per_s"] = oracle_rate;
+  state.counters["speedup"] = fast_rate / oracle_rate;
+  state.counters["collisions_fast"] = fast_collisions;
+  state.counters["collisions_oracle"] = oracle_collisions;
+}
+
+BENCHMARK(BM_CycleTimeOnly)->Arg(8)->Arg(12)->Arg(18);
+BENCHMARK(BM_WithCollisions)->Arg(8)->Arg(12)->Arg(18);
+BENCHMARK(BM_DenseOracle1ms)->Arg(8)->Arg(12)->Arg(18)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+}  // namespace
+}  // namespace cellsched
+
+BENCHMARK_MAIN();

@@ -1,0 +1,112 @@
+// The island model on oneTBB: K islands evolve `migration_interval` generations in parallel on a
+// task arena, meet at a barrier, then exchange migrants in a fixed order. Every island draws from
+// its own stream of (seed, island index) and all merging happens in index order, so a seed gives
+// the same result for every thread count (runs stopped by the clock or a signal excepted).
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "cellsched/cell.hpp"
+#include "cellsched/evaluator.hpp"
+#include "cellsched/ga/island.hpp"
+#include "cellsched/ga/stopping.hpp"
+#include "cellsched/ga/topology.hpp"
+
+namespace cellsched::ga {
+
+/// Everything the island model needs besides the problem.
+struct ArchipelagoOptions {
+  std::string preset = "paper";  ///< the operator set; only the paper's for now
+  std::uint64_t seed = 1;
+  GaParameters ga;
+  int islands = 1;
+  int migration_interval = 10;  ///< generations between migrations (one epoch)
+  int migrants = 15;            ///< best distinct members each island sends; also the most it takes
+  Topology topology = Topology::ring;
+  int threads = 0;  ///< task arena size (at most the cores); 0 = all cores
+  StoppingRules stopping;
+};
+
+/// Names of the known presets ("paper").
+std::vector<std::string> preset_names();
+/// Options from a config's `search` block, validated: std::invalid_argument "search.FIELD: what"
+/// otherwise.
+ArchipelagoOptions archipelago_options(const SearchOptions& s);
+/// Throws std::invalid_argument "search.FIELD: what" for the first bad field.
+void validate(const ArchipelagoOptions& o);
+/// Sets the parameters a preset fixes to its values: for `paper` (§5) population 150,
+/// 400 generations, crossover rate 0.75, mutation rate 0.004, seeding fraction 0.1. Throws
+/// std::invalid_argument for an unknown preset.
+void apply_preset(SearchOptions& s);
+/// Threads a request stands for: itself, or all cores for 0.
+int resolve_threads(int requested) noexcept;
+
+/// One row of the history: the archipelago after a generation.
+struct GenerationRecord {
+  int generation = 0;               ///< 0 = initial populations
+  std::int64_t evaluations = 0;     ///< evaluator calls so far, all islands
+  std::int64_t cache_hits = 0;      ///< members taken from the caches so far
+  double best = 0.0;                ///< best-ever E so far
+  double mean = 0.0;                ///< mean E over all members
+  std::vector<double> island_best;  ///< least E of each island's population
+  std::vector<double> island_mean;  ///< mean E of each island's population
+};
+
+/// What the progress callback sees after each epoch.
+struct EpochReport {
+  int generation = 0;                ///< generations completed
+  int generations = 0;               ///< the generation budget
+  const Evaluation* best = nullptr;  ///< best-ever evaluation
+  std::int64_t evaluations = 0;
+  std::int64_t cache_hits = 0;
+  double elapsed_s = 0.0;
+};
+
+/// How a caller steers a run.
+struct RunControl {
+  /// When set, e.g. by a signal handler, the islands stop at their next generation boundary.
+  const std::atomic<bool>* interrupt = nullptr;
+  /// Called on the calling thread after the initial populations and after each epoch.
+  std::function<void(const EpochReport&)> on_epoch;
+};
+
+/// The outcome of a run.
+struct SearchResult {
+  Chromosome best;  ///< best-ever chromosome
+  Evaluation best_evaluation;
+  int best_island = 0;      ///< island that found it
+  int best_generation = 0;  ///< generation it was found in
+  Status status = Status::completed;
+  int generations = 0;           ///< generations completed by every island
+  std::int64_t evaluations = 0;  ///< evaluator calls (cache misses)
+  std::int64_t cache_hits = 0;
+  int threads = 1;  ///< arena size used: the request, capped at the cores
+  double wall_time_s = 0.0;
+  std::vector<GenerationRecord> history;
+};
+
+/// K islands of the paper's GA with migration.
+class Archipelago {
+ public:
+  /// Validates the options (std::invalid_argument). `seed`, when given, seeds every island's
+  /// initial population (seeding_fraction of it).
+  Archipelago(const BatchEvaluator& evaluator, const ArchipelagoOptions& options,
+              std::optional<Chromosome> seed = std::nullopt);
+
+  /// Runs the search to its first stopping rule.
+  SearchResult run(const RunControl& control = {});
+
+  const ArchipelagoOptions& options() const noexcept { return options_; }
+
+ private:
+  const BatchEvaluator& evaluator_;
+  ArchipelagoOptions options_;
+  std::optional<Chromosome> seed_;
+};
+
+}  // namespace cellsched::ga

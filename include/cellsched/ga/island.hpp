@@ -1,0 +1,131 @@
+// One population of the paper's GA (MODEL.md §6) with its own random stream, its evaluation cache
+// and its best-ever chromosome. An island is used by one thread at a time; its batch evaluation may
+// fan out over the calling task arena and stays deterministic.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "cellsched/evaluator.hpp"
+#include "cellsched/ga/operators.hpp"
+#include "cellsched/ga/random.hpp"
+
+namespace cellsched::ga {
+
+/// The GA's own parameters (the paper's values by default, §5).
+struct GaParameters {
+  int population = 150;           ///< members per island
+  double crossover_rate = 0.75;   ///< probability that a selected pair is crossed
+  double mutation_rate = 0.004;   ///< per gene; seq inverted with 1 − (1 − rate)^N
+  double seeding_fraction = 0.1;  ///< share of the initial population copied from a seed
+};
+
+/// Statistics of one island's population after one generation.
+struct IslandGeneration {
+  int generation = 0;            ///< 0 = initial population
+  double best = 0.0;             ///< least E in the population
+  double mean = 0.0;             ///< mean E of the population
+  std::int64_t evaluations = 0;  ///< evaluator calls so far (cache misses)
+  std::int64_t cache_hits = 0;   ///< members taken from the cache so far
+};
+
+/// A strict improvement of an island's best-ever chromosome.
+struct Improvement {
+  int generation = 0;
+  Chromosome chromosome;
+  Evaluation evaluation;
+};
+
+/// One population evolving by the paper's operators.
+class Island {
+ public:
+  /// Validates the parameters (std::invalid_argument naming the field). The problem must have two
+  /// robots and N ≥ 2 tasks.
+  Island(const BatchEvaluator& evaluator, const GaParameters& parameters, Rng rng);
+
+  /// Generation 0: round(seeding_fraction · P) copies of `seed` (when given), the rest random;
+  /// evaluates it. `parallel` fans the batch out over the current task arena.
+  void initialise(const Chromosome* seed, bool parallel);
+  /// One generation: for each pair j of children, two roulette spins, crossover with the
+  /// crossover rate and mutation, drawn from Rng::keyed(generation draw, j) so that pairs can be
+  /// bred on any thread; an odd last child is a mutated copy of one spin. Then evaluation; the
+  /// children replace the population. `parallel` spreads breeding and evaluation over the arena.
+  void evolve(bool parallel);
+
+  /// Generations evolved since the initial population.
+  int generation() const noexcept { return generation_; }
+  /// Current members and their evaluations.
+  std::span<const Chromosome> members() const noexcept { return population_; }
+  std::span<const Evaluation> evaluations() const noexcept { return evaluations_; }
+  /// Best chromosome this island has evaluated (the first of equal objectives).
+  const Improvement& best() const noexcept { return improvements_.back(); }
+  /// Best-ever as of generation g (g ≥ the oldest kept improvement).
+  const Improvement& best_at(int g) const noexcept;
+  /// Drops improvements older than the best-ever as of generation g.
+  void forget_improvements_before(int g);
+  /// Per-generation statistics not yet taken by take_log().
+  std::vector<IslandGeneration> take_log();
+
+  std::int64_t evaluation_count() const noexcept { return evaluations_done_; }
+  std::int64_t cache_hits() const noexcept { return cache_hits_; }
+
+  /// Indices of the best `count` members with distinct schedules, best first (ties: lower index).
+  std::vector<int> best_distinct(int count) const;
+  /// Fair replacement: the best `limit` distinct immigrants whose schedules this population lacks
+  /// replace the worst members, each only where it is strictly better. Returns the number taken.
+  int receive(std::span<const Chromosome> immigrants, std::span<const Evaluation> evaluations,
+              int limit);
+
+  Rng& rng() noexcept { return rng_; }
+  const GaParameters& parameters() const noexcept { return parameters_; }
+
+ private:
+  /// Cache key: N1 and the decoded (task, configuration) visits, so chromosomes that decode to the
+  /// same schedule share one entry; with its hash, computed where the key is made.
+  struct CacheKey {
+    std::string bytes;
+    std::size_t hash = 0;
+    bool operator==(const CacheKey& o) const noexcept { return hash == o.hash && bytes == o.bytes; }
+  };
+  struct CacheKeyHash {
+    std::size_t operator()(const CacheKey& k) const noexcept { return k.hash; }
+  };
+
+  void make_key(const Chromosome& c, std::string& key) const;
+  void make_key(const Chromosome& c, CacheKey& key) const;
+  /// Runs body(lo, hi) over [0, n) in chunks of `grain`, on the arena when `parallel`.
+  template <class Body>
+  void for_chunks(std::size_t n, std::size_t grain, bool parallel, const Body& body) const;
+  void evaluate_children(bool parallel);
+  void record();
+
+  const BatchEvaluator& evaluator_;
+  GaParameters parameters_;
+  Rng rng_;
+  int n_tasks_ = 0;
+  double inversion_p_ = 0.0;
+  int generation_ = 0;
+
+  std::vector<Chromosome> population_, children_;
+  std::vector<Evaluation> evaluations_, child_evaluations_;
+  std::vector<double> objectives_;
+  RouletteWheel wheel_;
+
+  std::unordered_map<CacheKey, Evaluation, CacheKeyHash> cache_;
+  std::size_t cache_capacity_ = 0;
+  std::vector<CacheKey> keys_;       ///< of the children
+  std::vector<Evaluation*> slots_;
+  std::vector<int> pending_;
+  std::vector<Chromosome> batch_;
+  std::vector<Evaluation> batch_results_;
+  std::int64_t evaluations_done_ = 0;
+  std::int64_t cache_hits_ = 0;
+
+  std::vector<Improvement> improvements_;
+  std::vector<IslandGeneration> log_;
+};
+
+}  // namespace cellsched::ga

@@ -1,0 +1,317 @@
+#include "cellsched/ga/archipelago.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <memory>
+#include <stdexcept>
+
+#include <tbb/info.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+namespace cellsched::ga {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+void require(bool ok, const std::string& what) {
+  if (!ok) throw std::invalid_argument(what);
+}
+
+/// Best-ever of all islands as of generation g: least objective, lowest island index on ties.
+int best_island_at(const std::vector<std::unique_ptr<Island>>& islands, int g) {
+  int best = 0;
+  for (int i = 1; i < static_cast<int>(islands.size()); ++i)
+    if (islands[i]->best_at(g).evaluation.objective <
+        islands[best]->best_at(g).evaluation.objective)
+      best = i;
+  return best;
+}
+
+/// Best-ever of all islands over everything they evaluated.
+int best_island_overall(const std::vector<std::unique_ptr<Island>>& islands) {
+  int best = 0;
+  for (int i = 1; i < static_cast<int>(islands.size()); ++i)
+    if (islands[i]->best().evaluation.objective < islands[best]->best().evaluation.objective)
+      best = i;
+  return best;
+}
+
+}  // namespace
+
+std::vector<std::string> preset_names() { return {"paper"}; }
+
+int resolve_threads(int requested) noexcept {
+  return requested > 0 ? requested : std::max(1, tbb::info::default_concurrency());
+}
+
+void validate(const ArchipelagoOptions& o) {
+  const auto presets = preset_names();
+  if (std::find(presets.begin(), presets.end(), o.preset) == presets.end()) {
+    std::string known;
+    for (const std::string& p : presets) known += (known.empty() ? "" : ", ") + p;
+    throw std::invalid_argument("search.preset: unknown preset \"" + o.preset +
+                                "\" (known: " + known + ")");
+  }
+  require(o.ga.population >= 2,
+          "search.population: must be at least 2, got " + std::to_string(o.ga.population));
+  require(o.ga.crossover_rate >= 0 && o.ga.crossover_rate <= 1,
+          "search.crossover_rate: must lie in [0, 1]");
+  require(o.ga.mutation_rate >= 0 && o.ga.mutation_rate <= 1,
+          "search.mutation_rate: must lie in [0, 1]");
+  require(o.ga.seeding_fraction >= 0 && o.ga.seeding_fraction <= 1,
+          "search.seeding_fraction: must lie in [0, 1]");
+  require(o.islands >= 1, "search.islands: must be at least 1, got " + std::to_string(o.islands));
+  require(o.migration_interval >= 1, "search.migration_interval: must be at least 1, got " +
+                                         std::to_string(o.migration_interval));
+  require(o.migrants >= 0,
+          "search.migrants: must not be negative, got " + std::to_string(o.migrants));
+  // Migrants matter only where islands exchange them.
+  const bool migrating = o.islands > 1 && o.topology != Topology::none;
+  require(!migrating || o.migrants <= o.ga.population,
+          "search.migrants: " + std::to_string(o.migrants) +
+              " exceed the population of an island (" + std::to_string(o.ga.population) + ")");
+  require(o.threads >= 0,
+          "search.threads: must be 0 (all cores) or more, got " + std::to_string(o.threads));
+  require(o.stopping.generations >= 0, "search.generations: must not be negative, got " +
+                                           std::to_string(o.stopping.generations));
+  require(o.stopping.time_limit_s >= 0, "search.time_limit_s: must not be negative");
+  require(o.stopping.target >= 0, "search.target: must not be negative");
+  require(o.stopping.stall_generations >= 0, "search.stall_generations: must not be negative");
+}
+
+void apply_preset(SearchOptions& s) {
+  if (s.preset == "paper") {
+    const GaParameters paper;
+    s.population = paper.population;
+    s.generations = StoppingRules{}.generations;
+    s.crossover_rate = paper.crossover_rate;
+    s.mutation_rate = paper.mutation_rate;
+    s.seeding_fraction = paper.seeding_fraction;
+    return;
+  }
+  ArchipelagoOptions o;
+  o.preset = s.preset;
+  validate(o);  // names the unknown preset
+}
+
+ArchipelagoOptions archipelago_options(const SearchOptions& s) {
+  ArchipelagoOptions o;
+  o.preset = s.preset;
+  o.seed = s.seed;
+  o.ga.population = s.population;
+  o.ga.crossover_rate = s.crossover_rate;
+  o.ga.mutation_rate = s.mutation_rate;
+  o.ga.seeding_fraction = s.seeding_fraction;
+  o.islands = s.islands;
+  o.migration_interval = s.migration_interval;
+  o.migrants = s.migrants;
+  const auto topology = parse_topology(s.topology);
+  if (!topology)
+    throw std::invalid_argument("search.topology: unknown topology \"" + s.topology +
+                                "\" (known: " + topology_names() + ")");
+  o.topology = *topology;
+  o.threads = s.threads;
+  o.stopping.generations = s.generations;
+  o.stopping.time_limit_s = s.time_limit_s;
+  o.stopping.target = s.target;
+  o.stopping.stall_generations = s.stall_generations;
+  validate(o);
+  return o;
+}
+
+Archipelago::Archipelago(const BatchEvaluator& evaluator, const ArchipelagoOptions& options,
+                         std::optional<Chromosome> seed)
+    : evaluator_(evaluator), options_(options), seed_(std::move(seed)) {
+  validate(options_);
+  const Problem& problem = evaluator.problem();
+  require(problem.n_robots() == 2, "the paper's chromosome needs exactly two robots");
+  require(problem.n_tasks() >= 2, "the paper's chromosome needs at least two tasks");
+  if (seed_ && !is_valid(*seed_, problem.n_tasks()))
+    throw std::invalid_argument("the seed schedule does not fit this cell's " +
+                                std::to_string(problem.n_tasks()) + " tasks");
+}
+
+SearchResult Archipelago::run(const RunControl& control) {
+  const Clock::time_point t0 = Clock::now();
+  const int k = options_.islands;
+  // More threads than cores cannot run at once (TBB would only warn); the arena gets the cores.
+  const int threads = std::min(resolve_threads(options_.threads), resolve_threads(0));
+  const StoppingRules& rules = options_.stopping;
+  // Breeding and evaluation are spread over the arena whenever it has several threads: a lone
+  // island (or fewer islands than threads) needs it; with more, idle threads help the slowest.
+  const bool parallel = threads > 1;
+
+  std::vector<std::unique_ptr<Island>> islands;
+  islands.reserve(static_cast<std::size_t>(k));
+  for (int i = 0; i < k; ++i)
+    islands.push_back(std::make_unique<Island>(
+        evaluator_, options_.ga, Rng::stream(options_.seed, static_cast<std::uint64_t>(i))));
+
+  std::atomic<bool> stop_flag{false};
+  const auto deadline = t0 + std::chrono::duration_cast<Clock::duration>(
+                                 std::chrono::duration<double>(rules.time_limit_s));
+  const auto should_stop = [&]() {
+    if (stop_flag.load(std::memory_order_relaxed)) return true;
+    const bool interrupted =
+        control.interrupt && control.interrupt->load(std::memory_order_relaxed);
+    if (interrupted || (rules.time_limit_s > 0 && Clock::now() >= deadline)) {
+      stop_flag.store(true, std::memory_order_relaxed);
+      return true;
+    }
+    return false;
+  };
+  const auto flagged_status = [&]() {
+    return control.interrupt && control.interrupt->load() ? Status::interrupted
+                                                          : Status::time_limit;
+  };
+
+  tbb::task_arena arena(threads);
+  const Chromosome* seed = seed_ ? &*seed_ : nullptr;
+  arena.execute([&] {
+    tbb::parallel_for(0, k, [&](int i) { islands[i]->initialise(seed, parallel); });
+  });
+
+  SearchResult result;
+  result.threads = threads;
+  GenerationStop generation_stop(rules);
+  std::optional<Status> status;
+  int done = 0;  // generations completed by every island and merged into the history
+
+  // Merges the islands' logs of generations first…last (all islands reached `last`) into the
+  // history, applying the deterministic stopping rules after each; returns the generation a rule
+  // stopped at, if any.
+  const auto merge = [&](int first, int last) -> std::optional<int> {
+    std::vector<std::vector<IslandGeneration>> logs(static_cast<std::size_t>(k));
+    for (int i = 0; i < k; ++i) logs[i] = islands[i]->take_log();
+    for (int g = first; g <= last; ++g) {
+      GenerationRecord row;
+      row.generation = g;
+      double sum = 0.0;
+      for (int i = 0; i < k; ++i) {
+        const IslandGeneration& s = logs[i][static_cast<std::size_t>(g - first)];
+        row.evaluations += s.evaluations;
+        row.cache_hits += s.cache_hits;
+        row.island_best.push_back(s.best);
+        row.island_mean.push_back(s.mean);
+        sum += s.mean;
+      }
+      row.mean = sum / k;
+      row.best = islands[best_island_at(islands, g)]->best_at(g).evaluation.objective;
+      result.history.push_back(std::move(row));
+      status = generation_stop.after_generation(g, result.history.back().best);
+      if (status) return g;
+    }
+    return std::nullopt;
+  };
+
+  const auto report = [&]() {
+    if (!control.on_epoch) return;
+    const GenerationRecord& last = result.history.back();
+    EpochReport r;
+    r.generation = last.generation;
+    r.generations = rules.generations;
+    r.best =
+        &islands[best_island_at(islands, last.generation)]->best_at(last.generation).evaluation;
+    r.evaluations = last.evaluations;
+    r.cache_hits = last.cache_hits;
+    r.elapsed_s = seconds_since(t0);
+    control.on_epoch(r);
+  };
+
+  const auto migration_sources_of = migration_sources(options_.topology, k);
+  const auto migrate = [&]() {
+    if (options_.migrants == 0) return;
+    std::vector<std::vector<Chromosome>> sent(static_cast<std::size_t>(k));
+    std::vector<std::vector<Evaluation>> sent_evaluations(static_cast<std::size_t>(k));
+    for (int i = 0; i < k; ++i) {
+      for (int m : islands[i]->best_distinct(options_.migrants)) {
+        sent[i].push_back(islands[i]->members()[m]);
+        sent_evaluations[i].push_back(islands[i]->evaluations()[m]);
+      }
+    }
+    for (int r = 0; r < k; ++r) {
+      if (migration_sources_of[r].empty()) continue;
+      std::vector<Chromosome> pool;
+      std::vector<Evaluation> pool_evaluations;
+      for (int s : migration_sources_of[r]) {
+        pool.insert(pool.end(), sent[s].begin(), sent[s].end());
+        pool_evaluations.insert(pool_evaluations.end(), sent_evaluations[s].begin(),
+                                sent_evaluations[s].end());
+      }
+      islands[r]->receive(pool, pool_evaluations, options_.migrants);
+    }
+  };
+
+  int stopped_at = 0;
+  if (auto g = merge(0, 0)) stopped_at = *g;
+  report();
+  bool by_flag = false;
+  while (!status) {
+    if (should_stop()) {
+      by_flag = true;
+      break;
+    }
+    const int steps = std::min(options_.migration_interval, rules.generations - done);
+    arena.execute([&] {
+      tbb::parallel_for(0, k, [&](int i) {
+        for (int s = 0; s < steps && !should_stop(); ++s) islands[i]->evolve(parallel);
+      });
+    });
+    int completed = islands[0]->generation();
+    for (int i = 1; i < k; ++i) completed = std::min(completed, islands[i]->generation());
+    if (completed > done) {
+      if (auto g = merge(done + 1, completed)) {
+        stopped_at = *g;
+        report();
+        break;
+      }
+      report();
+    }
+    done = completed;
+    if (stop_flag.load()) {
+      by_flag = true;
+      break;
+    }
+    for (auto& island : islands) island->forget_improvements_before(done);
+    if (options_.topology != Topology::none) migrate();
+  }
+
+  int best_i = 0;
+  if (by_flag) {
+    // Best-so-far over everything evaluated, also past the last generation all islands completed.
+    status = flagged_status();
+    stopped_at = done;
+    best_i = best_island_overall(islands);
+    const Improvement& b = islands[best_i]->best();
+    result.best = b.chromosome;
+    result.best_evaluation = b.evaluation;
+    result.best_generation = b.generation;
+    result.evaluations = 0;
+    result.cache_hits = 0;
+    for (const auto& island : islands) {
+      result.evaluations += island->evaluation_count();
+      result.cache_hits += island->cache_hits();
+    }
+  } else {
+    best_i = best_island_at(islands, stopped_at);
+    const Improvement& b = islands[best_i]->best_at(stopped_at);
+    result.best = b.chromosome;
+    result.best_evaluation = b.evaluation;
+    result.best_generation = b.generation;
+    result.evaluations = result.history.back().evaluations;
+    result.cache_hits = result.history.back().cache_hits;
+  }
+  result.best_island = best_i;
+  result.status = *status;
+  result.generations = stopped_at;
+  result.wall_time_s = seconds_since(t0);
+  return result;
+}
+
+}  // namespace cellsched::ga

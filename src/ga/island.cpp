@@ -1,0 +1,288 @@
+#include "cellsched/ga/island.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <stdexcept>
+#include <string_view>
+#include <unordered_set>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+namespace cellsched::ga {
+
+namespace {
+
+/// Memory one island's evaluation cache may use; it is emptied when full (deterministically).
+constexpr std::size_t kCacheBytes = std::size_t{32} << 20;
+/// Rough per-entry overhead of the cache beyond the key bytes (node, hash, Evaluation).
+constexpr std::size_t kCacheEntryOverhead = 96;
+/// Chromosomes per task when a batch is evaluated on several threads.
+constexpr std::size_t kEvaluationGrain = 8;
+/// Pairs per task when a generation is bred on several threads.
+constexpr std::size_t kBreedingGrain = 8;
+
+void require(bool ok, std::string_view what) {
+  if (!ok) throw std::invalid_argument(std::string(what));
+}
+
+}  // namespace
+
+Island::Island(const BatchEvaluator& evaluator, const GaParameters& parameters, Rng rng)
+    : evaluator_(evaluator), parameters_(parameters), rng_(rng) {
+  const Problem& problem = evaluator.problem();
+  require(problem.n_robots() == 2, "the paper's chromosome needs exactly two robots");
+  require(problem.n_tasks() >= 2, "the paper's chromosome needs at least two tasks");
+  require(parameters.population >= 2,
+          "search.population: must be at least 2, got " + std::to_string(parameters.population));
+  require(parameters.crossover_rate >= 0 && parameters.crossover_rate <= 1,
+          "search.crossover_rate: must lie in [0, 1]");
+  require(parameters.mutation_rate >= 0 && parameters.mutation_rate <= 1,
+          "search.mutation_rate: must lie in [0, 1]");
+  require(parameters.seeding_fraction >= 0 && parameters.seeding_fraction <= 1,
+          "search.seeding_fraction: must lie in [0, 1]");
+  n_tasks_ = problem.n_tasks();
+  inversion_p_ = inversion_probability(parameters.mutation_rate, n_tasks_);
+  const std::size_t key_bytes = 2 + 3 * static_cast<std::size_t>(n_tasks_);
+  cache_capacity_ = std::max<std::size_t>(4 * static_cast<std::size_t>(parameters.population),
+                                          kCacheBytes / (key_bytes + kCacheEntryOverhead));
+  const auto p = static_cast<std::size_t>(parameters.population);
+  population_.resize(p);
+  children_.resize(p);
+  evaluations_.resize(p);
+  child_evaluations_.resize(p);
+  keys_.resize(p);
+  slots_.resize(p);
+}
+
+template <class Body>
+void Island::for_chunks(std::size_t n, std::size_t grain, bool parallel, const Body& body) const {
+  if (!parallel || n <= grain) {
+    if (n > 0) body(std::size_t{0}, n);
+    return;
+  }
+  // Isolated: while this island waits for its chunks, its thread takes no other island's work
+  // (which would hold this island up); idle threads still steal these chunks.
+  tbb::this_task_arena::isolate([&] {
+    tbb::parallel_for(
+        tbb::blocked_range<std::size_t>(0, n, grain),
+        [&](const tbb::blocked_range<std::size_t>& r) { body(r.begin(), r.end()); },
+        tbb::simple_partitioner());
+  });
+}
+
+void Island::make_key(const Chromosome& c, std::string& key) const {
+  const Problem& problem = evaluator_.problem();
+  const int n1 = c.n1();
+  key.resize(2 + 3 * static_cast<std::size_t>(n_tasks_));
+  key[0] = static_cast<char>(n1 & 0xFF);
+  key[1] = static_cast<char>(n1 >> 8);
+  for (int i = 0; i < n_tasks_; ++i) {
+    const RobotTables& tables = problem.robot(i < n1 ? 0 : 1);
+    const int task = c.seq[i];
+    const std::size_t at = 2 + 3 * static_cast<std::size_t>(i);
+    key[at] = static_cast<char>(task & 0xFF);
+    key[at + 1] = static_cast<char>(task >> 8);
+    key[at + 2] = static_cast<char>(tables.resolve[tables.node(task, c.cfg[i])]);
+  }
+}
+
+void Island::make_key(const Chromosome& c, CacheKey& key) const {
+  make_key(c, key.bytes);
+  key.hash = std::hash<std::string_view>{}(key.bytes);
+}
+
+void Island::evaluate_children(bool parallel) {
+  // Keys are made where the children were (in parallel); the cache is consulted in index order.
+  const std::size_t p = children_.size();
+  if (cache_.size() + p > cache_capacity_) cache_.clear();
+  pending_.clear();
+  for (std::size_t i = 0; i < p; ++i) {
+    auto it = cache_.find(keys_[i]);
+    if (it == cache_.end()) {
+      it = cache_.emplace(keys_[i], Evaluation{}).first;
+      pending_.push_back(static_cast<int>(i));
+    } else {
+      ++cache_hits_;
+    }
+    slots_[i] = &it->second;
+  }
+  const std::size_t m = pending_.size();
+  batch_.resize(m);
+  batch_results_.resize(m);
+  for (std::size_t j = 0; j < m; ++j) batch_[j] = children_[pending_[j]];
+  const std::span<const Chromosome> batch(batch_);
+  const std::span<Evaluation> results(batch_results_);
+  for_chunks(m, kEvaluationGrain, parallel, [&](std::size_t lo, std::size_t hi) {
+    evaluator_.evaluate(batch.subspan(lo, hi - lo), results.subspan(lo, hi - lo));
+  });
+  evaluations_done_ += static_cast<std::int64_t>(m);
+  for (std::size_t j = 0; j < m; ++j) *slots_[pending_[j]] = batch_results_[j];
+  for (std::size_t i = 0; i < p; ++i) child_evaluations_[i] = *slots_[i];
+}
+
+void Island::record() {
+  const std::size_t p = population_.size();
+  double best = evaluations_[0].objective;
+  std::size_t best_i = 0;
+  double sum = 0.0;
+  for (std::size_t i = 0; i < p; ++i) {
+    const double e = evaluations_[i].objective;
+    sum += e;
+    if (e < best) {
+      best = e;
+      best_i = i;
+    }
+  }
+  if (improvements_.empty() || best < improvements_.back().evaluation.objective)
+    improvements_.push_back({generation_, population_[best_i], evaluations_[best_i]});
+  log_.push_back({generation_, best, sum / static_cast<double>(p), evaluations_done_, cache_hits_});
+}
+
+void Island::initialise(const Chromosome* seed, bool parallel) {
+  if (seed && !is_valid(*seed, n_tasks_))
+    throw std::invalid_argument("the seed chromosome does not fit this cell's " +
+                                std::to_string(n_tasks_) + " tasks");
+  const std::size_t p = children_.size();
+  const std::size_t seeded =
+      seed ? std::min(p, static_cast<std::size_t>(
+                             std::lround(parameters_.seeding_fraction * static_cast<double>(p))))
+           : 0;
+  for (std::size_t i = 0; i < p; ++i) {
+    if (i < seeded) {
+      children_[i] = *seed;
+    } else {
+      randomise(children_[i], n_tasks_, rng_);
+    }
+  }
+  for_chunks(p, kEvaluationGrain, parallel, [&](std::size_t lo, std::size_t hi) {
+    for (std::size_t i = lo; i < hi; ++i) make_key(children_[i], keys_[i]);
+  });
+  evaluate_children(parallel);
+  population_.swap(children_);
+  evaluations_.swap(child_evaluations_);
+  generation_ = 0;
+  improvements_.clear();
+  log_.clear();
+  record();
+}
+
+void Island::evolve(bool parallel) {
+  const std::size_t p = population_.size();
+  objectives_.resize(p);
+  for (std::size_t i = 0; i < p; ++i) objectives_[i] = evaluations_[i].objective;
+  wheel_.build(objectives_);
+
+  const std::uint64_t generation_key = rng_.next();
+  const std::size_t pairs = (p + 1) / 2;
+  for_chunks(pairs, kBreedingGrain, parallel, [&](std::size_t lo, std::size_t hi) {
+    thread_local std::vector<std::uint8_t> scratch;
+    for (std::size_t j = lo; j < hi; ++j) {
+      Rng rng = Rng::keyed(generation_key, j);
+      const std::size_t i = 2 * j;
+      const Chromosome& a = population_[wheel_.spin(rng)];
+      if (i + 1 < p) {
+        const Chromosome& b = population_[wheel_.spin(rng)];
+        breed_pair(a, b, children_[i], children_[i + 1], parameters_.crossover_rate,
+                   parameters_.mutation_rate, inversion_p_, rng, scratch);
+        make_key(children_[i + 1], keys_[i + 1]);
+      } else {
+        children_[i] = a;
+        mutate(children_[i], parameters_.mutation_rate, inversion_p_, rng);
+      }
+      make_key(children_[i], keys_[i]);
+    }
+  });
+
+  evaluate_children(parallel);
+  population_.swap(children_);
+  evaluations_.swap(child_evaluations_);
+  ++generation_;
+  record();
+}
+
+const Improvement& Island::best_at(int g) const noexcept {
+  for (std::size_t i = improvements_.size(); i-- > 1;)
+    if (improvements_[i].generation <= g) return improvements_[i];
+  return improvements_.front();
+}
+
+void Island::forget_improvements_before(int g) {
+  std::size_t keep = 0;
+  for (std::size_t i = improvements_.size(); i-- > 0;) {
+    if (improvements_[i].generation <= g) {
+      keep = i;
+      break;
+    }
+  }
+  improvements_.erase(improvements_.begin(),
+                      improvements_.begin() + static_cast<std::ptrdiff_t>(keep));
+}
+
+std::vector<IslandGeneration> Island::take_log() {
+  std::vector<IslandGeneration> out;
+  out.swap(log_);
+  return out;
+}
+
+std::vector<int> Island::best_distinct(int count) const {
+  std::vector<int> order(population_.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+    return evaluations_[a].objective < evaluations_[b].objective;
+  });
+  std::vector<int> chosen;
+  std::unordered_set<std::string> keys;
+  std::string key;
+  for (int i : order) {
+    if (static_cast<int>(chosen.size()) >= count) break;
+    make_key(population_[i], key);
+    if (keys.insert(key).second) chosen.push_back(i);
+  }
+  return chosen;
+}
+
+int Island::receive(std::span<const Chromosome> immigrants, std::span<const Evaluation> evaluations,
+                    int limit) {
+  std::unordered_set<std::string> present;
+  std::string key;
+  for (const Chromosome& c : population_) {
+    make_key(c, key);
+    present.insert(key);
+  }
+  std::vector<int> order(immigrants.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+    return evaluations[a].objective < evaluations[b].objective;
+  });
+  std::vector<int> accepted;
+  for (int j : order) {
+    if (static_cast<int>(accepted.size()) >= limit) break;
+    make_key(immigrants[j], key);
+    if (present.insert(key).second) accepted.push_back(j);
+  }
+  // Worst first; of equal objectives the later member goes first.
+  std::vector<int> worst(population_.size());
+  std::iota(worst.begin(), worst.end(), 0);
+  std::stable_sort(worst.begin(), worst.end(), [&](int a, int b) {
+    const double ea = evaluations_[a].objective, eb = evaluations_[b].objective;
+    return ea > eb || (ea == eb && a > b);
+  });
+  int taken = 0;
+  for (std::size_t k = 0; k < accepted.size() && k < worst.size(); ++k) {
+    const int j = accepted[k];
+    const int w = worst[k];
+    if (!(evaluations[j].objective < evaluations_[w].objective)) break;
+    population_[w] = immigrants[j];
+    evaluations_[w] = evaluations[j];
+    CacheKey cache_key;
+    make_key(immigrants[j], cache_key);
+    if (cache_.size() < cache_capacity_) cache_.try_emplace(std::move(cache_key), evaluations[j]);
+    ++taken;
+  }
+  return taken;
+}
+
+}  // namespace cellsched::ga

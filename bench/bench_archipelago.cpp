@@ -27,8 +27,8 @@ const Problem& cell_of(int n) {
 
 void set_counters(benchmark::State& state, std::int64_t evaluations, std::int64_t hits) {
   const double members = static_cast<double>(evaluations + hits);
-  state.counters["evals/s"] = benchmark::Counter(static_cast<double>(evaluations),
-                                                 benchmark::Counter::kIsRate);
+  state.counters["evals/s"] =
+      benchmark::Counter(static_cast<double>(evaluations), benchmark::Counter::kIsRate);
   state.counters["members/s"] = benchmark::Counter(members, benchmark::Counter::kIsRate);
   state.counters["cache_hit_%"] = members > 0 ? 100.0 * static_cast<double>(hits) / members : 0.0;
 }

@@ -22,7 +22,7 @@ namespace cellsched {
 namespace {
 
 constexpr int kBatch = 1024;          ///< chromosomes per evaluate(span) call
-constexpr int kOracleSchedules = 24;  ///< chromosomes the dense oracle evaluates
+constexpr int kOracleSchedules = 96;  ///< chromosomes the dense oracle evaluates
 constexpr double kOracleDt = 1e-3;    ///< oracle sampling step (s)
 constexpr std::uint64_t kCellSeed = 1;
 

@@ -1,30 +1,41 @@
 // Fast continuous collision check (MODEL.md §3).
 //
-// Per robot, built once: the paper angles θ and world link points P0…P5 of every valid node, and
-// for every move (node pair) a bound V_l on the speed of any point of each link l and the link
-// points at the move's mid-time, stored in one 64-byte record. Per robot pair: the static
-// contact table of every pair of nodes.
+// Built once per Problem. Per robot: the paper angles θ and world link points P0…P5 of every valid
+// node, and for every move (node pair) a bound V_l on the speed of any point of each link l plus
+// the link points at the move's mid-time, in one 64-byte record. Per robot pair: the static
+// contact table of every pair of nodes, and whether the arms' reach spheres are apart.
 //
-// Per interval pair (overlap [lo, hi]):
-//   * both static: one table lookup;
-//   * broad phase: the gaps of the 25 link pairs between the two arms at the intervals' reference
-//     instants (the move's mid-time, or any time for a static arm) minus V_A·h_A + V_B·h_B, with h
-//     the farthest the overlap gets from the reference instant; link pairs with a non-negative
-//     bound cannot touch anywhere in the overlap and drop out;
-//   * narrow phase on the remaining link pairs: conservative advancement around the midpoint of a
-//     window [a, b]: with gap g_p at t and relative speed bound V_p, link pair p cannot touch in
-//     [t − g_p/V_p, t + g_p/V_p]; the uncovered sides become new windows, each with the link pairs
-//     that are not yet certified there. Contact is reported when some gap is below
-//     kContactTolerance, so every step certifies at least kContactTolerance / V.
+// Per interval pair (overlap [lo, hi]) of robots whose reach spheres meet:
+//   * both standing still: one table lookup;
+//   * one standing still: the moving arm's mid-time record is a real instant of the pair, so the
+//     25 link-pair gaps there, minus V_l·h (h: how far [lo, hi] gets from the mid-time), dismiss
+//     link pairs that cannot touch over the whole overlap, and serve as the first sample;
+//   * narrow phase (both moving: on all link pairs; such an asynchronous mid-time test, grown by
+//     V·τ/2, hardly ever dismisses a link pair when the robots share a workspace, and skipping it
+//     measured 10 % faster on every generated layout): conservative advancement around the
+//     midpoint t of a window [a, b]: with gap g_p at t and relative speed bound
+//     V_p = V_A,i + V_B,j, link pair p cannot touch in [t − g_p/V_p, t + g_p/V_p]; the uncovered
+//     sides become new windows, each with the link pairs not yet certified there. Contact is
+//     reported when a gap is below kContactTolerance, so every step certifies at least
+//     kContactTolerance / V and the search ends.
 //
-// Speed bounds (per move, per link): the velocity of a point P of the arm is Σ_j θ̇_j z_j × (P − o_j),
-// so |v| ≤ Σ_j |θ̇_j|·dist(P, axis j). For the OPW arm the distances are closed-form functions of
-// θ2 and θ3 (or constants), bounded over the move exactly by the ranges of sin/cos on the joint
-// intervals. A point of a segment moves no faster than the faster of its endpoints, so per link
+// Speed bounds (per move, per link): the velocity of a point P of the arm is Σ_j θ̇_j z_j × (P − o_j).
+// In the frame turned by θ1, joint 1 moves P by θ̇1·(−y, x, 0) while joints 2 and 3 (parallel axes
+// along y) move it within the x–z plane, so |v| ≤ sqrt((θ̇1·|x|)² + (θ̇1·|y| + |v23|)²) + |v456|,
+// with |x| bounded over the move by the ranges of sin on the joint intervals and |v23| by
+// |θ̇2|·c2 + |θ̇2 + θ̇3|·|P − elbow| (shoulder and elbow turning against each other partly cancel).
+// A point of a segment moves no faster than the faster of its endpoints, so per link
 // V_l = max(S_l, S_{l+1}) with S_k the bound of point P_k.
+//
+// The hot path lives in collision_kernel.inc, compiled for three instruction-set levels.
 #include "cellsched/collision.hpp"
 
+#if defined(__x86_64__)
 #include <immintrin.h>
+#define CELLSCHED_X86 1
+#else
+#define CELLSCHED_X86 0
+#endif
 
 #include <algorithm>
 #include <bit>
@@ -161,6 +172,7 @@ struct ArmModel {
   bool yaw_base = false;                   ///< base_r is a turn about z by base_yaw
   double base_yaw = 0;                     ///< folded into θ1 when yaw_base
   double wrist_w[3] = {};                  ///< wrist_to_tcp (for the hot path)
+  bool tcp_on_flange_axis = false;         ///< wrist_w has no x or y part
   std::array<double, kJoints> sign{}, offset{};
   std::array<double, kLinks> radius{};
 
@@ -228,6 +240,8 @@ struct CollisionModel {
   std::vector<std::array<double, kLanes>> lane_reach;
   /// [a·R + b] for a < b: static contact of node pairs [ca·n_compact(b) + cb]; empty = on the fly.
   std::vector<std::vector<std::uint8_t>> static_contact;
+  /// [a·R + b] for a < b: the robots' reach spheres are apart, so they can never touch.
+  std::vector<std::uint8_t> apart;
   int n_robots = 0;
 };
 
@@ -243,7 +257,6 @@ struct ArmMotion {
   double ref_time = 0;                  ///< instant of `ref`
   ArmPoints ref{};                      ///< link points at ref_time (exact when static)
   double ref_error = 0;                 ///< position error of `ref` (float storage)
-
 };
 
 void load_move_bound(const ArmModel& arm, const Problem& problem, int robot, int ca, int cb,
@@ -323,6 +336,7 @@ void load_move_bound(const ArmModel& arm, const Problem& problem, int robot, int
 // ---- Hot path -------------------------------------------------------------------------------
 // collision_kernel.inc is compiled three times: for x86-64-v4 (AVX-512), x86-64-v3 (AVX2, FMA)
 // and the x86-64 baseline (SSE2); the widest level the CPU supports is picked once at run time.
+// (Elsewhere it is compiled once, portably.)
 
 // The eight-lane helpers are internal and always inlined, so their argument ABI is moot.
 #pragma GCC diagnostic ignored "-Wpsabi"
@@ -341,24 +355,43 @@ struct Window {
   std::uint64_t active;
 };
 
+#if CELLSCHED_X86
+// Each kernel level is compiled for its own instruction set, whichever compiler builds it: GCC takes
+// a target pragma, clang a target attribute applied to every function of the region. The feature
+// lists are those of x86-64-v4 and x86-64-v3 less what the kernels have no use for; best_simd_level()
+// tests exactly these features at run time.
+#define CELLSCHED_V3_FEATURES "avx,avx2,fma,bmi,bmi2,popcnt"
+#define CELLSCHED_V4_FEATURES CELLSCHED_V3_FEATURES ",avx512f,avx512dq,avx512vl,avx512bw,avx512cd"
+#define CELLSCHED_PRAGMA(x) _Pragma(#x)
+#if defined(__clang__)
+#define CELLSCHED_TARGET_PUSH(features) \
+  CELLSCHED_PRAGMA(clang attribute push(__attribute__((target(features))), apply_to = function))
+#define CELLSCHED_TARGET_POP _Pragma("clang attribute pop")
+#else
+#define CELLSCHED_TARGET_PUSH(features) _Pragma("GCC push_options") CELLSCHED_PRAGMA(GCC target(features))
+#define CELLSCHED_TARGET_POP _Pragma("GCC pop_options")
+#endif
+
 namespace isa_v4 {
-#pragma GCC push_options
-#pragma GCC target("arch=x86-64-v4")
+CELLSCHED_TARGET_PUSH(CELLSCHED_V4_FEATURES)
 #pragma GCC diagnostic push
+#if defined(__clang__)
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#else
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC 12 on _mm512_undefined_pd()
 #pragma GCC diagnostic ignored "-Wuninitialized"
+#endif
 #define CELLSCHED_SQRT8(v) ((V8)_mm512_sqrt_pd((__m512d)(v)))
 #define CELLSCHED_MASK8(m) static_cast<unsigned>(_mm512_movepi64_mask((__m512i)(m)))
 #include "collision_kernel.inc"
 #undef CELLSCHED_SQRT8
 #undef CELLSCHED_MASK8
 #pragma GCC diagnostic pop
-#pragma GCC pop_options
+CELLSCHED_TARGET_POP
 }  // namespace isa_v4
 
 namespace isa_v3 {
-#pragma GCC push_options
-#pragma GCC target("arch=x86-64-v3")
+CELLSCHED_TARGET_PUSH(CELLSCHED_V3_FEATURES)
 inline V8 sqrt8(V8 v) noexcept {
   alignas(64) double d[8];
   std::memcpy(d, &v, sizeof v);
@@ -378,7 +411,7 @@ inline unsigned mask8(V8i m) noexcept {
 #include "collision_kernel.inc"
 #undef CELLSCHED_SQRT8
 #undef CELLSCHED_MASK8
-#pragma GCC pop_options
+CELLSCHED_TARGET_POP
 }  // namespace isa_v3
 
 namespace isa_base {
@@ -402,6 +435,24 @@ inline unsigned mask8(V8i m) noexcept {
 #undef CELLSCHED_SQRT8
 #undef CELLSCHED_MASK8
 }  // namespace isa_base
+#else   // not x86-64: one portable build of the kernels
+namespace isa_base {
+inline V8 sqrt8(V8 v) noexcept {
+  for (int j = 0; j < 8; ++j) v[j] = std::sqrt(v[j]);
+  return v;
+}
+inline unsigned mask8(V8i m) noexcept {
+  unsigned bits = 0;
+  for (int j = 0; j < 8; ++j) bits |= static_cast<unsigned>(m[j] != 0) << j;
+  return bits;
+}
+#define CELLSCHED_SQRT8(v) sqrt8(v)
+#define CELLSCHED_MASK8(m) mask8(m)
+#include "collision_kernel.inc"
+#undef CELLSCHED_SQRT8
+#undef CELLSCHED_MASK8
+}  // namespace isa_base
+#endif
 
 /// The kernel entry points of one instruction-set level.
 struct Kernels {
@@ -412,17 +463,21 @@ struct Kernels {
 };
 
 const Kernels& kernels(SimdLevel level) {
+  static const Kernels base{isa_base::motions_in_contact, isa_base::static_pair_contact,
+                            isa_base::pair_distances, isa_base::points_at};
+#if CELLSCHED_X86
   static const Kernels v4{isa_v4::motions_in_contact, isa_v4::static_pair_contact,
                           isa_v4::pair_distances, isa_v4::points_at};
   static const Kernels v3{isa_v3::motions_in_contact, isa_v3::static_pair_contact,
                           isa_v3::pair_distances, isa_v3::points_at};
-  static const Kernels base{isa_base::motions_in_contact, isa_base::static_pair_contact,
-                            isa_base::pair_distances, isa_base::points_at};
   switch (level) {
     case SimdLevel::kAvx512: return v4;
     case SimdLevel::kAvx2: return v3;
     case SimdLevel::kBaseline: break;
   }
+#else
+  (void)level;
+#endif
   return base;
 }
 
@@ -430,9 +485,17 @@ const Kernels& kernels(SimdLevel level) {
 
 SimdLevel best_simd_level() noexcept {
   static const SimdLevel level = [] {
+#if CELLSCHED_X86
     __builtin_cpu_init();
-    if (__builtin_cpu_supports("x86-64-v4")) return SimdLevel::kAvx512;
-    if (__builtin_cpu_supports("x86-64-v3")) return SimdLevel::kAvx2;
+    const bool v3 = __builtin_cpu_supports("avx") && __builtin_cpu_supports("avx2") &&
+                    __builtin_cpu_supports("fma") && __builtin_cpu_supports("bmi") &&
+                    __builtin_cpu_supports("bmi2") && __builtin_cpu_supports("popcnt");
+    const bool v4 = v3 && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
+                    __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512bw") &&
+                    __builtin_cpu_supports("avx512cd");
+    if (v4) return SimdLevel::kAvx512;
+    if (v3) return SimdLevel::kAvx2;
+#endif
     return SimdLevel::kBaseline;
   }();
   return level;
@@ -463,6 +526,7 @@ CollisionChecker::CollisionChecker(const Problem& problem, SimdLevel level)
     arm.wrist_to_tcp = Vec3(0, 0, p.c4) + model.tool.translation();
     arm.l5 = arm.wrist_to_tcp.norm();
     arm.l6 = std::hypot(arm.wrist_to_tcp.x(), arm.wrist_to_tcp.y());
+    arm.tcp_on_flange_axis = arm.l6 == 0.0;
     arm.base_r = robot.base.linear();
     arm.base_t = robot.base.translation();
     for (int r = 0; r < 3; ++r) {
@@ -521,6 +585,21 @@ CollisionChecker::CollisionChecker(const Problem& problem, SimdLevel level)
     }
     m.arms.push_back(std::move(arm));
   }
+  // Reach sphere of each arm: centred on P1, holding every link point of every configuration.
+  auto reach_sphere = [&](int r, Vec3& centre) {
+    const ArmModel& arm = m.arms[r];
+    centre = arm.base_r * Vec3(0, 0, arm.c1) + arm.base_t;
+    const double chain = std::hypot(arm.a1, arm.b) + std::abs(arm.c2) + arm.k + arm.l5;
+    return std::max(std::abs(arm.c1), chain) + *std::max_element(arm.radius.begin(), arm.radius.end());
+  };
+  m.apart.assign(static_cast<std::size_t>(m.n_robots) * m.n_robots, 0);
+  for (int a = 0; a < m.n_robots; ++a) {
+    for (int b = a + 1; b < m.n_robots; ++b) {
+      Vec3 ca, cb;
+      const double ra = reach_sphere(a, ca), rb = reach_sphere(b, cb);
+      m.apart[a * m.n_robots + b] = (ca - cb).norm() > ra + rb + m.clearance + kContactTolerance;
+    }
+  }
   m.lane_reach.resize(static_cast<std::size_t>(m.n_robots) * m.n_robots);
   m.static_contact.resize(m.lane_reach.size());
   for (int a = 0; a < m.n_robots; ++a) {
@@ -555,6 +634,7 @@ int CollisionChecker::count(int a, std::span<const TimelineInterval> ta, int b,
     std::swap(ta, tb);
     swapped = true;
   }
+  if (m.apart[a * m.n_robots + b]) return 0;
   const ArmModel& A = m.arms[a];
   const ArmModel& B = m.arms[b];
   const double* reach = m.lane_reach[a * m.n_robots + b].data();

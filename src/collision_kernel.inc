@@ -84,8 +84,8 @@ __attribute__((always_inline)) inline void link_gaps(const ArmPoints& A, const A
     store8(adx, dx), store8(ady, dy), store8(adz, dz), store8(aa, a);
     store8(inv_aa, 1.0 / max8(a, V8{} + kDegenerateSq));
   }
-  for (int i = 0; i < kLinks; ++i) {
-    if (!((rows >> i) & 1u)) continue;
+  for (std::uint32_t rs = rows; rs; rs &= rs - 1) {
+    const int i = std::countr_zero(rs);
     const double px = A.x[i], py = A.y[i], pz = A.z[i];
     const double dx1 = adx[i], dy1 = ady[i], dz1 = adz[i];
     const double a = aa[i], inv_a = inv_aa[i];
@@ -144,10 +144,15 @@ __attribute__((always_inline)) inline void place(const ArmModel& arm, const doub
   px[2] = c[0] * x4 - s[0] * arm.b, py[2] = s[0] * x4 + c[0] * arm.b, pz[2] = pz[1] + arm.k * cp;
   // P5 = P4 + R_0c(θ1, θ23)·R_ce(θ4, θ5, θ6)·w.
   const double wx = arm.wrist_w[0], wy = arm.wrist_w[1], wz = arm.wrist_w[2];
-  const double s4 = s[3], c4 = c[3], s5 = s[4], c5 = c[4], s6 = s[5], c6 = c[5];
-  const double ux = (c4 * c5 * c6 - s4 * s6) * wx + (-c4 * c5 * s6 - s4 * c6) * wy + c4 * s5 * wz;
-  const double uy = (s4 * c5 * c6 + c4 * s6) * wx + (-s4 * c5 * s6 + c4 * c6) * wy + s4 * s5 * wz;
-  const double uz = -s5 * c6 * wx + s5 * s6 * wy + c5 * wz;
+  const double s4 = s[3], c4 = c[3], s5 = s[4], c5 = c[4];
+  // u = R_ce·w; with the TCP on the flange axis (the usual tool) θ6 drops out.
+  double ux = c4 * s5 * wz, uy = s4 * s5 * wz, uz = c5 * wz;
+  if (!arm.tcp_on_flange_axis) {
+    const double s6 = s[5], c6 = c[5];
+    ux += (c4 * c5 * c6 - s4 * s6) * wx + (-c4 * c5 * s6 - s4 * c6) * wy;
+    uy += (s4 * c5 * c6 + c4 * s6) * wx + (-s4 * c5 * s6 + c4 * c6) * wy;
+    uz += -s5 * c6 * wx + s5 * s6 * wy;
+  }
   const double vx = c[0] * c23 * ux - s[0] * uy + c[0] * s23 * uz;
   const double vy = s[0] * c23 * ux + c[0] * uy + s[0] * s23 * uz;
   const double vz = -s23 * ux + c23 * uz;
@@ -227,19 +232,23 @@ bool motions_in_contact(const ArmMotion& A, const ArmMotion& B, const double* re
   const double hb = max2(B.ref_time - lo, hi - B.ref_time);
   const double slack = kDistanceSlack + A.ref_error + B.ref_error;
 
-  // Broad phase at the reference instants: lane (i, j) cannot touch in [lo, hi] when its gap
-  // there exceeds how far link i of A and link j of B can get from their reference positions,
-  // V_A,i·h_A + V_B,j·h_B.
-  link_gaps(A.ref, B.ref, reach, kAllRows, gap);
   alignas(64) double vb_lanes[kRowWidth];
   for (int j = 0; j < kRowWidth; ++j) vb_lanes[j] = B.speed[j < kLinks ? j : 0];
   const V8 vb = load8(vb_lanes);
-  std::uint64_t active = 0;
-  for (int i = 0; i < kLinks; ++i) {
-    const V8 bound = load8(gap + lane(i, 0)) - slack - A.speed[i] * ha - vb * hb;
-    active |= static_cast<std::uint64_t>(CELLSCHED_MASK8(bound < 0.0) & 0x1Fu) << (i * kRowWidth);
-  }
   CELLSCHED_STAT(pairs++);
+  std::uint64_t active = kValidLanes;
+  if (!(A.moving && B.moving)) {
+    // One arm stands still, so the reference positions are those of a real instant: lane (i, j)
+    // cannot touch in [lo, hi] when its gap there exceeds V_A,i·h_A + V_B,j·h_B. (With both arms
+    // moving, the reference instants differ and such a test, grown by V·τ/2, hardly ever
+    // dismisses a lane in cells where the robots share a workspace; the first sample does better.)
+    link_gaps(A.ref, B.ref, reach, kAllRows, gap);
+    active = 0;
+    for (int i = 0; i < kLinks; ++i) {
+      const V8 bound = load8(gap + lane(i, 0)) - slack - A.speed[i] * ha - vb * hb;
+      active |= static_cast<std::uint64_t>(CELLSCHED_MASK8(bound < 0.0) & 0x1Fu) << (i * kRowWidth);
+    }
+  }
   if (!active) {
     CELLSCHED_STAT(broad_out++);
     return false;
@@ -261,6 +270,7 @@ bool motions_in_contact(const ArmMotion& A, const ArmMotion& B, const double* re
   bool reuse_reference = A.moving != B.moving;
   while (top > 0) {
     const Window w = stack[--top];
+    const std::uint32_t rows = active_rows(w.active);
     double t, sample_slack;
     if (reuse_reference) {
       reuse_reference = false;
@@ -271,16 +281,16 @@ bool motions_in_contact(const ArmMotion& A, const ArmMotion& B, const double* re
       t = 0.5 * (w.a + w.b);
       sample_slack = kDistanceSlack;
       motions_at(A, B, t, pa, pb);
-      link_gaps(pa, pb, reach, active_rows(w.active), gap);
+      link_gaps(pa, pb, reach, rows, gap);
     }
     const bool inside = t >= w.a && t <= w.b;
     // Per active row: certified radius of each lane, contact test, smallest radius.
     const V8i lane_bit = {1, 2, 4, 8, 16, 32, 64, 128};
     V8 r_lanes = V8{} + kInf;
     unsigned contact = 0;
-    for (int i = 0; i < kLinks; ++i) {
+    for (std::uint32_t rs = rows; rs; rs &= rs - 1) {
+      const int i = std::countr_zero(rs);
       const unsigned on = (w.active >> (i * kRowWidth)) & 0xFFu;
-      if (!on) continue;
       const V8 g = load8(gap + lane(i, 0));
       const V8 rad = (g - sample_slack) * load8(inv_speed + lane(i, 0));
       store8(radius + lane(i, 0), rad);
@@ -293,12 +303,16 @@ bool motions_in_contact(const ArmMotion& A, const ArmMotion& B, const double* re
     }
     double r_min = r_lanes[0];
     for (int j = 1; j < kRowWidth; ++j) r_min = min2(r_min, r_lanes[j]);
+    if (!inside && !(r_min > 0.0)) {  // a reference instant outside the window that certifies
+      stack[top++] = w;                 // nothing: sample the window as usual
+      continue;
+    }
     const double left_end = min2(t - r_min, w.b), right_start = max2(t + r_min, w.a);
     if (left_end <= w.a && right_start >= w.b) continue;
     std::uint64_t left = 0, right = 0;
-    for (int i = 0; i < kLinks; ++i) {
+    for (std::uint32_t rs = rows; rs; rs &= rs - 1) {
+      const int i = std::countr_zero(rs);
       const unsigned on = (w.active >> (i * kRowWidth)) & 0xFFu;
-      if (!on) continue;
       const V8 rad = load8(radius + lane(i, 0));
       left |= static_cast<std::uint64_t>(on & CELLSCHED_MASK8(t - rad > w.a)) << (i * kRowWidth);
       right |= static_cast<std::uint64_t>(on & CELLSCHED_MASK8(t + rad < w.b)) << (i * kRowWidth);

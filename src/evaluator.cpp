@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 #include "cellsched/collision.hpp"
 
@@ -58,6 +60,12 @@ double BatchEvaluator::objective(double cycle_time, int penalties) const noexcep
 
 Evaluation BatchEvaluator::evaluate(const Chromosome& c) const {
   const int n = problem_.n_tasks();
+  if (problem_.n_robots() != 2)
+    throw std::invalid_argument("evaluate: the paper chromosome needs a cell of two robots");
+  if (c.seq.size() != static_cast<std::size_t>(n) || c.cfg.size() != c.seq.size() ||
+      (n >= 2 && c.split.size() != static_cast<std::size_t>(n - 2)))
+    throw std::invalid_argument("evaluate: chromosome sizes do not match " + std::to_string(n) +
+                                " tasks");
   const int n1 = c.n1();
   const int* seq = c.seq.data();
   const std::uint8_t* cfg = c.cfg.data();

@@ -6,6 +6,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
+#include <new>
+#include <thread>
 #include <cmath>
 #include <cstdlib>
 #include <memory>
@@ -17,6 +20,20 @@
 #include "cellsched/collision.hpp"
 #include "cellsched/evaluator.hpp"
 #include "cellsched/generate.hpp"
+
+/// Heap allocations made by this process (counted by the replaced operator new below).
+std::atomic<long> g_allocations{0};
+
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"  // new and delete below pair malloc/free
+void* operator new(std::size_t size) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(size ? size : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#pragma GCC diagnostic pop
 
 namespace cellsched {
 namespace {
@@ -43,9 +60,11 @@ Chromosome random_chromosome(int n, std::mt19937_64& rng) {
   return c;
 }
 
-/// Tilts the second robot's base a little (about x and y), as a base on a slope would be.
+/// Tilts the second robot's base a little (about x and y), as a base on a slope would be, and
+/// gives it a tool whose TCP is off the flange axis.
 void tilt_second_base(Cell& cell) {
   cell.robots[1].base = cell.robots[1].base * make_pose(Vec3(0.02, -0.01, 0.0), Vec3(0.06, -0.04, 0.0));
+  cell.robots[1].model.tool = make_pose(Vec3(0.03, -0.02, 0.11), Vec3(0.0, 0.2, 0.0));
 }
 
 /// A generated cell with dwell times on some tasks and the given clearance.
@@ -566,6 +585,50 @@ TEST(BatchEvaluator, ChromosomePathAgreesExactlyWithDecodedSchedule) {
     }
   }
   EXPECT_GT(collisions_seen, 0);
+}
+
+TEST(BatchEvaluator, SteadyStateEvaluationAllocatesNothing) {
+  const Problem problem(test_cell(12, 5, "facing", 0.2, 0.0));
+  const BatchEvaluator eval(problem, true);
+  std::mt19937_64 rng(4);
+  std::vector<Chromosome> batch;
+  for (int k = 0; k < 200; ++k) batch.push_back(random_chromosome(12, rng));
+  std::vector<Evaluation> results(batch.size());
+  eval.evaluate(batch, results);  // warms this thread's buffers
+  const long before = g_allocations.load();
+  eval.evaluate(batch, results);
+  EXPECT_EQ(g_allocations.load() - before, 0);
+}
+
+TEST(BatchEvaluator, ConcurrentBatchesAgreeWithOneThread) {
+  const Problem problem(test_cell(10, 6, "side-by-side", 0.2, 0.01));
+  const BatchEvaluator eval(problem, true);
+  std::mt19937_64 rng(8);
+  std::vector<Chromosome> batch;
+  for (int k = 0; k < 300; ++k) batch.push_back(random_chromosome(10, rng));
+  std::vector<Evaluation> expected(batch.size());
+  eval.evaluate(batch, expected);
+  std::vector<std::vector<Evaluation>> got(2, std::vector<Evaluation>(batch.size()));
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 2; ++t)
+    threads.emplace_back([&, t] { eval.evaluate(batch, got[t]); });
+  for (std::thread& th : threads) th.join();
+  for (int t = 0; t < 2; ++t)
+    for (std::size_t k = 0; k < batch.size(); ++k) expect_same(got[t][k], expected[k]);
+}
+
+TEST(BatchEvaluator, RejectsChromosomesOfTheWrongSize) {
+  const Problem problem(generate_cell(5, 2, "facing"));
+  const BatchEvaluator eval(problem, true);
+  std::mt19937_64 rng(3);
+  Chromosome c = random_chromosome(5, rng);
+  EXPECT_NO_THROW(eval.evaluate(c));
+  Chromosome short_seq = c;
+  short_seq.seq.pop_back();
+  EXPECT_THROW(eval.evaluate(short_seq), std::invalid_argument);
+  Chromosome long_split = c;
+  long_split.split.push_back(1);
+  EXPECT_THROW(eval.evaluate(long_split), std::invalid_argument);
 }
 
 TEST(BatchEvaluator, SchedulesAreRetimedFromTheirVisits) {

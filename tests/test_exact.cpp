@@ -408,8 +408,9 @@ TEST(Exact, MatchesBruteForceWithTheRealCollisionModel) {
 }
 
 TEST(Exact, BudgetStopsWithAnHonestBound) {
-  // Every schedule collides: the search cannot finish and must say so.
-  const Problem problem(facing(6, 61));
+  // Every schedule collides: the search cannot finish (N = 8 has far too many schedules to check
+  // in 0.3 s; at N = 6 a fast machine exhausts them all and rightly certifies) and must say so.
+  const Problem problem(facing(8, 61));
   exact::Options o = quiet_options();
   o.budget_s = 0.3;
   o.collisions = [](const Schedule&) { return 1; };

@@ -223,8 +223,13 @@ TEST_F(HostileInput, NlohmannHandlesDeepDocumentsWithoutRecursion) {
   json deep = json::parse(balanced);
   EXPECT_TRUE(deep.is_array());
   deep = nullptr;  // the destructor of the nested arrays must not overflow the stack
-  EXPECT_THROW((void)json::parse(std::string(kDeepNesting, '[')), json::parse_error);
-  // Exactly at the limit is accepted (a nested array where a string belongs: a type error).
+  EXPECT_THROW(
+      {
+        const json unbalanced = json::parse(std::string(kDeepNesting, '['));
+        EXPECT_TRUE(unbalanced.is_discarded());
+      },
+      json::parse_error);
+  // Nesting exactly at the limit parses; one level more is refused.
   const std::string at_limit =
       std::string(io::kMaxJsonDepth, '[') + std::string(io::kMaxJsonDepth, ']');
   EXPECT_NO_THROW((void)io::parse_json_text(at_limit, "limit.json"));
@@ -243,12 +248,12 @@ TEST_F(HostileInput, NumbersOutOfRange) {
     EXPECT_NE(at, std::string::npos) << from;
     return text.replace(at, from.size(), to);
   };
-  for (const std::string& big : {"1e400", "-1e400", "1E+999"}) {
-    const std::string path = write("big.json", with("[0.6,0.0,0.4]", "[" + big + ",0.0,0.4]"));
+  for (const char* big : {"1e400", "-1e400", "1E+999"}) {
+    const std::string path = write("big.json", with("[0.6,0.0,0.4]", "[" + std::string(big) + ",0.0,0.4]"));
     expect_input_error("inspect " + quote(path), {path, "number overflow"});
   }
-  for (const std::string& word : {"NaN", "nan", "Infinity", "-Infinity", "inf"}) {
-    const std::string path = write("nan.json", with("[0.6,0.0,0.4]", "[" + word + ",0.0,0.4]"));
+  for (const char* word : {"NaN", "nan", "Infinity", "-Infinity", "inf"}) {
+    const std::string path = write("nan.json", with("[0.6,0.0,0.4]", "[" + std::string(word) + ",0.0,0.4]"));
     expect_input_error("inspect " + quote(path), {path, "line 1", "syntax error"});
   }
   // A task id beyond int, an integer beyond 64 bits, a fractional id.
@@ -476,13 +481,10 @@ TEST_F(HostileInput, UnwritableOut) {
   const std::string missing_dir = (dir_ / "no" / "such" / "dir" / "out.json").string();
   for (const std::string& out : {std::string("/proc/x/y"), std::string("/proc/cellsched.json"),
                                 missing_dir, dir_.string(), std::string("/dev/null/x")}) {
-    const RunResult g =
-        expect_input_error("generate --points 4 --seed 1 --out " + quote(out), {out, "cannot write"});
-    const RunResult e = expect_input_error(
+    expect_input_error("generate --points 4 --seed 1 --out " + quote(out), {out, "cannot write"});
+    expect_input_error(
         "evaluate " + quote(facing_pumas()) + " " + quote(schedule) + " --out " + quote(out),
         {out, "cannot write"});
-    (void)g;
-    (void)e;
   }
   // Nothing half-written is left behind in a directory that exists.
   for (const auto& entry : fs::directory_iterator(dir_))

@@ -1,9 +1,10 @@
 // Continuous collision checking between the robots' timelines (MODEL.md §3): each robot's cycle
 // [0, T] is a sequence of intervals (dwells, moves, the final rest); a collision is a pair of
 // intervals, one per robot, that overlap for a positive time during which the robots' capsules
-// come closer than the clearance. The fast check sweeps both timelines, dismisses interval pairs by
-// precomputed per-link swept bounds, and certifies the rest by conservative advancement with
-// per-link speed bounds; a dense-sampling oracle serves the tests and benchmarks.
+// come closer than the clearance. The fast check sweeps both timelines and certifies each
+// overlapping interval pair by conservative advancement with per-move, per-link speed bounds
+// (precomputed, with static poses, mid-move poses and the static contact table); a
+// dense-sampling oracle serves the tests and benchmarks.
 #pragma once
 
 #include <array>
@@ -67,8 +68,8 @@ enum class SimdLevel { kBaseline = 0, kAvx2 = 1, kAvx512 = 2 };
 SimdLevel best_simd_level() noexcept;
 
 /// Counts collisions n_coll between the robots of a decoded schedule (MODEL.md §3). Built once
-/// from a Problem (static link capsules per node, per-move speed bounds and swept bounds);
-/// const and thread-safe afterwards.
+/// from a Problem (link points per node, per-move speed bounds and mid-move link points, the
+/// static contact table); const and thread-safe afterwards. Keeps a reference to the Problem.
 class CollisionChecker {
  public:
   explicit CollisionChecker(const Problem& problem);
@@ -115,7 +116,7 @@ struct DenseOverlap {
 struct DenseCollisionResult {
   Timeline timeline_a;                 ///< intervals of the first robot
   Timeline timeline_b;                 ///< intervals of the second robot
-  std::vector<IntervalPair> pairs;     ///< colliding interval pairs, in sweep order
+  std::vector<IntervalPair> pairs;     ///< colliding interval pairs, in (i, j) order
   std::vector<DenseOverlap> overlaps;  ///< every overlapping pair; with extra clearance e' ≥ the
                                        ///< requested one, pair p collides iff min_gap < e'
 };

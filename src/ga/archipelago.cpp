@@ -173,9 +173,8 @@ SearchResult Archipelago::run(const RunControl& control) {
 
   tbb::task_arena arena(threads);
   const Chromosome* seed = seed_ ? &*seed_ : nullptr;
-  arena.execute([&] {
-    tbb::parallel_for(0, k, [&](int i) { islands[i]->initialise(seed, parallel); });
-  });
+  arena.execute(
+      [&] { tbb::parallel_for(0, k, [&](int i) { islands[i]->initialise(seed, parallel); }); });
 
   SearchResult result;
   result.threads = threads;

@@ -160,8 +160,8 @@ BreedingCounts breed(std::span<const Chromosome> population, std::span<const int
   const std::size_t p = parents.size();
   for (std::size_t i = 0; i + 1 < p; i += 2) {
     const BreedingCounts c =
-        breed_pair(population[parents[i]], population[parents[i + 1]], children[i],
-                   children[i + 1], crossover_rate, mutation_rate, inversion_p, rng, scratch);
+        breed_pair(population[parents[i]], population[parents[i + 1]], children[i], children[i + 1],
+                   crossover_rate, mutation_rate, inversion_p, rng, scratch);
     counts.pairs += c.pairs;
     counts.crossovers += c.crossovers;
     counts.mutations += c.mutations;

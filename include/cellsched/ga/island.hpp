@@ -116,7 +116,7 @@ class Island {
 
   std::unordered_map<CacheKey, Evaluation, CacheKeyHash> cache_;
   std::size_t cache_capacity_ = 0;
-  std::vector<CacheKey> keys_;       ///< of the children
+  std::vector<CacheKey> keys_;  ///< of the children
   std::vector<Evaluation*> slots_;
   std::vector<int> pending_;
   std::vector<Chromosome> batch_;

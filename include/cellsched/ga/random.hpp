@@ -26,7 +26,8 @@ class Rng {
   /// streams never overlap in practice.
   static Rng stream(std::uint64_t seed, std::uint64_t index) noexcept;
   /// Generator of item `index` under `key` (e.g. one pair of one generation): seeded by splitmix64
-  /// from a mix of both, so items can be processed in any order, on any thread, with the same draws.
+  /// from a mix of both, so items can be processed in any order, on any thread, with the same
+  /// draws.
   static Rng keyed(std::uint64_t key, std::uint64_t index) noexcept;
 
   /// Next 64 random bits.

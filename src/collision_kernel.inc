@@ -223,10 +223,10 @@ void points_at(const ArmMotion& m, double t, ArmPoints& out) noexcept {
 /// Is there contact between the two arms somewhere in [lo, hi]? (Broad then narrow phase.)
 bool motions_in_contact(const ArmMotion& A, const ArmMotion& B, const double* reach, double lo,
                    double hi) {
+  // Only the rows of a window's active lanes are ever read, and each sample writes those rows
+  // before they are read, so neither array needs clearing.
   alignas(64) double gap[kLanes];
   alignas(64) double radius[kLanes];
-  std::memset(gap, 0, sizeof gap);
-  std::memset(radius, 0, sizeof radius);
   alignas(64) double inv_speed[kLanes];
   const double ha = max2(A.ref_time - lo, hi - A.ref_time);
   const double hb = max2(B.ref_time - lo, hi - B.ref_time);

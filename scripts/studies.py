@@ -1,10 +1,13 @@
 #!/usr/bin/env python3
-"""The studies of docs/studies.md: Table 1 (compare), the timing study and the island study.
+"""The studies of docs/studies.md: Table 1 (compare), the timing study, the island study and the
+pagmo2 peer.
 
-Python 3 standard library only. Called by scripts/compare.sh, scripts/timing_study.sh and
-scripts/island_study.sh (which build the CLI first); run directly as
+Python 3 standard library only. Called by scripts/compare.sh, scripts/timing_study.sh,
+scripts/island_study.sh and scripts/peer_study.sh (which build the CLI first); run directly as
 
-    scripts/studies.py {compare|timing|island} --cli build/cellsched [--quick] [--jobs J]
+    scripts/studies.py {compare|timing|island|peer} --cli build/cellsched [--quick] [--jobs J]
+
+(`peer` runs build/bench/peer_pagmo, next to the CLI's build/bench/, which prints its own table.)
 
 Every run's raw figures go to a CSV under out/studies/; the summary table replaces this study's
 section of docs/studies.md (between `<!-- study:NAME begin/end -->` markers, other sections kept).
@@ -544,15 +547,46 @@ def convergence(work: Path, mode: str, k: int, topo: str, seeds: list[int]):
 
 # ----------------------------------------------------------------------------- main
 
+# ----------------------------------------------------------------------------- pagmo2 peer
+
+def study_peer(a: argparse.Namespace) -> None:
+    peer = Path(a.cli).parent / "bench" / "peer_pagmo"
+    if not peer.exists():
+        raise SystemExit(f"studies: {peer} is missing: install libpagmo-dev (scripts/setup.sh) "
+                         "and rebuild")
+    raw = a.out_dir / "peer_pagmo.json"
+    a.out_dir.mkdir(parents=True, exist_ok=True)
+    args = ["--points", "18", "--cell-seed", "1", "--islands", "4", "--population", "150",
+            "--generations", "100", "--seeds", "20", "--threads", str(a.threads), "--sga", "both",
+            "--count-repeats"]
+    if a.quick:
+        args = ["--points", "10", "--islands", "2", "--population", "40", "--generations", "20",
+                "--seeds", "3", "--threads", str(a.threads), "--sga", "both", "--count-repeats"]
+    cmd = [str(peer), *args, "--json", str(raw)]
+    p = subprocess.run(cmd, stdout=subprocess.PIPE)
+    if p.returncode != 0:
+        raise RunError(f"{' '.join(cmd)} exited with {p.returncode}")
+    shown = "build/bench/peer_pagmo " + " ".join(args)
+    body = (f"## Peer: pagmo2\n\nMade by `{command_line('peer_study.sh', a.quick)}` on {stamp()}, "
+            f"which runs `{shown}`. Both sides get the same cell, evaluator, island count, "
+            "population, generations, ring migration and threads; every run is timed on its own "
+            "(wall and process CPU time). *Members* are the schedules a search assessed: for "
+            "cellsched its evaluator calls plus its cache hits, for pagmo its fitness calls (pagmo "
+            "has no cache, so they are all evaluator calls). The last column is the share of "
+            "(pagmo run, cellsched run) pairs in which the pagmo run ends with the lower E.\n\n"
+            + p.stdout.decode() + f"\nRaw figures: `out/studies/{raw.name}`.\n")
+    update_doc(Path(a.doc), "peer", body)
+
+
 def main() -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("study", choices=["compare", "timing", "island"])
+    p.add_argument("study", choices=["compare", "timing", "island", "peer"])
     p.add_argument("--cli", required=True, help="path of the cellsched binary")
     p.add_argument("--quick", action="store_true", help="few cells and seeds, for smoke testing")
     p.add_argument("--jobs", type=int, default=None,
                    help="runs at a time (default: 2 for compare, 1 for timing and island)")
     p.add_argument("--threads", type=int, default=min(2, os.cpu_count() or 1),
-                   help="solver threads per run (island study)")
+                   help="solver threads per run (island study, peer)")
     p.add_argument("--out-dir", type=Path, default=ROOT / "out" / "studies")
     p.add_argument("--doc", type=Path, default=ROOT / "docs" / "studies.md")
     a = p.parse_args()
@@ -560,7 +594,8 @@ def main() -> int:
     if a.jobs is None:
         a.jobs = min(2, os.cpu_count() or 1) if a.study == "compare" else 1
     start = time.perf_counter()
-    {"compare": study_compare, "timing": study_timing, "island": study_island}[a.study](a)
+    {"compare": study_compare, "timing": study_timing, "island": study_island,
+     "peer": study_peer}[a.study](a)
     print(f"studies: {a.study} took {time.perf_counter() - start:.0f} s", file=sys.stderr)
     return 0
 

@@ -1,23 +1,24 @@
 // `cellsched solve CONFIG`: the paper's GA on the island model (MODEL.md §6) and the result file
 // (§8). Options override the config's `search` block; progress goes to stderr through spdlog.
 // SIGINT/SIGTERM stop the search at the next generation boundary; the best-so-far result is then
-// written with status "interrupted" and the process exits with code 130.
+// written with status "interrupted" and the process exits with code 130. Long runs: --checkpoint
+// writes the whole search state (MODEL.md §9) at epoch boundaries and on those signals, --resume
+// continues it, and --out holds the best schedule so far (status "running") from the first epoch.
 #include <atomic>
-#include <cerrno>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
 
-#include <unistd.h>
 
 #include <CLI/CLI.hpp>
 #include <spdlog/sinks/stdout_color_sinks.h>
@@ -25,6 +26,8 @@
 
 #include "cellsched/evaluator.hpp"
 #include "cellsched/ga/archipelago.hpp"
+#include "cellsched/ga/state.hpp"
+#include "cellsched/io/checkpoint.hpp"
 #include "cellsched/io/files.hpp"
 #include "cellsched/io/result.hpp"
 #include "cellsched/problem.hpp"
@@ -75,6 +78,9 @@ class StopSignals {
 struct SolveOptions {
   std::string config;
   std::string out;
+  std::string checkpoint;
+  double checkpoint_every_s = 60;
+  std::string resume;
   std::string seed_from;
   std::string history_csv;
   std::string log_level = "info";
@@ -178,7 +184,7 @@ double remaining_s(const ga::EpochReport& e, double time_limit_s) {
 }
 
 nlohmann::json search_json(const ga::ArchipelagoOptions& a, const ga::SearchResult& r,
-                           const SolveOptions& o) {
+                           const std::string& seeded_from) {
   const double total = static_cast<double>(r.evaluations + r.cache_hits);
   return {
       {"solver", "ga"},
@@ -190,7 +196,7 @@ nlohmann::json search_json(const ga::ArchipelagoOptions& a, const ga::SearchResu
       {"crossover_rate", a.ga.crossover_rate},
       {"mutation_rate", a.ga.mutation_rate},
       {"seeding_fraction", a.ga.seeding_fraction},
-      {"seeded_from", o.seed_from.empty() ? nlohmann::json(nullptr) : nlohmann::json(o.seed_from)},
+      {"seeded_from", seeded_from.empty() ? nlohmann::json(nullptr) : nlohmann::json(seeded_from)},
       {"migration_interval", a.migration_interval},
       {"migrants", a.migrants},
       {"topology", std::string(ga::to_string(a.topology))},
@@ -239,28 +245,18 @@ std::string history_csv(const ga::SearchResult& r) {
   return csv.str();
 }
 
-/// Writes text through a temporary file in the same directory renamed over `path`.
-void write_text_atomically(const std::string& path, const std::string& text) {
-  const std::filesystem::path target(path);
-  const std::filesystem::path tmp = target.parent_path() / ("." + target.filename().string() +
-                                                            ".tmp." + std::to_string(::getpid()));
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    f << text;
-    f.flush();
-    if (!f) {
-      const std::string why = std::strerror(errno);
-      std::error_code ec;
-      std::filesystem::remove(tmp, ec);
-      throw io::InputError(path + ": cannot write: " + why);
-    }
-  }
+/// Refuses, before the search starts, an output path whose directory is missing or that names a
+/// directory (a write can still fail later, e.g. on a full disk: that is reported then).
+void require_writable(const std::string& path, const char* option) {
+  namespace fs = std::filesystem;
+  const fs::path target(path);
+  const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
   std::error_code ec;
-  std::filesystem::rename(tmp, target, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    throw io::InputError(path + ": cannot write: " + ec.message());
-  }
+  if (fs::is_directory(target, ec))
+    throw io::InputError(std::string(option) + ": " + path + ": is a directory");
+  if (!fs::is_directory(dir, ec))
+    throw io::InputError(std::string(option) + ": " + path + ": the directory " + dir.string() +
+                         " does not exist");
 }
 
 /// "5 lun → 6 run → 8 rdn → 5" with task ids.
@@ -282,6 +278,8 @@ std::string tour_text(const Problem& problem, int robot, const RobotTour& tour) 
 }
 
 void run_solve(const SolveOptions& o) {
+  if (!(o.checkpoint_every_s >= 0) || !std::isfinite(o.checkpoint_every_s))
+    throw io::InputError("--checkpoint-every: must be a number of seconds, 0 or more");
   const auto log = make_logger(o);
   const Cell cell = read_cell(o.config);
   const Problem problem(cell);
@@ -314,10 +312,58 @@ void run_solve(const SolveOptions& o) {
     throw search_error(e.what(), o);
   }
 
-  log->info("solve {}: {} tasks, preset {}, {} island(s) × {} members, {} generations, seed {}{}",
+  // Resuming: the checkpoint must be of this cell and these settings; its state must fit them.
+  std::string seeded_from = o.seed_from;
+  if (!o.resume.empty()) {
+    io::Checkpoint checkpoint = io::load_checkpoint(o.resume, cell, archipelago->settings());
+    try {
+      archipelago->restore(checkpoint.state);
+    } catch (const ga::state::StateError& e) {
+      throw io::InputError(o.resume + ": /state" + e.what());
+    }
+    seeded_from = checkpoint.seeded_from;
+  }
+  // Checkpoints go to --checkpoint, or back to the file resumed from.
+  const std::string checkpoint_path = o.checkpoint.empty() ? o.resume : o.checkpoint;
+  if (!checkpoint_path.empty()) require_writable(checkpoint_path, "--checkpoint");
+  if (!o.out.empty()) require_writable(o.out, "--out");
+
+  log->info("solve {}: {} tasks, preset {}, {} island(s) × {} members, {} generations, seed {}{}{}",
             o.config, problem.n_tasks(), options.preset, options.islands, options.ga.population,
             options.stopping.generations, options.seed,
-            seed ? ", seeded from " + o.seed_from : std::string());
+            seed ? ", seeded from " + o.seed_from : std::string(),
+            o.resume.empty() ? std::string() : ", resumed from " + o.resume);
+
+  // The best schedule so far goes to --out (status "running") whenever it improves, so that a
+  // run killed at any moment leaves it behind; a failed write is reported and the search goes on.
+  double best_written = std::numeric_limits<double>::infinity();
+  bool any_written = false;
+  const auto write_best_so_far = [&](const ga::EpochReport& e) {
+    if (o.out.empty() || (any_written && !(e.best->objective < best_written))) return;
+    ga::SearchResult so_far;
+    so_far.best = *e.best_chromosome;
+    so_far.best_evaluation = *e.best;
+    so_far.status = ga::Status::completed;  // replaced by "running" below
+    so_far.generations = e.generation;
+    so_far.evaluations = e.evaluations;
+    so_far.cache_hits = e.cache_hits;
+    so_far.threads = ga::resolve_threads(options.threads);
+    so_far.wall_time_s = e.elapsed_s;
+    const Schedule schedule = decode(problem, so_far.best);
+    io::ResultInfo info;
+    info.status = "running";
+    info.search = search_json(options, so_far, seeded_from);
+    info.search["status"] = "running";
+    info.search.erase("best_island");
+    info.search.erase("best_generation");
+    try {
+      io::write_json_atomically(o.out, io::result_to_json(problem, schedule, *e.best, info));
+      best_written = e.best->objective;
+      any_written = true;
+    } catch (const io::InputError& error) {
+      log->warn("best so far not saved: {}", error.what());
+    }
+  };
 
   ga::RunControl control;
   control.interrupt = &g_interrupt;
@@ -336,7 +382,28 @@ void run_solve(const SolveOptions& o) {
         e.generation, e.generations, e.best->objective, e.best->cycle_time, e.best->collisions,
         rate, total > 0 ? 100.0 * e.cache_hits / total : 0.0, duration_text(e.elapsed_s),
         duration_text(remaining_s(e, options.stopping.time_limit_s)));
+    write_best_so_far(e);
   };
+  // A resumed run takes its first checkpoint at its first epoch boundary.
+  double last_checkpoint_s = 0;
+  if (!checkpoint_path.empty()) {
+    control.checkpoint_due = [&](double elapsed_s) {
+      if (elapsed_s - last_checkpoint_s < o.checkpoint_every_s) return false;
+      last_checkpoint_s = elapsed_s;
+      return true;
+    };
+    control.on_checkpoint = [&](const nlohmann::json& state) {
+      try {
+        const nlohmann::json doc =
+            io::checkpoint_to_json(cell, archipelago->settings(), seeded_from, state);
+        io::write_text_atomically(checkpoint_path, doc.dump() + "\n");
+        log->debug("checkpoint at generation {} written to {}", state.value("done", 0),
+                    checkpoint_path);
+      } catch (const io::InputError& error) {
+        log->warn("checkpoint not saved (the search goes on): {}", error.what());
+      }
+    };
+  }
 
   ga::SearchResult result;
   {
@@ -352,17 +419,20 @@ void run_solve(const SolveOptions& o) {
 
   io::ResultInfo info;
   info.status = std::string(ga::to_string(result.status));
-  info.search = search_json(options, result, o);
+  info.search = search_json(options, result, seeded_from);
   info.history = history_json(result);
   const nlohmann::json out = io::result_to_json(problem, schedule, evaluation, info);
   const std::string csv = o.history_csv.empty() ? std::string() : history_csv(result);
 
-  if (!o.history_csv.empty()) write_text_atomically(o.history_csv, csv);
+  if (!o.history_csv.empty()) io::write_text_atomically(o.history_csv, csv);
   if (o.out.empty()) {
     print_json(out);
   } else {
     io::write_json_atomically(o.out, out);
   }
+  if (result.status == ga::Status::interrupted && !checkpoint_path.empty())
+    log->info("search state saved in {}; continue with --resume {}", checkpoint_path,
+              checkpoint_path);
 
   const double total = static_cast<double>(result.evaluations + result.cache_hits);
   log->info("{} after {} generations in {}: E {:.4f}, T {:.3f} s, {} collisions, {} unreachable",
@@ -422,6 +492,14 @@ void register_solve(CLI::App& app) {
       sub->add_option("--target", opts->target, "Stop once the best E ≤ this (0 = none)"));
   add("stall_generations", sub->add_option("--stall", opts->stall,
                                            "Stop after this many generations without improvement"));
+  sub->add_option("--checkpoint", opts->checkpoint,
+                  "Save the whole search state to this file (atomically) at epoch boundaries, at "
+                  "most every --checkpoint-every seconds, and on SIGINT/SIGTERM");
+  sub->add_option("--checkpoint-every", opts->checkpoint_every_s,
+                  "Seconds between checkpoints (taken at the next epoch boundary; 0 = every epoch)");
+  sub->add_option("--resume", opts->resume,
+                  "Continue the run saved in this checkpoint (same config and search options; the "
+                  "thread count may differ); checkpoints go back to it unless --checkpoint is given");
   sub->add_option("--seed-from", opts->seed_from,
                   "Seed 10 % (seeding_fraction) of each initial population from this result");
   sub->add_option("--history", opts->history_csv, "Also write the per-generation history as CSV");

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <limits>
 #include <memory>
 #include <stdexcept>
 
@@ -137,8 +138,102 @@ Archipelago::Archipelago(const BatchEvaluator& evaluator, const ArchipelagoOptio
                                 std::to_string(problem.n_tasks()) + " tasks");
 }
 
+namespace {
+
+state::Json history_row_state(const GenerationRecord& g) {
+  state::Json island_best = state::Json::array(), island_mean = state::Json::array();
+  for (double v : g.island_best) island_best.push_back(state::real(v));
+  for (double v : g.island_mean) island_mean.push_back(state::real(v));
+  return {{"generation", g.generation},   {"evaluations", g.evaluations},
+          {"cache_hits", g.cache_hits},   {"best", state::real(g.best)},
+          {"mean", state::real(g.mean)},  {"island_best", std::move(island_best)},
+          {"island_mean", std::move(island_mean)}};
+}
+
+GenerationRecord history_row(const state::Reader& r, int generation, int islands) {
+  constexpr std::int64_t kMaxCount = std::numeric_limits<std::int64_t>::max();
+  GenerationRecord g;
+  g.generation = r.at("generation").int_in(generation, generation);
+  g.evaluations = r.at("evaluations").integer(0, kMaxCount);
+  g.cache_hits = r.at("cache_hits").integer(0, kMaxCount);
+  g.best = r.at("best").real();
+  g.mean = r.at("mean").real();
+  const state::Reader best = r.at("island_best"), mean = r.at("island_mean");
+  best.expect_size(static_cast<std::size_t>(islands));
+  mean.expect_size(static_cast<std::size_t>(islands));
+  for (std::size_t i = 0; i < static_cast<std::size_t>(islands); ++i) {
+    g.island_best.push_back(best.at(i).real());
+    g.island_mean.push_back(mean.at(i).real());
+  }
+  return g;
+}
+
+}  // namespace
+
+state::Json Archipelago::settings() const {
+  const ArchipelagoOptions& o = options_;
+  return {{"preset", o.preset},
+          {"seed", state::word(o.seed)},
+          {"population", o.ga.population},
+          {"crossover_rate", state::real(o.ga.crossover_rate)},
+          {"mutation_rate", state::real(o.ga.mutation_rate)},
+          {"seeding_fraction", state::real(o.ga.seeding_fraction)},
+          {"islands", o.islands},
+          {"migration_interval", o.migration_interval},
+          {"migrants", o.migrants},
+          {"topology", std::string(to_string(o.topology))},
+          {"generations", o.stopping.generations},
+          {"time_limit_s", state::real(o.stopping.time_limit_s)},
+          {"target", state::real(o.stopping.target)},
+          {"stall_generations", o.stopping.stall_generations},
+          {"seed_chromosome", seed_ ? state::chromosome(*seed_) : state::Json(nullptr)}};
+}
+
+void Archipelago::restore(const state::Json& j) {
+  const state::Reader r(j);
+  const int k = options_.islands;
+  const int budget = options_.stopping.generations;
+  auto restored = std::make_unique<Restored>(Restored{{}, {}, GenerationStop(options_.stopping)});
+  restored->done = r.at("done").int_in(0, budget);
+  restored->epoch_end = r.at("epoch_end").int_in(restored->done, budget);
+  restored->elapsed_s = r.at("elapsed_s").real();
+  if (!(restored->elapsed_s >= 0)) r.at("elapsed_s").fail("expected a time of 0 s or more");
+  restored->stop.restore_state(r.at("stop"));
+
+  const state::Reader history = r.at("history");
+  history.expect_size(static_cast<std::size_t>(restored->done) + 1);
+  for (int g = 0; g <= restored->done; ++g)
+    restored->history.push_back(history_row(history.at(static_cast<std::size_t>(g)), g, k));
+
+  const state::Reader islands = r.at("islands");
+  islands.expect_size(static_cast<std::size_t>(k));
+  for (int i = 0; i < k; ++i) {
+    const state::Reader ri = islands.at(static_cast<std::size_t>(i));
+    auto island = std::make_unique<Island>(evaluator_, options_.ga, Rng(0));
+    island->restore_state(ri);
+    if (island->generation() < restored->done || island->generation() > restored->epoch_end)
+      ri.at("generation").fail("expected a generation in [" + std::to_string(restored->done) +
+                               ", " + std::to_string(restored->epoch_end) + "] (the epoch)");
+    // Its log holds exactly the generations not yet merged into the history.
+    const std::vector<IslandGeneration> pending = island->take_log(island->generation());
+    if (static_cast<int>(pending.size()) != island->generation() - restored->done)
+      ri.at("log").fail("expected the " + std::to_string(island->generation() - restored->done) +
+                        " generations after " + std::to_string(restored->done));
+    island->restore_state(ri);  // puts the log back
+    if (island->oldest_improvement() > restored->done)
+      ri.at("improvements").fail("expected the best as of generation " +
+                                 std::to_string(restored->done) + " first");
+    restored->islands.push_back(std::move(island));
+  }
+  restored_ = std::move(restored);
+}
+
 SearchResult Archipelago::run(const RunControl& control) {
-  const Clock::time_point t0 = Clock::now();
+  // A resumed run's clock starts where the interrupted one stopped.
+  const double elapsed_before = restored_ ? restored_->elapsed_s : 0.0;
+  const Clock::time_point t0 =
+      Clock::now() - std::chrono::duration_cast<Clock::duration>(
+                         std::chrono::duration<double>(elapsed_before));
   const int k = options_.islands;
   // More threads than cores cannot run at once (TBB would only warn); the arena gets the cores.
   const int threads = std::min(resolve_threads(options_.threads), resolve_threads(0));
@@ -146,12 +241,6 @@ SearchResult Archipelago::run(const RunControl& control) {
   // Breeding and evaluation are spread over the arena whenever it has several threads: a lone
   // island (or fewer islands than threads) needs it; with more, idle threads help the slowest.
   const bool parallel = threads > 1;
-
-  std::vector<std::unique_ptr<Island>> islands;
-  islands.reserve(static_cast<std::size_t>(k));
-  for (int i = 0; i < k; ++i)
-    islands.push_back(std::make_unique<Island>(
-        evaluator_, options_.ga, Rng::stream(options_.seed, static_cast<std::uint64_t>(i))));
 
   std::atomic<bool> stop_flag{false};
   const auto deadline = t0 + std::chrono::duration_cast<Clock::duration>(
@@ -166,28 +255,40 @@ SearchResult Archipelago::run(const RunControl& control) {
     }
     return false;
   };
-  const auto flagged_status = [&]() {
-    return control.interrupt && control.interrupt->load() ? Status::interrupted
-                                                          : Status::time_limit;
-  };
+  const auto interrupted = [&]() { return control.interrupt && control.interrupt->load(); };
 
   tbb::task_arena arena(threads);
-  const Chromosome* seed = seed_ ? &*seed_ : nullptr;
-  arena.execute(
-      [&] { tbb::parallel_for(0, k, [&](int i) { islands[i]->initialise(seed, parallel); }); });
-
   SearchResult result;
   result.threads = threads;
   GenerationStop generation_stop(rules);
   std::optional<Status> status;
-  int done = 0;  // generations completed by every island and merged into the history
+  int done = 0;       // generations completed by every island and merged into the history
+  int epoch_end = 0;  // generation every island reaches before the next migration
+  std::vector<std::unique_ptr<Island>> islands;
+  const bool resumed = restored_ != nullptr;
+  if (resumed) {
+    islands = std::move(restored_->islands);
+    result.history = std::move(restored_->history);
+    generation_stop = restored_->stop;
+    done = restored_->done;
+    epoch_end = restored_->epoch_end;
+    restored_.reset();
+  } else {
+    islands.reserve(static_cast<std::size_t>(k));
+    for (int i = 0; i < k; ++i)
+      islands.push_back(std::make_unique<Island>(
+          evaluator_, options_.ga, Rng::stream(options_.seed, static_cast<std::uint64_t>(i))));
+    const Chromosome* seed = seed_ ? &*seed_ : nullptr;
+    arena.execute(
+        [&] { tbb::parallel_for(0, k, [&](int i) { islands[i]->initialise(seed, parallel); }); });
+  }
 
   // Merges the islands' logs of generations first…last (all islands reached `last`) into the
   // history, applying the deterministic stopping rules after each; returns the generation a rule
   // stopped at, if any.
   const auto merge = [&](int first, int last) -> std::optional<int> {
     std::vector<std::vector<IslandGeneration>> logs(static_cast<std::size_t>(k));
-    for (int i = 0; i < k; ++i) logs[i] = islands[i]->take_log();
+    for (int i = 0; i < k; ++i) logs[i] = islands[i]->take_log(last);
     for (int g = first; g <= last; ++g) {
       GenerationRecord row;
       row.generation = g;
@@ -215,12 +316,27 @@ SearchResult Archipelago::run(const RunControl& control) {
     EpochReport r;
     r.generation = last.generation;
     r.generations = rules.generations;
-    r.best =
-        &islands[best_island_at(islands, last.generation)]->best_at(last.generation).evaluation;
+    const Improvement& best = islands[best_island_at(islands, last.generation)]->best_at(last.generation);
+    r.best = &best.evaluation;
+    r.best_chromosome = &best.chromosome;
     r.evaluations = last.evaluations;
     r.cache_hits = last.cache_hits;
     r.elapsed_s = seconds_since(t0);
     control.on_epoch(r);
+  };
+
+  // The whole state between two steps of the loop below (see restore).
+  const auto checkpoint = [&]() {
+    if (!control.on_checkpoint) return;
+    state::Json history = state::Json::array(), island_states = state::Json::array();
+    for (const GenerationRecord& g : result.history) history.push_back(history_row_state(g));
+    for (const auto& island : islands) island_states.push_back(island->save_state());
+    control.on_checkpoint({{"done", done},
+                           {"epoch_end", epoch_end},
+                           {"elapsed_s", state::real(seconds_since(t0))},
+                           {"stop", generation_stop.save_state()},
+                           {"history", std::move(history)},
+                           {"islands", std::move(island_states)}});
   };
 
   const auto migration_sources_of = migration_sources(options_.topology, k);
@@ -248,18 +364,23 @@ SearchResult Archipelago::run(const RunControl& control) {
   };
 
   int stopped_at = 0;
-  if (auto g = merge(0, 0)) stopped_at = *g;
+  if (!resumed) {
+    if (auto g = merge(0, 0)) stopped_at = *g;
+    epoch_end = std::min(options_.migration_interval, rules.generations);
+  }
   report();
   bool by_flag = false;
+  // Each pass: evolve every island to epoch_end, merge, migrate, take a checkpoint if due. A state
+  // saved at the top of the loop, or after the merge when the flag stopped it (islands may then
+  // stand anywhere in the epoch, migration still to come), resumes at the top.
   while (!status) {
     if (should_stop()) {
       by_flag = true;
       break;
     }
-    const int steps = std::min(options_.migration_interval, rules.generations - done);
     arena.execute([&] {
       tbb::parallel_for(0, k, [&](int i) {
-        for (int s = 0; s < steps && !should_stop(); ++s) islands[i]->evolve(parallel);
+        while (islands[i]->generation() < epoch_end && !should_stop()) islands[i]->evolve(parallel);
       });
     });
     int completed = islands[0]->generation();
@@ -279,12 +400,15 @@ SearchResult Archipelago::run(const RunControl& control) {
     }
     for (auto& island : islands) island->forget_improvements_before(done);
     if (options_.topology != Topology::none) migrate();
+    epoch_end = std::min(done + options_.migration_interval, rules.generations);
+    if (control.checkpoint_due && control.checkpoint_due(seconds_since(t0))) checkpoint();
   }
 
   int best_i = 0;
   if (by_flag) {
+    status = interrupted() ? Status::interrupted : Status::time_limit;
+    if (*status == Status::interrupted) checkpoint();
     // Best-so-far over everything evaluated, also past the last generation all islands completed.
-    status = flagged_status();
     stopped_at = done;
     best_i = best_island_overall(islands);
     const Improvement& b = islands[best_i]->best();

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <stdexcept>
 #include <string_view>
@@ -221,9 +222,11 @@ void Island::forget_improvements_before(int g) {
                       improvements_.begin() + static_cast<std::ptrdiff_t>(keep));
 }
 
-std::vector<IslandGeneration> Island::take_log() {
-  std::vector<IslandGeneration> out;
-  out.swap(log_);
+std::vector<IslandGeneration> Island::take_log(int through) {
+  const auto end = std::find_if(log_.begin(), log_.end(),
+                                [&](const IslandGeneration& g) { return g.generation > through; });
+  std::vector<IslandGeneration> out(log_.begin(), end);
+  log_.erase(log_.begin(), end);
   return out;
 }
 
@@ -283,6 +286,88 @@ int Island::receive(std::span<const Chromosome> immigrants, std::span<const Eval
     ++taken;
   }
   return taken;
+}
+
+state::Json Island::save_state() const {
+  state::Json members = state::Json::array(), evaluations = state::Json::array(),
+              improvements = state::Json::array(), log = state::Json::array();
+  for (const Chromosome& c : population_) members.push_back(state::chromosome(c));
+  for (const Evaluation& e : evaluations_) evaluations.push_back(state::evaluation(e));
+  for (const Improvement& i : improvements_)
+    improvements.push_back({{"generation", i.generation},
+                            {"chromosome", state::chromosome(i.chromosome)},
+                            {"evaluation", state::evaluation(i.evaluation)}});
+  for (const IslandGeneration& g : log_)
+    log.push_back({{"generation", g.generation},
+                   {"best", state::real(g.best)},
+                   {"mean", state::real(g.mean)},
+                   {"evaluations", g.evaluations},
+                   {"cache_hits", g.cache_hits}});
+  return {{"rng", state::rng(rng_)},
+          {"generation", generation_},
+          {"members", std::move(members)},
+          {"evaluations", std::move(evaluations)},
+          {"evaluations_done", evaluations_done_},
+          {"cache_hits", cache_hits_},
+          {"improvements", std::move(improvements)},
+          {"log", std::move(log)}};
+}
+
+void Island::restore_state(const state::Reader& r) {
+  constexpr std::int64_t kMaxCount = std::numeric_limits<std::int64_t>::max();
+  constexpr int kMaxGeneration = std::numeric_limits<int>::max();
+  const Rng rng = r.at("rng").rng();
+  const int generation = r.at("generation").int_in(0, kMaxGeneration);
+  const auto p = static_cast<std::size_t>(parameters_.population);
+  const state::Reader members = r.at("members"), evaluations = r.at("evaluations");
+  members.expect_size(p);
+  evaluations.expect_size(p);
+  std::vector<Chromosome> population(p);
+  std::vector<Evaluation> population_evaluations(p);
+  for (std::size_t i = 0; i < p; ++i) {
+    population[i] = members.at(i).chromosome(n_tasks_);
+    population_evaluations[i] = evaluations.at(i).evaluation();
+  }
+  const std::int64_t done = r.at("evaluations_done").integer(0, kMaxCount);
+  const std::int64_t hits = r.at("cache_hits").integer(0, kMaxCount);
+
+  const state::Reader ri = r.at("improvements");
+  if (ri.size() == 0) ri.fail("expected at least one improvement (the initial best)");
+  std::vector<Improvement> improvements;
+  for (std::size_t i = 0; i < ri.size(); ++i) {
+    const state::Reader e = ri.at(i);
+    Improvement imp;
+    imp.generation = e.at("generation").int_in(improvements.empty() ? 0 : improvements.back().generation, generation);
+    imp.chromosome = e.at("chromosome").chromosome(n_tasks_);
+    imp.evaluation = e.at("evaluation").evaluation();
+    if (!improvements.empty() && !(imp.evaluation.objective < improvements.back().evaluation.objective))
+      e.at("evaluation").fail("an improvement must have a smaller objective than the one before");
+    improvements.push_back(std::move(imp));
+  }
+
+  const state::Reader rl = r.at("log");
+  std::vector<IslandGeneration> log;
+  for (std::size_t i = 0; i < rl.size(); ++i) {
+    const state::Reader e = rl.at(i);
+    IslandGeneration g;
+    const int expected = generation - static_cast<int>(rl.size() - 1 - i);
+    g.generation = e.at("generation").int_in(expected, expected);
+    g.best = e.at("best").real();
+    g.mean = e.at("mean").real();
+    g.evaluations = e.at("evaluations").integer(0, done);
+    g.cache_hits = e.at("cache_hits").integer(0, hits);
+    log.push_back(g);
+  }
+
+  rng_ = rng;
+  generation_ = generation;
+  population_ = std::move(population);
+  evaluations_ = std::move(population_evaluations);
+  evaluations_done_ = done;
+  cache_hits_ = hits;
+  improvements_ = std::move(improvements);
+  log_ = std::move(log);
+  cache_.clear();
 }
 
 }  // namespace cellsched::ga

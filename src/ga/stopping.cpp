@@ -1,5 +1,7 @@
 #include "cellsched/ga/stopping.hpp"
 
+#include <limits>
+
 namespace cellsched::ga {
 
 std::string_view to_string(Status s) noexcept {
@@ -29,6 +31,21 @@ std::optional<Status> GenerationStop::after_generation(int g, double best) noexc
     return Status::stalled;
   if (g >= rules_.generations) return Status::completed;
   return std::nullopt;
+}
+
+state::Json GenerationStop::save_state() const {
+  return {{"best", state::real(best_)},
+          {"last_improvement", last_improvement_},
+          {"started", started_}};
+}
+
+void GenerationStop::restore_state(const state::Reader& r) {
+  const double best = r.at("best").real();
+  const int last = r.at("last_improvement").int_in(0, std::numeric_limits<int>::max());
+  const bool started = r.at("started").boolean();
+  best_ = best;
+  last_improvement_ = last;
+  started_ = started;
 }
 
 }  // namespace cellsched::ga

@@ -245,9 +245,13 @@ nlohmann::json parse_json_text(const std::string& text, const std::string& sourc
 }
 
 void write_json_atomically(const std::string& path, const nlohmann::json& j) {
-  if (path.empty()) throw InputError("cannot write the file: empty path");
   // Invalid UTF-8 in a string (e.g. a name taken from a file name) becomes U+FFFD, not a throw.
-  const std::string text = j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
+  write_text_atomically(path,
+                        j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
+}
+
+void write_text_atomically(const std::string& path, const std::string& text) {
+  if (path.empty()) throw InputError("cannot write the file: empty path");
 
   const fs::path target(path);
   const std::string name = target.filename().string();

@@ -20,8 +20,8 @@ namespace {
 using nlohmann::json;
 
 constexpr double kRadToDeg = 180.0 / std::numbers::pi;
-constexpr std::array<std::string_view, 5> kStatuses = {"completed", "time_limit", "target_reached",
-                                                       "stalled", "interrupted"};
+constexpr std::array<std::string_view, 6> kStatuses = {
+    "completed", "time_limit", "target_reached", "stalled", "interrupted", "running"};
 /// Missing tasks named in one message before "…".
 constexpr std::size_t kMaxMissingListed = 10;
 

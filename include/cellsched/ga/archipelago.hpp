@@ -7,6 +7,7 @@
 #include <atomic>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -14,6 +15,7 @@
 #include "cellsched/cell.hpp"
 #include "cellsched/evaluator.hpp"
 #include "cellsched/ga/island.hpp"
+#include "cellsched/ga/state.hpp"
 #include "cellsched/ga/stopping.hpp"
 #include "cellsched/ga/topology.hpp"
 
@@ -62,6 +64,7 @@ struct EpochReport {
   int generation = 0;                ///< generations completed
   int generations = 0;               ///< the generation budget
   const Evaluation* best = nullptr;  ///< best-ever evaluation
+  const Chromosome* best_chromosome = nullptr;  ///< its chromosome
   std::int64_t evaluations = 0;
   std::int64_t cache_hits = 0;
   double elapsed_s = 0.0;
@@ -73,6 +76,12 @@ struct RunControl {
   const std::atomic<bool>* interrupt = nullptr;
   /// Called on the calling thread after the initial populations and after each epoch.
   std::function<void(const EpochReport&)> on_epoch;
+  /// Asked at each epoch boundary (after migration) with the elapsed seconds of the run, resumed
+  /// parts included: true when a checkpoint should be taken there.
+  std::function<bool(double elapsed_s)> checkpoint_due;
+  /// Receives the whole search state (Archipelago::restore reads it back) at the boundaries where
+  /// checkpoint_due said so, and once more when the search stops by `interrupt`.
+  std::function<void(const state::Json& state)> on_checkpoint;
 };
 
 /// The outcome of a run.
@@ -98,15 +107,37 @@ class Archipelago {
   Archipelago(const BatchEvaluator& evaluator, const ArchipelagoOptions& options,
               std::optional<Chromosome> seed = std::nullopt);
 
-  /// Runs the search to its first stopping rule.
+  /// Continues from a state that RunControl::on_checkpoint received from a run with the same
+  /// problem and options (the caller checks that; `threads` may differ): the next run() makes
+  /// exactly the draws the interrupted run would have made next, so its result is the one the
+  /// uninterrupted run gives, except evaluator and cache counts (the cache starts empty) and wall
+  /// time. Elapsed time is carried over (it counts against time_limit_s). Throws state::StateError
+  /// "/json/pointer: what" for a state that does not fit these options, changing nothing.
+  void restore(const state::Json& state);
+
+  /// Runs the search to its first stopping rule (from the restored state, if any).
   SearchResult run(const RunControl& control = {});
 
   const ArchipelagoOptions& options() const noexcept { return options_; }
+  /// Everything that decides the result, exactly: the options except `threads`, and the seed
+  /// chromosome (or null). Two runs with equal settings (and problem) give the same result.
+  state::Json settings() const;
 
  private:
+  /// A state given to restore(), for the next run().
+  struct Restored {
+    std::vector<std::unique_ptr<Island>> islands;
+    std::vector<GenerationRecord> history;
+    GenerationStop stop;
+    int done = 0;       ///< generations merged into the history
+    int epoch_end = 0;  ///< generation the islands evolve to before the next migration
+    double elapsed_s = 0.0;
+  };
+
   const BatchEvaluator& evaluator_;
   ArchipelagoOptions options_;
   std::optional<Chromosome> seed_;
+  std::unique_ptr<Restored> restored_;
 };
 
 }  // namespace cellsched::ga

@@ -12,6 +12,7 @@
 #include "cellsched/evaluator.hpp"
 #include "cellsched/ga/operators.hpp"
 #include "cellsched/ga/random.hpp"
+#include "cellsched/ga/state.hpp"
 
 namespace cellsched::ga {
 
@@ -66,8 +67,10 @@ class Island {
   const Improvement& best_at(int g) const noexcept;
   /// Drops improvements older than the best-ever as of generation g.
   void forget_improvements_before(int g);
-  /// Per-generation statistics not yet taken by take_log().
-  std::vector<IslandGeneration> take_log();
+  /// Per-generation statistics of generations up to `through` not yet taken; later ones stay.
+  std::vector<IslandGeneration> take_log(int through);
+  /// Generation of the oldest improvement kept (see forget_improvements_before).
+  int oldest_improvement() const noexcept { return improvements_.front().generation; }
 
   std::int64_t evaluation_count() const noexcept { return evaluations_done_; }
   std::int64_t cache_hits() const noexcept { return cache_hits_; }
@@ -81,6 +84,15 @@ class Island {
 
   Rng& rng() noexcept { return rng_; }
   const GaParameters& parameters() const noexcept { return parameters_; }
+
+  /// Every mutable member that a later generation depends on (random stream, generation,
+  /// population and evaluations, counters, improvements, the log not yet taken), exactly (MODEL.md
+  /// §9). The evaluation cache is left out: it only saves evaluator calls.
+  state::Json save_state() const;
+  /// Replaces this island's state by one save_state wrote for the same parameters and problem;
+  /// the cache starts empty. Throws state::StateError naming the JSON pointer of a bad value and
+  /// leaves the island unchanged then.
+  void restore_state(const state::Reader& r);
 
  private:
   /// Cache key: N1 and the decoded (task, configuration) visits, so chromosomes that decode to the
@@ -102,6 +114,9 @@ class Island {
   void evaluate_children(bool parallel);
   void record();
 
+  // State (save_state/restore_state cover each of these): rng_, generation_, population_,
+  // evaluations_, evaluations_done_, cache_hits_, improvements_, log_. A member added here must be
+  // added there too. Everything else is fixed by the constructor, scratch or the cache.
   const BatchEvaluator& evaluator_;
   GaParameters parameters_;
   Rng rng_;

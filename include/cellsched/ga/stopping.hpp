@@ -5,6 +5,8 @@
 #include <optional>
 #include <string_view>
 
+#include "cellsched/ga/state.hpp"
+
 namespace cellsched::ga {
 
 /// Why a search ended.
@@ -37,6 +39,9 @@ class GenerationStop {
   std::optional<Status> after_generation(int g, double best) noexcept;
   /// Generation of the last strict improvement of the best objective.
   int last_improvement() const noexcept { return last_improvement_; }
+  /// The rule's progress (not the rules themselves), exactly; restore throws state::StateError.
+  state::Json save_state() const;
+  void restore_state(const state::Reader& r);
 
  private:
   StoppingRules rules_;

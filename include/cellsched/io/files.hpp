@@ -40,5 +40,7 @@ nlohmann::json parse_json_text(const std::string& text, const std::string& sourc
 /// over `path`. Throws InputError naming the path when it cannot be written; the temporary file is
 /// removed on every failure.
 void write_json_atomically(const std::string& path, const nlohmann::json& j);
+/// The same for any text, written as given.
+void write_text_atomically(const std::string& path, const std::string& text);
 
 }  // namespace cellsched::io

@@ -19,7 +19,7 @@ inline constexpr double kJointsMatchToleranceDeg = 1e-4;
 /// What the solver adds to a result besides the schedule and its evaluation.
 struct ResultInfo {
   std::string status =
-      "completed";  ///< completed | time_limit | target_reached | stalled | interrupted
+      "completed";  ///< completed | time_limit | target_reached | stalled | interrupted | running
   nlohmann::json search = nlohmann::json::object();  ///< {"solver": …, statistics}
   nlohmann::json history = nullptr;  ///< array of per-generation records, or null (left out)
 };

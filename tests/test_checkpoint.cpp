@@ -168,6 +168,34 @@ TEST(Checkpoint, ResumingAfterAnInterruptAnywhereGivesTheUninterruptedRun) {
             << " island states inside an epoch\n";
 }
 
+TEST(Checkpoint, ElapsedTimeCarriesOverIntoTheTimeLimit) {
+  std::optional<json> state;
+  ga::RunControl control;
+  control.checkpoint_due = [](double) { return true; };
+  control.on_checkpoint = [&](const json& s) {
+    if (!state) state = s;
+  };
+  ga::Archipelago(small_evaluator(), small_options(1)).run(control);
+  ASSERT_TRUE(state);
+  // As if the first part had run for 1000 s: a limit of 500 s is already spent, one of 2000 s not.
+  (*state)["elapsed_s"] = ga::state::real(1000.0);
+  ga::ArchipelagoOptions o = small_options(1);
+  o.stopping.time_limit_s = 500;
+  ga::Archipelago spent(small_evaluator(), o);
+  spent.restore(*state);
+  const ga::SearchResult r = spent.run();
+  EXPECT_EQ(r.status, ga::Status::time_limit);
+  EXPECT_EQ(r.generations, (*state)["done"].get<int>());
+  EXPECT_GE(r.wall_time_s, 1000.0);
+  o.stopping.time_limit_s = 2000;
+  ga::Archipelago left(small_evaluator(), o);
+  left.restore(*state);
+  const ga::SearchResult r2 = left.run();
+  EXPECT_EQ(r2.status, ga::Status::completed);
+  EXPECT_GE(r2.wall_time_s, 1000.0);
+  EXPECT_LT(r2.wall_time_s, 2000.0);
+}
+
 TEST(Checkpoint, IslandStateRoundTripsExactly) {
   ga::Island island(small_evaluator(), ga::GaParameters{12, 0.75, 0.05, 0.1}, ga::Rng(3));
   island.initialise(nullptr, false);

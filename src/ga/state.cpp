@@ -222,7 +222,9 @@ Chromosome Reader::chromosome(int n_tasks) const {
 Evaluation Reader::evaluation() const {
   Evaluation e;
   e.objective = at("objective").real();
+  if (!(e.objective >= 0)) at("objective").fail("expected an objective of 0 or more");
   e.cycle_time = at("cycle_time").real();
+  if (!(e.cycle_time >= 0)) at("cycle_time").fail("expected a cycle time of 0 s or more");
   const Reader robots = at("robot_cycle_time");
   robots.expect_size(2);
   e.robot_cycle_time = {robots.at(std::size_t{0}).real(), robots.at(std::size_t{1}).real()};

@@ -337,7 +337,7 @@ std::string joined(const std::vector<std::string>& args) {
   return s;
 }
 
-TEST_F(CheckpointCli, SigintWritesTheCheckpointAndResumingGivesTheUninterruptedResult) {
+TEST_F(CheckpointCli, SigintOrSigtermWritesTheCheckpointAndResumingGivesTheUninterruptedResult) {
   const std::string config = config_path("paper_case1.json");
   const CliRun whole = cli("solve '" + config + "'" + joined(kLongArgs) +
                            " --threads 1 --quiet --out '" + file("whole.json").string() + "'");
@@ -355,13 +355,14 @@ TEST_F(CheckpointCli, SigintWritesTheCheckpointAndResumingGivesTheUninterruptedR
       args.insert(args.end(), kLongArgs.begin(), kLongArgs.end());
       args.insert(args.end(), {"--threads", threads, "--out", out.string(), "--checkpoint",
                                ckpt.string()});
+      const int sig = std::string(threads) == "1" ? SIGINT : SIGTERM;
       const pid_t pid = spawn(args);
       std::this_thread::sleep_for(std::chrono::duration<double>(share * wall));
-      ::kill(pid, SIGINT);
+      ::kill(pid, sig);
       const int code = wait_for(pid);
       // Finished first on this machine, or signalled before the handler was installed.
-      if (code == 0 || code == -SIGINT) continue;
-      ASSERT_EQ(code, 130) << "SIGINT after " << share * wall << " s";
+      if (code == 0 || code == -sig) continue;
+      ASSERT_EQ(code, 130) << "signal " << sig << " after " << share * wall << " s";
       ASSERT_TRUE(fs::exists(ckpt)) << "an interrupted run writes its checkpoint";
       ++resumed;
       EXPECT_EQ(json::parse(slurp(out))["status"], "interrupted");

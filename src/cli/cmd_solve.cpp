@@ -5,6 +5,7 @@
 // writes the whole search state (MODEL.md §9) at epoch boundaries and on those signals, --resume
 // continues it, and --out holds the best schedule so far (status "running") from the first epoch.
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -394,11 +395,15 @@ void run_solve(const SolveOptions& o) {
     };
     control.on_checkpoint = [&](const nlohmann::json& state) {
       try {
+        const auto t0 = std::chrono::steady_clock::now();
         const nlohmann::json doc =
             io::checkpoint_to_json(cell, archipelago->settings(), seeded_from, state);
-        io::write_text_atomically(checkpoint_path, doc.dump() + "\n");
-        log->debug("checkpoint at generation {} written to {}", state.value("done", 0),
-                    checkpoint_path);
+        const std::string text = doc.dump() + "\n";
+        io::write_text_atomically(checkpoint_path, text);
+        log->debug("checkpoint at generation {} written to {} ({} bytes, {:.1f} ms)",
+                   state.value("done", 0), checkpoint_path, text.size(),
+                   std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+                       .count());
       } catch (const io::InputError& error) {
         log->warn("checkpoint not saved (the search goes on): {}", error.what());
       }

@@ -168,6 +168,21 @@ TEST(Checkpoint, ResumingAfterAnInterruptAnywhereGivesTheUninterruptedRun) {
             << " island states inside an epoch\n";
 }
 
+TEST(Checkpoint, ImprovementsReachTheCallerBestFirstLastEqualsTheResult) {
+  for (int threads : {1, 2}) {
+    std::vector<double> offered;
+    ga::RunControl control;
+    control.on_improvement = [&](const ga::Improvement& i) {
+      offered.push_back(i.evaluation.objective);  // one call at a time: no lock needed here
+    };
+    const ga::SearchResult r =
+        ga::Archipelago(small_evaluator(), small_options(threads)).run(control);
+    ASSERT_FALSE(offered.empty());
+    for (std::size_t i = 1; i < offered.size(); ++i) EXPECT_LT(offered[i], offered[i - 1]);
+    EXPECT_EQ(offered.back(), r.best_evaluation.objective);
+  }
+}
+
 TEST(Checkpoint, ElapsedTimeCarriesOverIntoTheTimeLimit) {
   std::optional<json> state;
   ga::RunControl control;

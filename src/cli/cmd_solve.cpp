@@ -15,6 +15,7 @@
 #include <iostream>
 #include <limits>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -44,6 +45,9 @@ constexpr int kExitInterrupted = 130;
 
 /// Least time between two progress lines at the info level (every epoch shows at debug level).
 constexpr double kProgressInterval_s = 0.5;
+
+/// Least time between two best-so-far writes from the islands (epoch boundaries write regardless).
+constexpr double kMinBestWriteInterval_s = 0.2;
 
 /// Set by the signal handler, read by the islands at generation boundaries.
 std::atomic<bool> g_interrupt{false};
@@ -335,32 +339,40 @@ void run_solve(const SolveOptions& o) {
             seed ? ", seeded from " + o.seed_from : std::string(),
             o.resume.empty() ? std::string() : ", resumed from " + o.resume);
 
-  // The best schedule so far goes to --out (status "running") whenever it improves, so that a
-  // run killed at any moment leaves it behind; a failed write is reported and the search goes on.
+  // The best schedule so far goes to --out (status "running") when it improves: from the island
+  // that found it (at most every kMinBestWriteInterval_s) and at each epoch boundary where the
+  // file is behind, so that a run killed at any moment leaves it behind. A failed write is
+  // reported and the search goes on.
+  std::mutex best_mutex;
   double best_written = std::numeric_limits<double>::infinity();
   bool any_written = false;
-  const auto write_best_so_far = [&](const ga::EpochReport& e) {
-    if (o.out.empty() || (any_written && !(e.best->objective < best_written))) return;
+  const auto run_start = std::chrono::steady_clock::now();
+  double last_best_write_s = -kMinBestWriteInterval_s;
+  const auto write_best_so_far = [&](const Chromosome& c, const Evaluation& e, int generation,
+                                     bool rate_limited) {
+    if (o.out.empty()) return;
+    const std::lock_guard<std::mutex> lock(best_mutex);
+    if (any_written && !(e.objective < best_written)) return;
+    const double now_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - run_start).count();
+    if (rate_limited && now_s - last_best_write_s < kMinBestWriteInterval_s) return;
     ga::SearchResult so_far;
-    so_far.best = *e.best_chromosome;
-    so_far.best_evaluation = *e.best;
     so_far.status = ga::Status::completed;  // replaced by "running" below
-    so_far.generations = e.generation;
-    so_far.evaluations = e.evaluations;
-    so_far.cache_hits = e.cache_hits;
-    so_far.threads = ga::resolve_threads(options.threads);
-    so_far.wall_time_s = e.elapsed_s;
-    const Schedule schedule = decode(problem, so_far.best);
+    so_far.best_generation = generation;
+    const Schedule schedule = decode(problem, c);
     io::ResultInfo info;
     info.status = "running";
     info.search = search_json(options, so_far, seeded_from);
     info.search["status"] = "running";
-    info.search.erase("best_island");
-    info.search.erase("best_generation");
+    // Counters and times of a running search are not known on the island's thread.
+    for (const char* key : {"threads", "generations", "evaluations", "cache_hits", "best_island",
+                            "wall_time_s", "members_per_s"})
+      info.search.erase(key);
     try {
-      io::write_json_atomically(o.out, io::result_to_json(problem, schedule, *e.best, info));
-      best_written = e.best->objective;
+      io::write_json_atomically(o.out, io::result_to_json(problem, schedule, e, info));
+      best_written = e.objective;
       any_written = true;
+      last_best_write_s = now_s;
     } catch (const io::InputError& error) {
       log->warn("best so far not saved: {}", error.what());
     }
@@ -383,7 +395,10 @@ void run_solve(const SolveOptions& o) {
         e.generation, e.generations, e.best->objective, e.best->cycle_time, e.best->collisions,
         rate, total > 0 ? 100.0 * e.cache_hits / total : 0.0, duration_text(e.elapsed_s),
         duration_text(remaining_s(e, options.stopping.time_limit_s)));
-    write_best_so_far(e);
+    write_best_so_far(*e.best_chromosome, *e.best, e.generation, false);
+  };
+  control.on_improvement = [&](const ga::Improvement& i) {
+    write_best_so_far(i.chromosome, i.evaluation, i.generation, true);
   };
   // A resumed run takes its first checkpoint at its first epoch boundary.
   double last_checkpoint_s = 0;

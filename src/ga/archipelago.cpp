@@ -4,6 +4,7 @@
 #include <chrono>
 #include <limits>
 #include <memory>
+#include <mutex>
 #include <stdexcept>
 
 #include <tbb/info.h>
@@ -363,6 +364,18 @@ SearchResult Archipelago::run(const RunControl& control) {
     }
   };
 
+  // Bests for RunControl::on_improvement, from the islands' threads.
+  std::mutex improvement_mutex;
+  double offered_best = std::numeric_limits<double>::infinity();
+  const auto offer_improvement = [&](const Island& island) {
+    if (!control.on_improvement) return;
+    const std::lock_guard<std::mutex> lock(improvement_mutex);
+    const Improvement& best = island.best();
+    if (!(best.evaluation.objective < offered_best)) return;
+    offered_best = best.evaluation.objective;
+    control.on_improvement(best);
+  };
+
   int stopped_at = 0;
   if (!resumed) {
     if (auto g = merge(0, 0)) stopped_at = *g;
@@ -380,7 +393,10 @@ SearchResult Archipelago::run(const RunControl& control) {
     }
     arena.execute([&] {
       tbb::parallel_for(0, k, [&](int i) {
-        while (islands[i]->generation() < epoch_end && !should_stop()) islands[i]->evolve(parallel);
+        while (islands[i]->generation() < epoch_end && !should_stop()) {
+          islands[i]->evolve(parallel);
+          offer_improvement(*islands[i]);
+        }
       });
     });
     int completed = islands[0]->generation();

@@ -76,6 +76,10 @@ struct RunControl {
   const std::atomic<bool>* interrupt = nullptr;
   /// Called on the calling thread after the initial populations and after each epoch.
   std::function<void(const EpochReport&)> on_epoch;
+  /// Called when an island's best-ever beats every best passed here before in this run, on that
+  /// island's thread, one call at a time (for best-so-far files). Which intermediate bests are
+  /// passed depends on timing; the search itself does not.
+  std::function<void(const Improvement&)> on_improvement;
   /// Asked at each epoch boundary (after migration) with the elapsed seconds of the run, resumed
   /// parts included: true when a checkpoint should be taken there.
   std::function<bool(double elapsed_s)> checkpoint_due;

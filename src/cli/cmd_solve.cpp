@@ -250,18 +250,14 @@ std::string history_csv(const ga::SearchResult& r) {
   return csv.str();
 }
 
-/// Refuses, before the search starts, an output path whose directory is missing or that names a
-/// directory (a write can still fail later, e.g. on a full disk: that is reported then).
+/// Refuses, before the search starts, an output path that cannot be written (a write can still
+/// fail later, e.g. on a full disk: that is reported then).
 void require_writable(const std::string& path, const char* option) {
-  namespace fs = std::filesystem;
-  const fs::path target(path);
-  const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
-  std::error_code ec;
-  if (fs::is_directory(target, ec))
-    throw io::InputError(std::string(option) + ": " + path + ": is a directory");
-  if (!fs::is_directory(dir, ec))
-    throw io::InputError(std::string(option) + ": " + path + ": the directory " + dir.string() +
-                         " does not exist");
+  try {
+    io::check_writable_path(path);
+  } catch (const io::InputError& e) {
+    throw io::InputError(std::string(option) + ": " + e.what());
+  }
 }
 
 /// "5 lun → 6 run → 8 rdn → 5" with task ids.

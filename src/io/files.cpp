@@ -250,9 +250,8 @@ void write_json_atomically(const std::string& path, const nlohmann::json& j) {
                         j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
 }
 
-void write_text_atomically(const std::string& path, const std::string& text) {
+void check_writable_path(const std::string& path) {
   if (path.empty()) throw InputError("cannot write the file: empty path");
-
   const fs::path target(path);
   const std::string name = target.filename().string();
   if (name.empty() || name == "." || name == "..") cannot_write(path, "not a file name");
@@ -262,6 +261,13 @@ void write_text_atomically(const std::string& path, const std::string& text) {
     cannot_write(path, "the directory " + dir.string() +
                            (fs::exists(dir, ec) ? " is not a directory" : " does not exist"));
   if (fs::is_directory(target, ec)) cannot_write(path, "it is a directory");
+}
+
+void write_text_atomically(const std::string& path, const std::string& text) {
+  check_writable_path(path);
+  const fs::path target(path);
+  const std::string name = target.filename().string();
+  const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
 
   // A fresh name in the same directory (so rename is atomic); mode 0666 less the umask.
   static std::atomic<unsigned long> counter{0};

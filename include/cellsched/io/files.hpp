@@ -42,5 +42,8 @@ nlohmann::json parse_json_text(const std::string& text, const std::string& sourc
 void write_json_atomically(const std::string& path, const nlohmann::json& j);
 /// The same for any text, written as given.
 void write_text_atomically(const std::string& path, const std::string& text);
+/// The checks write_text_atomically makes before writing (a file name whose directory exists and
+/// that is no directory itself), for refusing a path before a long computation. Throws InputError.
+void check_writable_path(const std::string& path);
 
 }  // namespace cellsched::io

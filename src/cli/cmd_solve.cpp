@@ -46,9 +46,6 @@ constexpr int kExitInterrupted = 130;
 /// Least time between two progress lines at the info level (every epoch shows at debug level).
 constexpr double kProgressInterval_s = 0.5;
 
-/// Least time between two best-so-far writes from the islands (epoch boundaries write regardless).
-constexpr double kMinBestWriteInterval_s = 0.2;
-
 /// Set by the signal handler, read by the islands at generation boundaries.
 std::atomic<bool> g_interrupt{false};
 static_assert(std::atomic<bool>::is_always_lock_free, "the signal handler needs a lock-free flag");
@@ -336,22 +333,17 @@ void run_solve(const SolveOptions& o) {
             o.resume.empty() ? std::string() : ", resumed from " + o.resume);
 
   // The best schedule so far goes to --out (status "running") when it improves: from the island
-  // that found it (at most every kMinBestWriteInterval_s) and at each epoch boundary where the
-  // file is behind, so that a run killed at any moment leaves it behind. A failed write is
+  // that found it, before that island goes on (an island improving on a best that another island
+  // already wrote writes nothing), so that a run killed at any moment leaves the best found so
+  // far. Epoch boundaries write too where the file is behind (after a failed write). A failed write is
   // reported and the search goes on.
   std::mutex best_mutex;
   double best_written = std::numeric_limits<double>::infinity();
   bool any_written = false;
-  const auto run_start = std::chrono::steady_clock::now();
-  double last_best_write_s = -kMinBestWriteInterval_s;
-  const auto write_best_so_far = [&](const Chromosome& c, const Evaluation& e, int generation,
-                                     bool rate_limited) {
+  const auto write_best_so_far = [&](const Chromosome& c, const Evaluation& e, int generation) {
     if (o.out.empty()) return;
     const std::lock_guard<std::mutex> lock(best_mutex);
     if (any_written && !(e.objective < best_written)) return;
-    const double now_s =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - run_start).count();
-    if (rate_limited && now_s - last_best_write_s < kMinBestWriteInterval_s) return;
     ga::SearchResult so_far;
     so_far.status = ga::Status::completed;  // replaced by "running" below
     so_far.best_generation = generation;
@@ -368,7 +360,6 @@ void run_solve(const SolveOptions& o) {
       io::write_json_atomically(o.out, io::result_to_json(problem, schedule, e, info));
       best_written = e.objective;
       any_written = true;
-      last_best_write_s = now_s;
     } catch (const io::InputError& error) {
       log->warn("best so far not saved: {}", error.what());
     }
@@ -391,10 +382,10 @@ void run_solve(const SolveOptions& o) {
         e.generation, e.generations, e.best->objective, e.best->cycle_time, e.best->collisions,
         rate, total > 0 ? 100.0 * e.cache_hits / total : 0.0, duration_text(e.elapsed_s),
         duration_text(remaining_s(e, options.stopping.time_limit_s)));
-    write_best_so_far(*e.best_chromosome, *e.best, e.generation, false);
+    write_best_so_far(*e.best_chromosome, *e.best, e.generation);
   };
   control.on_improvement = [&](const ga::Improvement& i) {
-    write_best_so_far(i.chromosome, i.evaluation, i.generation, true);
+    write_best_so_far(i.chromosome, i.evaluation, i.generation);
   };
   // A resumed run takes its first checkpoint at its first epoch boundary.
   double last_checkpoint_s = 0;

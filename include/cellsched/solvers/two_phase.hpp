@@ -10,6 +10,7 @@
 #include <span>
 #include <vector>
 
+#include "cellsched/config_choice.hpp"
 #include "cellsched/evaluator.hpp"
 #include "cellsched/problem.hpp"
 #include "cellsched/schedule.hpp"
@@ -28,11 +29,9 @@ struct CartesianPlan {
   double longest() const noexcept { return std::max(length[0], length[1]); }
 };
 
-/// Phase 2 result for one robot: the configuration of every visit and the cycle time t_β.
-struct ConfigPlan {
-  std::vector<int> configs;                ///< configs[i] for order[i]
-  double cycle_time = 0;                   ///< t_β (s), dwell included
-};
+/// Phase 2 for one robot (shared with the memetic decoder, config_choice.hpp).
+using cellsched::ConfigPlan;
+using cellsched::choose_configs;
 
 /// Closed Euclidean tour length through the task positions in this order (0 for one task).
 double tour_length(const Problem& problem, std::span<const int> order);
@@ -45,10 +44,6 @@ CartesianPlan plan_cartesian(const Problem& problem);
 CartesianPlan plan_cartesian_exact(const Problem& problem);
 /// Phase 1 heuristic (any N).
 CartesianPlan plan_cartesian_heuristic(const Problem& problem);
-/// Phase 2 for one robot and a fixed closed order of reachable tasks: least cycle time over all
-/// configuration choices (layered shortest path, one pass per start configuration).
-ConfigPlan choose_configs(const Problem& problem, int robot, std::span<const int> order);
-
 /// The two-phase schedule (times filled in).
 Schedule schedule(const Problem& problem);
 /// Phase 2 for a given phase-1 plan: configurations chosen per robot; tasks a robot cannot reach

@@ -1,0 +1,24 @@
+// Exact configuration choice for a fixed tour (MODEL.md §7, two-phase phase 2; the memetic
+// decoder): the least cycle time over every choice of one valid configuration per visit is a
+// shortest path over the layered graph of configurations, one pass per start configuration since
+// the tour is closed.
+#pragma once
+
+#include <span>
+#include <vector>
+
+#include "cellsched/problem.hpp"
+
+namespace cellsched {
+
+/// The configuration of every visit of one robot's tour and the cycle time t_β they give.
+struct ConfigPlan {
+  std::vector<int> configs;  ///< configs[i] for order[i]
+  double cycle_time = 0;     ///< t_β (s), dwell included
+};
+
+/// Least cycle time of robot `robot` over all configuration choices for the closed visiting order
+/// `order` of tasks it reaches (std::invalid_argument for a task it cannot reach). O(m·8·8·8).
+ConfigPlan choose_configs(const Problem& problem, int robot, std::span<const int> order);
+
+}  // namespace cellsched

@@ -534,6 +534,21 @@ TEST_F(ConfigTest, CollisionAndSearchRanges) {
   EXPECT_HAS(error_of([](json& j) { j["search"] = {{"stall_generations", -1}}; }),
              "/search/stall_generations");
   EXPECT_HAS(error_of([](json& j) { j["search"] = {{"generations", -1}}; }), "/search/generations");
+  EXPECT_HAS(error_of([](json& j) { j["search"] = {{"island_presets", json::array()}}; }),
+             "/search/island_presets: expected at least one preset name");
+  EXPECT_HAS(error_of([](json& j) { j["search"] = {{"island_presets", {"paper", 3}}}; }),
+             "/search/island_presets/1: expected a string");
+}
+
+TEST_F(ConfigTest, MemeticPresetSetsItsDefaultsAndGivenFieldsWin) {
+  json j = good_config();
+  j["search"] = {{"population", 40}, {"preset", "memetic"}, {"island_presets", {"paper", "memetic"}}};
+  const Cell cell = io::parse_cell(j, "memetic.json");
+  EXPECT_EQ(cell.search.preset, "memetic");
+  EXPECT_EQ(cell.search.population, 40) << "given in the config";
+  EXPECT_EQ(cell.search.generations, 150) << "the memetic default";
+  EXPECT_EQ(cell.search.crossover_rate, 1.0);
+  EXPECT_EQ(cell.search.island_presets, (std::vector<std::string>{"paper", "memetic"}));
 }
 
 TEST_F(ConfigTest, TaskNoRobotCanReach) {

@@ -193,6 +193,58 @@ TEST_F(SolveCli, ByteIdenticalForOneTwoAndEightThreads) {
   EXPECT_NE(one["history"][0]["mean"], other["history"][0]["mean"]);
 }
 
+TEST_F(SolveCli, MemeticAndMixedPresetsByteIdenticalForOneTwoAndEightThreads) {
+  for (const std::string presets : {"--preset memetic", "--preset memetic --island-presets paper,memetic"}) {
+    const std::string args = quoted(config_path("paper_case3.json")) + " " + presets +
+                             " --islands 3 --population 10 --generations 6 --migration-interval 3 "
+                             "--migrants 3 --seed 4 --quiet --threads ";
+    const json one = solve(args + "1", "m_one.json");
+    const json two = solve(args + "2", "m_two.json");
+    const json eight = solve(args + "8", "m_eight.json");
+    EXPECT_EQ(without_timing(one), without_timing(two)) << presets;
+    EXPECT_EQ(without_timing(one), without_timing(eight)) << presets;
+    EXPECT_EQ(one["search"]["preset"], "memetic");
+    EXPECT_GT(one["search"]["local_search"]["accepted"].get<long long>(), 0);
+  }
+  const json mixed = solve(quoted(config_path("paper_case1.json")) +
+                               " --island-presets paper,memetic --islands 2 --population 10 "
+                               "--generations 3 --quiet",
+                           "mixed.json");
+  EXPECT_EQ(mixed["search"]["island_presets"], json({"paper", "memetic"}));
+}
+
+TEST_F(SolveCli, MemeticFromTheConfigAndWithEveryStoppingRule) {
+  json cell = json::parse(slurp(config_path("paper_case1.json")));
+  cell["search"] = {{"preset", "memetic"}, {"generations", 5}};
+  const fs::path config = file("memetic_cell.json");
+  std::ofstream(config) << cell.dump();
+  const json r = solve(quoted(config.string()) + " --quiet", "from_config.json");
+  EXPECT_EQ(r["search"]["preset"], "memetic");
+  EXPECT_EQ(r["search"]["population"], 25) << "the preset's default population";
+  EXPECT_EQ(r["search"]["generations"], 5) << "a field given in the config wins over the preset";
+  // Stopping rules and seeding work as for the paper preset.
+  const json target = solve(quoted(config_path("paper_case1.json")) +
+                                " --preset memetic --target 100 --quiet",
+                            "target.json");
+  EXPECT_EQ(target["status"], "target_reached");
+  const json timed = solve(quoted(config_path("paper_case1.json")) +
+                               " --preset memetic --generations 100000000 --time-limit 0.3 --quiet",
+                           "timed.json");
+  EXPECT_EQ(timed["status"], "time_limit");
+  const json stalled = solve(quoted(config_path("paper_case1.json")) +
+                                 " --preset memetic --stall 2 --quiet",
+                             "stalled.json");
+  EXPECT_EQ(stalled["status"], "stalled");
+  const fs::path csv = file("memetic_history.csv");
+  const json seeded = solve(quoted(config_path("paper_case1.json")) + " --preset memetic " +
+                                "--generations 2 --quiet --seed-from " +
+                                quoted(file("stalled.json").string()) + " --history " +
+                                quoted(csv.string()),
+                            "seeded.json");
+  EXPECT_LE(seeded["objective"].get<double>(), stalled["objective"].get<double>() + 1e-12);
+  EXPECT_TRUE(fs::exists(csv));
+}
+
 TEST_F(SolveCli, StdoutHistoryCsvAndQuiet) {
   const fs::path csv = file("history.csv");
   const CliRun r =
@@ -280,6 +332,7 @@ TEST_F(SolveCli, BadInputExitsWithCodeTwoAndNothingOnStdout) {
       {"solve " + config + " --islands 2 --migrants 500 --population 20", "--migrants: 500 exceed"},
       {"solve " + config + " --topology star", "--topology"},
       {"solve " + config + " --preset fancy", "--preset"},
+      {"solve " + config + " --island-presets paper,fancy", "--island-presets"},
       {"solve " + config + " --log-level chatty", "--log-level"},
       {"solve " + config + " --generations many", "--generations"},
       {"solve " + config + " --seed-from '" + file("missing.json").string() + "'", "missing.json"},

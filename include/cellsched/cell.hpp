@@ -37,7 +37,8 @@ struct CollisionOptions {
 /// Search options (the `search` block); CLI options override them.
 struct SearchOptions {
   std::uint64_t seed = 1;
-  std::string preset = "paper";
+  std::string preset = "paper";     ///< paper | memetic; sets the defaults of the fields below
+  std::vector<std::string> island_presets;  ///< island i runs [i mod size]; empty: `preset`
   int population = 150;
   int generations = 400;
   double crossover_rate = 0.75;

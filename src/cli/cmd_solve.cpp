@@ -2,6 +2,7 @@
 // (§8). Options override the config's `search` block; progress goes to stderr through spdlog.
 // SIGINT/SIGTERM stop the search at the next generation boundary; the best-so-far result is then
 // written with status "interrupted" and the process exits with code 130.
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <csignal>
@@ -86,6 +87,7 @@ struct SolveOptions {
       migrants = 0, stall = 0;
   double time_limit = 0, target = 0;
   std::string topology;
+  std::vector<std::string> island_presets;
 
   /// The options that override search fields, with the field each sets.
   struct Override {
@@ -113,6 +115,7 @@ SearchOptions search_options(const Cell& cell, const SolveOptions& o) {
     s.preset = o.preset;
     ga::apply_preset(s);
   }
+  if (o.given("island_presets")) s.island_presets = o.island_presets;
   if (o.given("seed")) s.seed = o.seed;
   if (o.given("islands")) s.islands = o.islands;
   if (o.given("threads")) s.threads = o.threads;
@@ -177,6 +180,14 @@ double remaining_s(const ga::EpochReport& e, double time_limit_s) {
   return remaining;
 }
 
+/// The preset of every island, in island order.
+std::vector<std::string> island_preset_names(const ga::ArchipelagoOptions& a) {
+  std::vector<std::string> names;
+  for (int i = 0; i < a.islands; ++i)
+    names.push_back(ga::island_preset(a, i) == ga::IslandPreset::memetic ? "memetic" : "paper");
+  return names;
+}
+
 nlohmann::json search_json(const ga::ArchipelagoOptions& a, const ga::SearchResult& r,
                            const SolveOptions& o) {
   const double total = static_cast<double>(r.evaluations + r.cache_hits);
@@ -207,6 +218,22 @@ nlohmann::json search_json(const ga::ArchipelagoOptions& a, const ga::SearchResu
       {"wall_time_s", r.wall_time_s},
       {"members_per_s", r.wall_time_s > 0 ? total / r.wall_time_s : 0.0},
   };
+}
+
+/// search_json plus, where some island is memetic, the islands' presets and the local search
+/// counters (a paper-only run's result stays as it was).
+nlohmann::json search_json_with_presets(const ga::ArchipelagoOptions& a, const ga::SearchResult& r,
+                                        const SolveOptions& o) {
+  nlohmann::json j = search_json(a, r, o);
+  const std::vector<std::string> names = island_preset_names(a);
+  if (std::find(names.begin(), names.end(), "memetic") == names.end()) return j;
+  j["island_presets"] = names;
+  j["local_search"] = {{"screened", r.local_search.screened},
+                       {"checked", r.local_search.checked},
+                       {"accepted", r.local_search.accepted},
+                       {"rejected", r.local_search.rejected},
+                       {"restarts", r.restarts}};
+  return j;
 }
 
 nlohmann::json history_json(const ga::SearchResult& r) {
@@ -352,7 +379,7 @@ void run_solve(const SolveOptions& o) {
 
   io::ResultInfo info;
   info.status = std::string(ga::to_string(result.status));
-  info.search = search_json(options, result, o);
+  info.search = search_json_with_presets(options, result, o);
   info.history = history_json(result);
   const nlohmann::json out = io::result_to_json(problem, schedule, evaluation, info);
   const std::string csv = o.history_csv.empty() ? std::string() : history_csv(result);
@@ -392,8 +419,9 @@ void register_solve(CLI::App& app) {
   auto opts = std::make_shared<SolveOptions>();
   CLI::App* sub = app.add_subcommand(
       "solve",
-      "Schedule the cell with the paper's genetic algorithm on an island model and write "
-      "the result (MODEL.md §8); options override the config's search block");
+      "Schedule the cell with the paper's genetic algorithm (or the memetic preset) on an "
+      "island model and write the result (MODEL.md §8); options override the config's search "
+      "block");
   sub->add_option("CONFIG", opts->config, "Cell config (JSON)")->required();
   sub->add_option("--out", opts->out,
                   "Write the result to this file (atomically) instead of stdout");
@@ -401,10 +429,18 @@ void register_solve(CLI::App& app) {
     opts->overrides.push_back({field, option});
   };
   add("preset", sub->add_option("--preset", opts->preset,
-                                "Operator preset; `paper` also sets the paper's population 150, "
-                                "400 generations, rates 0.75/0.004 and 10 % seeding (options given "
-                                "here still win)")
+                                "Search preset: `paper` (the paper's GA: population 150, 400 "
+                                "generations, rates 0.75/0.004, 10 % seeding) or `memetic` (local "
+                                "search on every child, exact configurations, diversity; "
+                                "population 25, 150 generations, rates 1/0.02); options given "
+                                "here still win")
                     ->check(CLI::IsMember(ga::preset_names())));
+  add("island_presets",
+      sub->add_option("--island-presets", opts->island_presets,
+                      "Presets of the islands, island i running entry i mod count (e.g. "
+                      "paper,memetic); parameters still come from --preset and the options")
+          ->delimiter(',')
+          ->check(CLI::IsMember(ga::preset_names())));
   add("seed", sub->add_option("--seed", opts->seed, "Random seed"));
   add("islands", sub->add_option("--islands", opts->islands, "Number of islands K"));
   add("threads", sub->add_option("--threads", opts->threads, "Threads (0 = all cores)"));

@@ -44,7 +44,20 @@ int best_island_overall(const std::vector<std::unique_ptr<Island>>& islands) {
 
 }  // namespace
 
-std::vector<std::string> preset_names() { return {"paper"}; }
+std::vector<std::string> preset_names() { return {"paper", "memetic"}; }
+
+namespace {
+
+IslandPreset parse_preset(const std::string& name) {
+  return name == "memetic" ? IslandPreset::memetic : IslandPreset::paper;
+}
+
+}  // namespace
+
+IslandPreset island_preset(const ArchipelagoOptions& o, int island) {
+  if (o.island_presets.empty()) return parse_preset(o.preset);
+  return parse_preset(o.island_presets[static_cast<std::size_t>(island) % o.island_presets.size()]);
+}
 
 int resolve_threads(int requested) noexcept {
   return requested > 0 ? requested : std::max(1, tbb::info::default_concurrency());
@@ -52,12 +65,16 @@ int resolve_threads(int requested) noexcept {
 
 void validate(const ArchipelagoOptions& o) {
   const auto presets = preset_names();
-  if (std::find(presets.begin(), presets.end(), o.preset) == presets.end()) {
-    std::string known;
-    for (const std::string& p : presets) known += (known.empty() ? "" : ", ") + p;
+  std::string known;
+  for (const std::string& p : presets) known += (known.empty() ? "" : ", ") + p;
+  if (std::find(presets.begin(), presets.end(), o.preset) == presets.end())
     throw std::invalid_argument("search.preset: unknown preset \"" + o.preset +
                                 "\" (known: " + known + ")");
-  }
+  for (std::size_t i = 0; i < o.island_presets.size(); ++i)
+    if (std::find(presets.begin(), presets.end(), o.island_presets[i]) == presets.end())
+      throw std::invalid_argument("search.island_presets: entry " + std::to_string(i) +
+                                  ": unknown preset \"" + o.island_presets[i] + "\" (known: " +
+                                  known + ")");
   require(o.ga.population >= 2,
           "search.population: must be at least 2, got " + std::to_string(o.ga.population));
   require(o.ga.crossover_rate >= 0 && o.ga.crossover_rate <= 1,
@@ -95,6 +112,14 @@ void apply_preset(SearchOptions& s) {
     s.seeding_fraction = paper.seeding_fraction;
     return;
   }
+  if (s.preset == "memetic") {
+    s.population = 25;
+    s.generations = 150;
+    s.crossover_rate = 1.0;
+    s.mutation_rate = 0.02;
+    s.seeding_fraction = 0.1;
+    return;
+  }
   ArchipelagoOptions o;
   o.preset = s.preset;
   validate(o);  // names the unknown preset
@@ -103,6 +128,7 @@ void apply_preset(SearchOptions& s) {
 ArchipelagoOptions archipelago_options(const SearchOptions& s) {
   ArchipelagoOptions o;
   o.preset = s.preset;
+  o.island_presets = s.island_presets;
   o.seed = s.seed;
   o.ga.population = s.population;
   o.ga.crossover_rate = s.crossover_rate;
@@ -151,7 +177,8 @@ SearchResult Archipelago::run(const RunControl& control) {
   islands.reserve(static_cast<std::size_t>(k));
   for (int i = 0; i < k; ++i)
     islands.push_back(std::make_unique<Island>(
-        evaluator_, options_.ga, Rng::stream(options_.seed, static_cast<std::uint64_t>(i))));
+        evaluator_, options_.ga, Rng::stream(options_.seed, static_cast<std::uint64_t>(i)),
+        island_preset(options_, i)));
 
   std::atomic<bool> stop_flag{false};
   const auto deadline = t0 + std::chrono::duration_cast<Clock::duration>(
@@ -305,6 +332,10 @@ SearchResult Archipelago::run(const RunControl& control) {
     result.best_generation = b.generation;
     result.evaluations = result.history.back().evaluations;
     result.cache_hits = result.history.back().cache_hits;
+  }
+  for (const auto& island : islands) {
+    result.local_search += island->memetic_state().local_search;
+    result.restarts += island->memetic_state().restarts;
   }
   result.best_island = best_i;
   result.status = *status;

@@ -30,8 +30,9 @@ void require(bool ok, std::string_view what) {
 
 }  // namespace
 
-Island::Island(const BatchEvaluator& evaluator, const GaParameters& parameters, Rng rng)
-    : evaluator_(evaluator), parameters_(parameters), rng_(rng) {
+Island::Island(const BatchEvaluator& evaluator, const GaParameters& parameters, Rng rng,
+               IslandPreset preset)
+    : evaluator_(evaluator), parameters_(parameters), rng_(rng), preset_(preset) {
   const Problem& problem = evaluator.problem();
   require(problem.n_robots() == 2, "the paper's chromosome needs exactly two robots");
   require(problem.n_tasks() >= 2, "the paper's chromosome needs at least two tasks");
@@ -157,10 +158,16 @@ void Island::initialise(const Chromosome* seed, bool parallel) {
       randomise(children_[i], n_tasks_, rng_);
     }
   }
-  for_chunks(p, kEvaluationGrain, parallel, [&](std::size_t lo, std::size_t hi) {
-    for (std::size_t i = lo; i < hi; ++i) make_key(children_[i], keys_[i]);
-  });
-  evaluate_children(parallel);
+  if (preset_ == IslandPreset::memetic) {
+    improve_children(0, p, parallel);
+    memetic_ = MemeticState{};
+    for (const LocalSearchStats& st : child_stats_) memetic_.local_search += st;
+  } else {
+    for_chunks(p, kEvaluationGrain, parallel, [&](std::size_t lo, std::size_t hi) {
+      for (std::size_t i = lo; i < hi; ++i) make_key(children_[i], keys_[i]);
+    });
+    evaluate_children(parallel);
+  }
   population_.swap(children_);
   evaluations_.swap(child_evaluations_);
   generation_ = 0;
@@ -170,6 +177,10 @@ void Island::initialise(const Chromosome* seed, bool parallel) {
 }
 
 void Island::evolve(bool parallel) {
+  if (preset_ == IslandPreset::memetic) {
+    evolve_memetic(parallel);
+    return;
+  }
   const std::size_t p = population_.size();
   objectives_.resize(p);
   for (std::size_t i = 0; i < p; ++i) objectives_[i] = evaluations_[i].objective;
@@ -200,6 +211,211 @@ void Island::evolve(bool parallel) {
   population_.swap(children_);
   evaluations_.swap(child_evaluations_);
   ++generation_;
+  record();
+}
+
+void Island::improve_children(std::size_t lo, std::size_t hi, bool parallel) {
+  const int max_checks =
+      memetic_settings_.checks_base + memetic_settings_.checks_per_task * n_tasks_;
+  child_stats_.assign(children_.size(), LocalSearchStats{});
+  child_evaluations_.resize(children_.size());
+  for_chunks(hi - lo, 1, parallel, [&](std::size_t a, std::size_t b) {
+    LocalSearch search(evaluator_);
+    for (std::size_t i = lo + a; i < lo + b; ++i)
+      child_evaluations_[i] = search.improve(children_[i], max_checks, &child_stats_[i]);
+  });
+  for (std::size_t i = lo; i < hi; ++i) evaluations_done_ += child_stats_[i].checked;
+}
+
+int Island::tournament(Rng& rng) const {
+  const auto p = static_cast<std::uint64_t>(population_.size());
+  int best = static_cast<int>(rng.below(p));
+  for (int k = 1; k < memetic_settings_.tournament; ++k) {
+    const int other = static_cast<int>(rng.below(p));
+    if (better(evaluations_[other], evaluations_[best])) best = other;
+  }
+  return best;
+}
+
+namespace {
+
+/// Per member and task: robot, successor and predecessor task in the robot's part of seq (cyclic).
+struct Adjacency {
+  std::vector<int> robot, succ, pred;
+};
+
+Adjacency adjacency(const Chromosome& c) {
+  const int n = static_cast<int>(c.seq.size());
+  const int n1 = c.n1();
+  Adjacency a;
+  a.robot.resize(n);
+  a.succ.resize(n);
+  a.pred.resize(n);
+  for (int r = 0; r < 2; ++r) {
+    const int lo = r == 0 ? 0 : n1, hi = r == 0 ? n1 : n;
+    for (int i = lo; i < hi; ++i) {
+      const int task = c.seq[i];
+      a.robot[task] = r;
+      a.succ[task] = c.seq[i + 1 < hi ? i + 1 : lo];
+      a.pred[task] = c.seq[i > lo ? i - 1 : hi - 1];
+    }
+  }
+  return a;
+}
+
+/// Broken-pairs distance: share of tasks whose robot differs or whose successor in x is neither
+/// neighbour in y (0 = same tours up to direction, 1 = nothing shared).
+double broken_pairs(const Adjacency& x, const Adjacency& y) {
+  const std::size_t n = x.robot.size();
+  int broken = 0;
+  for (std::size_t p = 0; p < n; ++p)
+    if (x.robot[p] != y.robot[p] || (x.succ[p] != y.succ[p] && x.succ[p] != y.pred[p])) ++broken;
+  return static_cast<double>(broken) / static_cast<double>(n);
+}
+
+}  // namespace
+
+double broken_pairs_distance(const Chromosome& a, const Chromosome& b) {
+  return broken_pairs(adjacency(a), adjacency(b));
+}
+
+void Island::select_survivors() {
+  const std::size_t mu = population_.size();
+  std::vector<Chromosome> pool;
+  std::vector<Evaluation> pool_eval;
+  pool.reserve(mu + children_.size());
+  for (std::size_t i = 0; i < mu; ++i) pool.push_back(std::move(population_[i]));
+  for (std::size_t i = 0; i < children_.size(); ++i) pool.push_back(children_[i]);
+  pool_eval.insert(pool_eval.end(), evaluations_.begin(), evaluations_.end());
+  pool_eval.insert(pool_eval.end(), child_evaluations_.begin(), child_evaluations_.end());
+
+  // Best first (stable: parents before children on ties), then duplicates of a schedule dropped.
+  std::vector<int> order(pool.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int a, int b) { return better(pool_eval[a], pool_eval[b]); });
+  std::vector<int> kept;
+  std::unordered_set<std::string> keys;
+  std::string key;
+  for (int i : order) {
+    make_key(pool[i], key);
+    if (keys.insert(key).second) kept.push_back(i);
+  }
+  // Too few distinct schedules: fill with the best duplicates so the size stays μ.
+  for (int i : order) {
+    if (kept.size() >= mu) break;
+    if (std::find(kept.begin(), kept.end(), i) == kept.end()) kept.push_back(i);
+  }
+
+  std::vector<Adjacency> adj;
+  adj.reserve(kept.size());
+  for (int i : kept) adj.push_back(adjacency(pool[i]));
+  const std::size_t n_all = kept.size();
+  std::vector<double> dist(n_all * n_all, 0.0);
+  for (std::size_t a = 0; a < n_all; ++a)
+    for (std::size_t b = a + 1; b < n_all; ++b)
+      dist[a * n_all + b] = dist[b * n_all + a] = broken_pairs(adj[a], adj[b]);
+
+  // alive[k]: position k of `kept` (kept is best first, so rank = order among the alive).
+  std::vector<std::uint8_t> alive(n_all, 1);
+  std::size_t n_alive = n_all;
+  std::vector<double> contribution(n_all), near;
+  std::vector<int> by_diversity;
+  while (n_alive > mu) {
+    for (std::size_t a = 0; a < n_all; ++a) {
+      if (!alive[a]) continue;
+      near.clear();
+      for (std::size_t b = 0; b < n_all; ++b)
+        if (alive[b] && b != a) near.push_back(dist[a * n_all + b]);
+      const std::size_t c = std::min<std::size_t>(near.size(),
+                                                  static_cast<std::size_t>(memetic_settings_.close));
+      std::partial_sort(near.begin(), near.begin() + static_cast<std::ptrdiff_t>(c), near.end());
+      double sum = 0.0;
+      for (std::size_t k = 0; k < c; ++k) sum += near[k];
+      contribution[a] = c > 0 ? sum / static_cast<double>(c) : 0.0;
+    }
+    by_diversity.clear();
+    for (std::size_t a = 0; a < n_all; ++a)
+      if (alive[a]) by_diversity.push_back(static_cast<int>(a));
+    std::stable_sort(by_diversity.begin(), by_diversity.end(),
+                     [&](int a, int b) { return contribution[a] > contribution[b]; });
+    std::vector<double> div_rank(n_all, 0.0);
+    const double scale = static_cast<double>(n_alive - 1);
+    for (std::size_t r = 0; r < by_diversity.size(); ++r)
+      div_rank[by_diversity[r]] = static_cast<double>(r) / scale;
+    const double weight = 1.0 - static_cast<double>(memetic_settings_.elite) /
+                                    static_cast<double>(n_alive);
+    int worst = -1;
+    double worst_value = -1.0;
+    std::size_t fit_rank = 0;
+    for (std::size_t a = 0; a < n_all; ++a) {
+      if (!alive[a]) continue;
+      const double value =
+          static_cast<double>(fit_rank) / scale + std::max(0.0, weight) * div_rank[a];
+      // The best member always survives; ties remove the later (worse) member.
+      if (fit_rank > 0 && value >= worst_value) {
+        worst_value = value;
+        worst = static_cast<int>(a);
+      }
+      ++fit_rank;
+    }
+    alive[worst] = 0;
+    --n_alive;
+  }
+  std::vector<Chromosome> next;
+  std::vector<Evaluation> next_eval;
+  next.reserve(mu);
+  for (std::size_t a = 0; a < n_all; ++a) {
+    if (!alive[a]) continue;
+    next.push_back(std::move(pool[kept[a]]));
+    next_eval.push_back(pool_eval[kept[a]]);
+  }
+  population_ = std::move(next);
+  evaluations_ = std::move(next_eval);
+}
+
+void Island::evolve_memetic(bool parallel) {
+  const std::size_t p = population_.size();
+  const std::uint64_t generation_key = rng_.next();
+  children_.resize(p);
+  for_chunks(p, 1, parallel, [&](std::size_t lo, std::size_t hi) {
+    thread_local std::vector<std::uint8_t> scratch;
+    thread_local Chromosome spare;
+    for (std::size_t j = lo; j < hi; ++j) {
+      Rng rng = Rng::keyed(generation_key, j);
+      const Chromosome& a = population_[tournament(rng)];
+      const Chromosome& b = population_[tournament(rng)];
+      children_[j] = a;
+      spare = b;
+      breed_pair(a, b, children_[j], spare, parameters_.crossover_rate, parameters_.mutation_rate,
+                 inversion_p_, rng, scratch);
+    }
+  });
+  improve_children(0, p, parallel);
+  for (const LocalSearchStats& st : child_stats_) memetic_.local_search += st;
+  select_survivors();
+  ++generation_;
+
+  // Restart on stagnation: the elite stays, the rest is drawn anew and locally searched.
+  if (generation_ - std::max(memetic_.last_improvement, improvements_.back().generation) >=
+      memetic_settings_.restart_after) {
+    const std::uint64_t restart_key = rng_.next();
+    const std::size_t elite =
+        std::min(p, static_cast<std::size_t>(std::max(1, memetic_settings_.elite)));
+    children_.resize(p);
+    for (std::size_t i = elite; i < p; ++i) {
+      Rng rng = Rng::keyed(restart_key, i);
+      randomise(children_[i], n_tasks_, rng);
+    }
+    improve_children(elite, p, parallel);
+    for (std::size_t i = elite; i < p; ++i) {
+      memetic_.local_search += child_stats_[i];
+      population_[i] = children_[i];
+      evaluations_[i] = child_evaluations_[i];
+    }
+    memetic_.last_improvement = generation_;
+    ++memetic_.restarts;
+  }
   record();
 }
 

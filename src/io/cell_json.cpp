@@ -106,7 +106,7 @@ json task_json(const Task& t) {
 }
 
 json search_json(const SearchOptions& s) {
-  return {{"seed", s.seed},
+  json out = {{"seed", s.seed},
           {"preset", s.preset},
           {"population", s.population},
           {"generations", s.generations},
@@ -121,6 +121,8 @@ json search_json(const SearchOptions& s) {
           {"time_limit_s", s.time_limit_s},
           {"target", s.target},
           {"stall_generations", s.stall_generations}};
+  if (!s.island_presets.empty()) out["island_presets"] = s.island_presets;
+  return out;
 }
 
 }  // namespace

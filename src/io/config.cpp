@@ -2,6 +2,7 @@
 // JSON pointer of the offending value and, inside a task, the task id.
 #include "cellsched/io/config.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -15,6 +16,7 @@
 #include <utility>
 #include <vector>
 
+#include "cellsched/ga/archipelago.hpp"
 #include "cellsched/io/files.hpp"
 
 namespace cellsched::io {
@@ -417,13 +419,25 @@ CollisionOptions read_collision(const Node& n) {
 }
 
 SearchOptions read_search(const Node& n) {
-  n.expect_object({"seed", "preset", "population", "generations", "crossover_rate", "mutation_rate",
+  n.expect_object({"seed", "preset", "island_presets", "population", "generations", "crossover_rate", "mutation_rate",
                    "seeding_fraction", "islands", "migration_interval", "migrants", "topology",
                    "threads", "time_limit_s", "target", "stall_generations"});
   constexpr long long kIntMax = std::numeric_limits<int>::max();
   SearchOptions s;
   if (n.has("seed")) s.seed = n["seed"].unsigned_integer();
-  if (n.has("preset")) s.preset = n["preset"].string();
+  if (n.has("preset")) {
+    // A known preset sets the defaults of the fields that follow (fields given here still win);
+    // `solve` refuses an unknown one, naming /search/preset.
+    s.preset = n["preset"].string();
+    const auto names = ga::preset_names();
+    if (std::find(names.begin(), names.end(), s.preset) != names.end()) ga::apply_preset(s);
+  }
+  if (n.has("island_presets")) {
+    const Node list = n["island_presets"];
+    list.expect_array(-1, "preset names");
+    if (list.size() == 0) list.fail("expected at least one preset name");
+    for (std::size_t i = 0; i < list.size(); ++i) s.island_presets.push_back(list[i].string());
+  }
   if (n.has("population")) s.population = static_cast<int>(n["population"].integer(2, kMaxPopulation));
   if (n.has("generations")) s.generations = static_cast<int>(n["generations"].integer(0, kIntMax));
   if (n.has("crossover_rate")) s.crossover_rate = n["crossover_rate"].fraction();

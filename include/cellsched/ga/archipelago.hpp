@@ -21,7 +21,9 @@ namespace cellsched::ga {
 
 /// Everything the island model needs besides the problem.
 struct ArchipelagoOptions {
-  std::string preset = "paper";  ///< the operator set; only the paper's for now
+  std::string preset = "paper";  ///< the operator set: paper or memetic
+  /// Per-island presets, island i running island_presets[i mod size]; empty: `preset` everywhere.
+  std::vector<std::string> island_presets;
   std::uint64_t seed = 1;
   GaParameters ga;
   int islands = 1;
@@ -32,7 +34,7 @@ struct ArchipelagoOptions {
   StoppingRules stopping;
 };
 
-/// Names of the known presets ("paper").
+/// Names of the known presets ("paper", "memetic").
 std::vector<std::string> preset_names();
 /// Options from a config's `search` block, validated: std::invalid_argument "search.FIELD: what"
 /// otherwise.
@@ -40,9 +42,12 @@ ArchipelagoOptions archipelago_options(const SearchOptions& s);
 /// Throws std::invalid_argument "search.FIELD: what" for the first bad field.
 void validate(const ArchipelagoOptions& o);
 /// Sets the parameters a preset fixes to its values: for `paper` (§5) population 150,
-/// 400 generations, crossover rate 0.75, mutation rate 0.004, seeding fraction 0.1. Throws
-/// std::invalid_argument for an unknown preset.
+/// 400 generations, crossover rate 0.75, mutation rate 0.004, seeding fraction 0.1; for `memetic`
+/// population 25, 150 generations, crossover rate 1, mutation rate 0.02, seeding fraction 0.1.
+/// Throws std::invalid_argument for an unknown preset.
 void apply_preset(SearchOptions& s);
+/// The preset island i runs.
+IslandPreset island_preset(const ArchipelagoOptions& o, int island);
 /// Threads a request stands for: itself, or all cores for 0.
 int resolve_threads(int requested) noexcept;
 
@@ -88,6 +93,8 @@ struct SearchResult {
   int threads = 1;  ///< arena size used: the request, capped at the cores
   double wall_time_s = 0.0;
   std::vector<GenerationRecord> history;
+  LocalSearchStats local_search;  ///< summed over the memetic islands (zero without any)
+  int restarts = 0;               ///< restarts on stagnation, all memetic islands
 };
 
 /// K islands of the paper's GA with migration.

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "cellsched/evaluator.hpp"
+#include "cellsched/ga/local_search.hpp"
 #include "cellsched/ga/operators.hpp"
 #include "cellsched/ga/random.hpp"
 
@@ -21,6 +22,29 @@ struct GaParameters {
   double crossover_rate = 0.75;   ///< probability that a selected pair is crossed
   double mutation_rate = 0.004;   ///< per gene; seq inverted with 1 − (1 − rate)^N
   double seeding_fraction = 0.1;  ///< share of the initial population copied from a seed
+};
+
+/// Which search an island runs.
+enum class IslandPreset {
+  paper,    ///< the paper's GA (MODEL.md §6), unchanged
+  memetic,  ///< local search on every child, exact configurations, diversity-aware survivors
+};
+
+/// Fixed settings of the memetic preset (population, rates and budget come from GaParameters).
+struct MemeticSettings {
+  int tournament = 2;            ///< parents picked by binary tournament on (E, t_1 + t_2)
+  int elite = 4;                 ///< best members the survivor selection and restarts keep
+  int close = 5;                 ///< nearest members in a member's diversity contribution
+  int restart_after = 30;        ///< generations without a best-ever improvement before a restart
+  int checks_per_task = 4;       ///< full evaluations one local search may spend, per task …
+  int checks_base = 20;          ///< … plus this many
+};
+
+/// The memetic preset's mutable state besides the population (kept for checkpoints).
+struct MemeticState {
+  int last_improvement = 0;      ///< generation of the last best-ever improvement (or restart)
+  int restarts = 0;              ///< restarts on stagnation so far
+  LocalSearchStats local_search; ///< counters over every local search of this island
 };
 
 /// Statistics of one island's population after one generation.
@@ -39,12 +63,18 @@ struct Improvement {
   Evaluation evaluation;
 };
 
+/// Broken-pairs distance of two chromosomes (memetic diversity): the share of tasks whose robot
+/// differs or whose successor in a's tour is neither neighbour in b's (0: same tours, up to
+/// direction and start).
+double broken_pairs_distance(const Chromosome& a, const Chromosome& b);
+
 /// One population evolving by the paper's operators.
 class Island {
  public:
   /// Validates the parameters (std::invalid_argument naming the field). The problem must have two
   /// robots and N ≥ 2 tasks.
-  Island(const BatchEvaluator& evaluator, const GaParameters& parameters, Rng rng);
+  Island(const BatchEvaluator& evaluator, const GaParameters& parameters, Rng rng,
+         IslandPreset preset = IslandPreset::paper);
 
   /// Generation 0: round(seeding_fraction · P) copies of `seed` (when given), the rest random;
   /// evaluates it. `parallel` fans the batch out over the current task arena.
@@ -79,6 +109,16 @@ class Island {
   int receive(std::span<const Chromosome> immigrants, std::span<const Evaluation> evaluations,
               int limit);
 
+  /// Memetic preset: λ = population children per generation, each from two binary-tournament
+  /// parents by the paper's crossover and mutation (drawn from Rng::keyed(generation draw, j)),
+  /// then local search (local_search.hpp); survivors from parents ∪ children by duplicate removal
+  /// and biased fitness (rank of E, then rank of diversity: mean broken-pairs distance to the
+  /// `close` nearest), the `elite` best always kept; after `restart_after` generations without a
+  /// best-ever improvement all but the elite are replaced by new random, locally searched members.
+  IslandPreset preset() const noexcept { return preset_; }
+  const MemeticState& memetic_state() const noexcept { return memetic_; }
+  const MemeticSettings& memetic_settings() const noexcept { return memetic_settings_; }
+
   Rng& rng() noexcept { return rng_; }
   const GaParameters& parameters() const noexcept { return parameters_; }
 
@@ -101,6 +141,12 @@ class Island {
   void for_chunks(std::size_t n, std::size_t grain, bool parallel, const Body& body) const;
   void evaluate_children(bool parallel);
   void record();
+  void evolve_memetic(bool parallel);
+  /// Local search on children_[lo…hi) into child_evaluations_ (memetic), in parallel.
+  void improve_children(std::size_t lo, std::size_t hi, bool parallel);
+  /// Survivors of population_ ∪ children_ into population_ (memetic).
+  void select_survivors();
+  int tournament(Rng& rng) const;
 
   const BatchEvaluator& evaluator_;
   GaParameters parameters_;
@@ -126,6 +172,11 @@ class Island {
 
   std::vector<Improvement> improvements_;
   std::vector<IslandGeneration> log_;
+
+  IslandPreset preset_ = IslandPreset::paper;
+  MemeticSettings memetic_settings_;
+  MemeticState memetic_;
+  std::vector<LocalSearchStats> child_stats_;
 };
 
 }  // namespace cellsched::ga

@@ -1,0 +1,97 @@
+// Local search of the memetic preset on decoded schedules: 2-opt and or-opt within a robot,
+// relocate and swap between the robots, exact configuration choice per tour (config_choice.hpp),
+// and tour rotations/reversals that change only the timeline (collision repair).
+//
+// Moves are screened in O(1) (or O(8) for a configuration choice at the inserted task) against
+// the move-time tables with every other visit's configuration fixed; the improving ones are ranked
+// by (T, t_1 + t_2), so moves that shorten the robot that sets T come first and moves on the
+// shorter robot still count through the sum. Only the best-ranked candidate is evaluated in full
+// (with collisions); it is taken when it adds neither collisions nor unreachable tasks, otherwise
+// the next one is tried. τ is symmetric (a maximum of |Δq|/ω), which the 2-opt and reversal
+// deltas use.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "cellsched/evaluator.hpp"
+#include "cellsched/schedule.hpp"
+
+namespace cellsched::ga {
+
+/// Screened time changes smaller than this (s) do not count as improvements.
+inline constexpr double kLocalSearchEpsilon = 1e-9;
+
+/// Sum of the closed tour's move times Σ τ over node indices p·8 + k (0 for fewer than 2 nodes).
+double tour_move_time(const RobotTables& t, std::span<const int> nodes) noexcept;
+
+/// Change of Σ τ when nodes[i…j] (0 ≤ i < j < m) are reversed in the closed tour. O(1).
+double two_opt_delta(const RobotTables& t, std::span<const int> nodes, int i, int j) noexcept;
+/// Change of Σ τ when the segment nodes[i…i+len−1] (i + len ≤ m, len < m − 1) is cut out and put
+/// back, reversed when `reversed`, between r_q and r_{q+1} of the remaining tour
+/// r = nodes[i+len], nodes[i+len+1], … (cyclic), 0 ≤ q < m − len − 1. O(1).
+double or_opt_delta(const RobotTables& t, std::span<const int> nodes, int i, int len, int q,
+                    bool reversed) noexcept;
+/// Applies that or-opt move; returns the new tour.
+std::vector<int> apply_or_opt(std::span<const int> nodes, int i, int len, int q, bool reversed);
+/// Change of Σ τ when nodes[i] is removed from the closed tour. O(1).
+double removal_delta(const RobotTables& t, std::span<const int> nodes, int i) noexcept;
+/// Change of Σ τ when `node` is inserted after nodes[j] (0 ≤ j < m; any j for m = 0). O(1).
+double insertion_delta(const RobotTables& t, std::span<const int> nodes, int j, int node) noexcept;
+/// Change of Σ τ when nodes[i] is replaced by `node`. O(1).
+double replacement_delta(const RobotTables& t, std::span<const int> nodes, int i,
+                         int node) noexcept;
+
+/// Counters of one improve() call (or a sum of them).
+struct LocalSearchStats {
+  std::int64_t screened = 0;      ///< moves whose time change was computed
+  std::int64_t checked = 0;       ///< candidates evaluated in full (collisions)
+  std::int64_t accepted = 0;      ///< moves taken
+  std::int64_t rejected = 0;      ///< candidates refused for adding collisions
+  LocalSearchStats& operator+=(const LocalSearchStats& o) noexcept;
+};
+
+/// (T, t_1 + t_2) ordering with kLocalSearchEpsilon slack: true when a is strictly better.
+bool better_times(double max_a, double sum_a, double max_b, double sum_b) noexcept;
+/// Whether evaluation a beats b: lower E, then (on equal E) lower t_1 + t_2.
+bool better(const Evaluation& a, const Evaluation& b) noexcept;
+
+/// Local search over one problem; holds scratch buffers, so one instance per thread.
+class LocalSearch {
+ public:
+  /// The evaluator must check collisions as the result will be judged (normally the cell's).
+  explicit LocalSearch(const BatchEvaluator& evaluator);
+
+  /// Improves `c` in place to a local optimum and returns its evaluation: unreachable tasks are
+  /// first handed to the other robot where it reaches them (keeping one task per robot), each
+  /// tour gets its best configurations, then moves are taken until none improves or
+  /// `max_checks` full evaluations have been spent. The result is never worse than the decoded
+  /// input with optimal configurations.
+  Evaluation improve(Chromosome& c, int max_checks, LocalSearchStats* stats = nullptr);
+
+  /// Best configurations for both tours of s (times recomputed).
+  void choose_all_configs(Schedule& s) const;
+
+ private:
+  struct Candidate {
+    double max_time = 0, sum_time = 0;  ///< screened (T, t_1 + t_2)
+    std::uint8_t kind = 0;              ///< which neighbourhood
+    std::uint8_t robot = 0;             ///< the robot moved from (or reversed)
+    std::uint8_t config_a = 0, config_b = 0;
+    std::uint8_t reversed = 0;
+    int i = 0, j = 0, len = 0;
+  };
+
+  void screen(const Schedule& s, const Evaluation& e);
+  Schedule apply(const Schedule& s, const Candidate& m) const;
+  Evaluation evaluate(const Schedule& s) const;
+
+  const BatchEvaluator& evaluator_;
+  const Problem& problem_;
+  std::vector<Candidate> candidates_;
+  std::vector<int> nodes_[2];
+  std::int64_t screened_ = 0;
+};
+
+}  // namespace cellsched::ga

@@ -1,10 +1,10 @@
 #!/usr/bin/env python3
-"""The studies of docs/studies.md: Table 1 (compare), the timing study and the island study.
+"""The studies of docs/studies.md: Table 1 (compare), timing, islands and the memetic quality study.
 
 Python 3 standard library only. Called by scripts/compare.sh, scripts/timing_study.sh and
 scripts/island_study.sh (which build the CLI first); run directly as
 
-    scripts/studies.py {compare|timing|island} --cli build/cellsched [--quick] [--jobs J]
+    scripts/studies.py {compare|timing|island|quality} --cli build/cellsched [--quick] [--jobs J]
 
 Every run's raw figures go to a CSV under out/studies/; the summary table replaces this study's
 section of docs/studies.md (between `<!-- study:NAME begin/end -->` markers, other sections kept).
@@ -542,15 +542,204 @@ def convergence(work: Path, mode: str, k: int, topo: str, seeds: list[int]):
     return [(e, statistics.median(best_at(h, e) for h in histories)) for e in grid]
 
 
+# ----------------------------------------------------------------------------- memetic quality
+
+def solve_run(cli: str, config: Path, preset: str, seed: int, out: Path, threads: int,
+              time_limit: float | None) -> dict:
+    """One `solve` run; with a time limit the generation budget is lifted so the clock stops it."""
+    cmd = [cli, "solve", str(config), "--preset", preset, "--seed", str(seed), "--threads",
+           str(threads), "--quiet", "--out", str(out)]
+    if time_limit is not None:
+        cmd += ["--time-limit", str(time_limit), "--generations", "100000000"]
+    wall, cpu, _ = run_timed(cmd)
+    r = load(out)
+    return {"objective": r["objective"], "cycle_time_s": r["cycle_time_s"],
+            "collisions": r["collisions"], "generations": r["search"].get("generations"),
+            "status": r.get("status"), "wall_s": wall, "cpu_s": cpu}
+
+
+def reached(objective: float, optimum: float) -> bool:
+    """Whether a run's E equals the certified optimum (to the result file's rounding)."""
+    return objective <= optimum * (1 + 1e-6)
+
+
+def study_quality(a: argparse.Namespace) -> None:
+    work = a.out_dir / "quality"
+    work.mkdir(parents=True, exist_ok=True)
+    threads = 2
+    if a.quick:
+        small = [(8, 1), (10, 2)]
+        seeds, large_seeds, large_cells = [1, 2], [1], [1]
+        short_s, long_s = 0.5, 1.0
+    else:
+        small = [(n, c) for n in (8, 9, 10, 11, 12) for c in (1, 2, 3, 4)]
+        seeds, large_seeds, large_cells = list(range(1, 11)), [1, 2, 3], list(range(1, 11))
+        short_s, long_s = 2.0, 10.0
+    started = stamp()
+    rows: list[dict] = []
+
+    # Part A: N = 8…12 against the certified optimum.
+    part_a = []
+    for n, c in small:
+        cell = generate(a.cli, n, 1000 * n + c, work / f"cell_n{n}_{c}.json")
+        ex = work / f"cell_n{n}_{c}.exact.json"
+        run_timed([a.cli, "exact", str(cell), "--threads", str(threads), "--budget", "120",
+                   "--out", str(ex)])
+        e = load(ex)
+        tp = work / f"cell_n{n}_{c}.two_phase.json"
+        run_timed([a.cli, "two-phase", str(cell), "--out", str(tp)])
+        two = load(tp)["objective"]
+        certified = bool(e["search"]["certified"])
+        optimum = e["objective"]
+        runs = {"memetic": [], "paper": [], "paper_eq": []}
+        jobs = [(label, preset, seed, limit) for seed in seeds
+                for label, preset, limit in (("memetic", "memetic", short_s),
+                                             ("paper", "paper", None),
+                                             ("paper_eq", "paper", short_s))]
+
+        def one_a(job, cell=cell, n=n, optimum=optimum, certified=certified, two=two):
+            label, preset, seed, limit = job
+            r = solve_run(a.cli, cell, preset, seed, work / f"run_{cell.stem}_{label}_{seed}.json",
+                          threads, limit)
+            r.update({"part": "A", "cell": cell.stem, "n": n, "method": label, "seed": seed,
+                      "optimum": optimum, "certified": certified, "two_phase": two,
+                      "reached": certified and reached(r["objective"], optimum)})
+            return r
+
+        for r in parallel(a.jobs, one_a, jobs):
+            rows.append(r)
+            runs[r["method"]].append(r)
+        part_a.append((cell.stem, n, certified, optimum, two, runs))
+        print(f"quality: {cell.stem} done", file=sys.stderr)
+
+    # Part B: N = 18, gap to the best known and to the relaxed bound T*.
+    part_b = []
+    for c in large_cells:
+        cell = generate(a.cli, 18, 18000 + c, work / f"cell_n18_{c}.json")
+        ex = work / f"cell_n18_{c}.exact.json"
+        try:
+            run_timed([a.cli, "exact", str(cell), "--threads", str(threads), "--budget", "20",
+                       "--max-memory", "4G", "--out", str(ex)])
+            e = load(ex)["search"]
+            t_star = e.get("relaxed_optimum_s")
+            exact_obj = load(ex)["objective"] if e.get("certified") else None
+        except RunError:
+            t_star, exact_obj = None, None
+        tp = work / f"cell_n18_{c}.two_phase.json"
+        run_timed([a.cli, "two-phase", str(cell), "--out", str(tp)])
+        two = load(tp)["objective"]
+        runs = {"memetic": [], "paper_eq": []}
+        jobs_b = [(label, preset, seed) for seed in large_seeds
+                  for label, preset in (("memetic", "memetic"), ("paper_eq", "paper"))]
+
+        def one_b(job, cell=cell, t_star=t_star, two=two):
+            label, preset, seed = job
+            r = solve_run(a.cli, cell, preset, seed, work / f"run_{cell.stem}_{label}_{seed}.json",
+                          threads, long_s)
+            r.update({"part": "B", "cell": cell.stem, "n": 18, "method": label, "seed": seed,
+                      "t_star": t_star, "two_phase": two})
+            return r
+
+        for r in parallel(a.jobs, one_b, jobs_b):
+            rows.append(r)
+            runs[r["method"]].append(r)
+        candidates = [r["objective"] for rs in runs.values() for r in rs] + [two]
+        if exact_obj is not None:
+            candidates.append(exact_obj)
+        part_b.append((cell.stem, t_star, exact_obj, two, min(candidates), runs))
+        print(f"quality: {cell.stem} done", file=sys.stderr)
+    write_csv(a.out_dir / "quality.csv", rows)
+
+    # Summary.
+    def med(rs, key="objective"):
+        return statistics.median(r[key] for r in rs)
+
+    certified_cells = [x for x in part_a if x[2]]
+    hits = {m: sum(r["reached"] for x in certified_cells for r in x[5][m]) for m in
+            ("memetic", "paper", "paper_eq")}
+    total = sum(len(x[5]["memetic"]) for x in certified_cells)
+    share = {m: (100.0 * hits[m] / total if total else math.nan) for m in hits}
+    paper_wall = [r["wall_s"] for x in part_a for r in x[5]["paper"]]
+    eq_wins = sum(1 for x in part_a if med(x[5]["memetic"]) < med(x[5]["paper_eq"]))
+    eq_ties = sum(1 for x in part_a if med(x[5]["memetic"]) == med(x[5]["paper_eq"]))
+    b_wins = sum(1 for x in part_b if med(x[5]["memetic"]) < med(x[5]["paper_eq"]))
+    rel_two_a = [100.0 * (x[4] - med(x[5]["memetic"])) / x[4] for x in part_a]
+    rel_two_b = [100.0 * (x[3] - med(x[5]["memetic"])) / x[3] for x in part_b]
+    within_1 = sum(1 for x in part_b if med(x[5]["memetic"]) <= 1.01 * x[4])
+
+    L = [f"## Memetic preset against the certified optimum (issue 6)", "",
+         f"Command: `{command_line('quality_study.sh', a.quick)}`; {started} at the start, "
+         f"{stamp()} at the end. Every run on {threads} threads, {a.jobs} run(s) at a time. The machine "
+         "is shared with other engineers' builds and tests, so the wall-time budgets bought less "
+         "CPU than on an idle machine: read the load averages with the figures.", "",
+         f"Part A: {len(part_a)} generated facing cells, N = 8…12 (`cellsched generate --points N "
+         f"--seed 1000·N + c --layout facing`, c = 1…{len(small) // 5 if not a.quick else 1}), "
+         f"{len(seeds)} seeds each. `memetic`: `--preset memetic --time-limit {short_s:g}`; "
+         "`paper`: `--preset paper` at its default budget (400 generations × 150); `paper, equal "
+         f"time`: `--preset paper --time-limit {short_s:g}` with the generation cap lifted. "
+         "Optimum: `cellsched exact` (certified on "
+         f"{len(certified_cells)} of {len(part_a)} cells). A run reaches it when its E is within "
+         "a relative 10⁻⁶.", "",
+         "| cell | N | certified optimum E | two-phase | memetic median | reached | paper median | "
+         "reached | paper equal time median | reached |",
+         "|---|---|---|---|---|---|---|---|---|---|"]
+    for stem, n, cert, opt, two, runs in part_a:
+        def hit(m):
+            return f"{sum(r['reached'] for r in runs[m])}/{len(runs[m])}" if cert else "–"
+        L.append(f"| {stem} | {n} | {fmt(opt, 4)}{'' if cert else ' (not certified)'} | "
+                 f"{fmt(two, 4)} | {fmt(med(runs['memetic']), 4)} | {hit('memetic')} | "
+                 f"{fmt(med(runs['paper']), 4)} | {hit('paper')} | {fmt(med(runs['paper_eq']), 4)} | "
+                 f"{hit('paper_eq')} |")
+    target_a = share["memetic"] >= 95.0
+    L += ["",
+          f"- **Memetic reaches the certified optimum in {hits['memetic']}/{total} runs "
+          f"({fmt(share['memetic'], 1)} %) within {short_s:g} s on {threads} threads** "
+          f"(target ≥ 95 %: {'met' if target_a else 'NOT met'}).",
+          f"- Paper preset at its default budget: {hits['paper']}/{total} "
+          f"({fmt(share['paper'], 1)} %), median wall time {fmt(statistics.median(paper_wall), 2)} s; "
+          f"at equal wall time ({short_s:g} s): {hits['paper_eq']}/{total} "
+          f"({fmt(share['paper_eq'], 1)} %).",
+          f"- Equal wall time, median E per cell: memetic lower on {eq_wins} of {len(part_a)} "
+          f"cells, equal on {eq_ties}, higher on {len(part_a) - eq_wins - eq_ties} "
+          f"(target: lower on every cell: {'met' if eq_wins == len(part_a) else 'NOT met'}"
+          f"{'; equal medians are cells where both reach the optimum' if eq_ties else ''}).",
+          f"- Against two-phase: mean relative improvement (two-phase E − memetic median E) / "
+          f"two-phase E {fmt(statistics.mean(rel_two_a), 1)} % (median "
+          f"{fmt(statistics.median(rel_two_a), 1)} %) on N = 8…12"
+          + (f", {fmt(statistics.mean(rel_two_b), 1)} % (median "
+             f"{fmt(statistics.median(rel_two_b), 1)} %) on N = 18" if rel_two_b else "")
+          + "; a colliding two-phase schedule counts with its penalised E.", ""]
+    if part_b:
+        L += [f"Part B: {len(part_b)} generated facing cells with N = 18 (seed 18000 + c), "
+              f"{len(large_seeds)} seeds each, memetic and paper both with `--time-limit {long_s:g}`. "
+              "Best known: the least E of every run of this study on that cell, two-phase and "
+              "`exact` where it certified within its 20 s budget (there are no longer runs). "
+              "T*: the relaxed optimum from `exact` where its Held–Karp finished.", "",
+              "| cell | T* | best known E | memetic median | gap to best | gap to T* | "
+              "paper median (equal time) | two-phase |", "|---|---|---|---|---|---|---|---|"]
+        for stem, t_star, exact_obj, two, best, runs in part_b:
+            m = med(runs["memetic"])
+            L.append(f"| {stem} | {fmt(t_star, 4)} | {fmt(best, 4)}"
+                     f"{' (certified)' if exact_obj is not None and exact_obj <= best else ''} | "
+                     f"{fmt(m, 4)} | {pct(m, best)} | {pct(m, t_star)} | "
+                     f"{fmt(med(runs['paper_eq']), 4)} | {fmt(two, 4)} |")
+        L += ["",
+              f"- **Memetic median within 1 % of the best known on {within_1} of {len(part_b)} cells** "
+              f"in {long_s:g} s (target: every cell: "
+              f"{'met' if within_1 == len(part_b) else 'NOT met'}); lower median than the paper "
+              f"preset at equal time on {b_wins} of {len(part_b)}.", ""]
+    update_doc(a.doc, "quality", "\n".join(L))
+
+
 # ----------------------------------------------------------------------------- main
 
 def main() -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("study", choices=["compare", "timing", "island"])
+    p.add_argument("study", choices=["compare", "timing", "island", "quality"])
     p.add_argument("--cli", required=True, help="path of the cellsched binary")
     p.add_argument("--quick", action="store_true", help="few cells and seeds, for smoke testing")
     p.add_argument("--jobs", type=int, default=None,
-                   help="runs at a time (default: 2 for compare, 1 for timing and island)")
+                   help="runs at a time (default: 2 for compare, 1 for timing, island and quality)")
     p.add_argument("--threads", type=int, default=min(2, os.cpu_count() or 1),
                    help="solver threads per run (island study)")
     p.add_argument("--out-dir", type=Path, default=ROOT / "out" / "studies")
@@ -560,7 +749,8 @@ def main() -> int:
     if a.jobs is None:
         a.jobs = min(2, os.cpu_count() or 1) if a.study == "compare" else 1
     start = time.perf_counter()
-    {"compare": study_compare, "timing": study_timing, "island": study_island}[a.study](a)
+    {"compare": study_compare, "timing": study_timing, "island": study_island,
+     "quality": study_quality}[a.study](a)
     print(f"studies: {a.study} took {time.perf_counter() - start:.0f} s", file=sys.stderr)
     return 0
 

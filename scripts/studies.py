@@ -566,6 +566,10 @@ def reached(objective: float, optimum: float) -> bool:
 def study_quality(a: argparse.Namespace) -> None:
     work = a.out_dir / "quality"
     work.mkdir(parents=True, exist_ok=True)
+    # A private copy of the binary, so that a rebuild during the (long) study cannot disturb it.
+    cli_copy = work / "cellsched"
+    shutil.copy2(a.cli, cli_copy)
+    a.cli = str(cli_copy)
     threads = 2
     if a.quick:
         small = [(8, 1), (10, 2)]

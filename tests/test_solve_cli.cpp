@@ -207,7 +207,7 @@ TEST_F(SolveCli, MemeticAndMixedPresetsByteIdenticalForOneTwoAndEightThreads) {
     EXPECT_GT(one["search"]["local_search"]["accepted"].get<long long>(), 0);
   }
   const json mixed = solve(quoted(config_path("paper_case1.json")) +
-                               " --island-presets paper,memetic --islands 2 --population 10 "
+                               " --island-presets paper,memetic --islands 2 --population 10 --migrants 3 "
                                "--generations 3 --quiet",
                            "mixed.json");
   EXPECT_EQ(mixed["search"]["island_presets"], json({"paper", "memetic"}));

@@ -731,7 +731,9 @@ def study_quality(a: argparse.Namespace) -> None:
               f"- **Memetic median within 1 % of the best known on {within_1} of {len(part_b)} cells** "
               f"in {long_s:g} s (target: every cell: "
               f"{'met' if within_1 == len(part_b) else 'NOT met'}); lower median than the paper "
-              f"preset at equal time on {b_wins} of {len(part_b)}.", ""]
+              f"preset at equal time on {b_wins} of {len(part_b)}. Where `exact` did not certify, "
+              "the best known is this study's own best run, so there the 1 % figure only says "
+              "that the memetic runs agree with each other.", ""]
     update_doc(a.doc, "quality", "\n".join(L))
 
 

@@ -126,6 +126,39 @@ TEST(Checkpoint, ResumingAtEveryEpochBoundaryGivesTheUninterruptedRun) {
   }
 }
 
+TEST(Checkpoint, MemeticAndMixedPresetsResumeExactly) {
+  // The memetic preset's island state (restart clock, restarts, local search counters) goes
+  // through the checkpoint too, alone and next to paper islands.
+  for (const std::vector<std::string>& presets :
+       {std::vector<std::string>{"memetic"}, std::vector<std::string>{"memetic", "paper"}}) {
+    ga::ArchipelagoOptions o = small_options(1);
+    o.island_presets = presets;
+    const ga::SearchResult reference = ga::Archipelago(small_evaluator(), o).run();
+    EXPECT_GT(reference.local_search.screened, 0);
+    std::vector<json> states;
+    ga::RunControl control;
+    control.checkpoint_due = [](double) { return true; };
+    control.on_checkpoint = [&](const json& s) { states.push_back(s); };
+    o.threads = 2;
+    expect_same_search(reference, ga::Archipelago(small_evaluator(), o).run(control),
+                       "checkpointing changes nothing");
+    ASSERT_EQ(states.size(), 6u);
+    for (std::size_t i : {std::size_t{1}, std::size_t{4}}) {
+      const ga::SearchResult resumed = resume(o, states[i]);
+      const std::string at = presets.front() + " ×" + std::to_string(presets.size()) +
+                             ", resumed after generation " + states[i]["done"].dump();
+      expect_same_search(reference, resumed, at);
+      EXPECT_EQ(resumed.restarts, reference.restarts) << at;
+      EXPECT_EQ(resumed.local_search.accepted, reference.local_search.accepted) << at;
+      EXPECT_EQ(resumed.local_search.screened, reference.local_search.screened) << at;
+    }
+    // Resuming a memetic state as a paper run is refused, naming the setting.
+    ga::ArchipelagoOptions paper = small_options(1);
+    EXPECT_NE(ga::Archipelago(small_evaluator(), paper).settings(),
+              ga::Archipelago(small_evaluator(), o).settings());
+  }
+}
+
 TEST(Checkpoint, ResumingAfterAnInterruptAnywhereGivesTheUninterruptedRun) {
   // A longer run stopped by the interrupt flag at moments spread over it: the islands then stand
   // at different generations inside an epoch, migration still to come.

@@ -21,6 +21,7 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <mutex>
 #include <sstream>
@@ -234,6 +235,25 @@ struct RunRecord {
   Evaluation best;
 };
 
+/// One timed run of our archipelago (wall and process CPU time; evaluator calls include the
+/// memetic local search's full evaluations).
+RunRecord timed_run(const BatchEvaluator& evaluator, const ga::ArchipelagoOptions& o,
+                    const std::string& solver) {
+  RunRecord r;
+  r.solver = solver;
+  r.seed = o.seed;
+  const double cpu0 = process_cpu_s();
+  const auto t0 = std::chrono::steady_clock::now();
+  ga::Archipelago archipelago(evaluator, o);
+  const ga::SearchResult result = archipelago.run();
+  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  r.cpu_s = process_cpu_s() - cpu0;
+  r.evaluator_calls = result.evaluations;
+  r.members = result.evaluations + result.cache_hits;
+  r.best = result.best_evaluation;
+  return r;
+}
+
 RunRecord run_cellsched(const BatchEvaluator& evaluator, const Settings& s, std::uint64_t seed) {
   ga::ArchipelagoOptions o;
   o.seed = seed;
@@ -246,19 +266,28 @@ RunRecord run_cellsched(const BatchEvaluator& evaluator, const Settings& s, std:
   o.topology = s.islands > 1 ? ga::Topology::ring : ga::Topology::none;
   o.threads = s.threads;
   o.stopping.generations = s.generations;
-  RunRecord r;
-  r.solver = "cellsched";
-  r.seed = seed;
-  const double cpu0 = process_cpu_s();
-  const auto t0 = std::chrono::steady_clock::now();
-  ga::Archipelago archipelago(evaluator, o);
-  const ga::SearchResult result = archipelago.run();
-  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  r.cpu_s = process_cpu_s() - cpu0;
-  r.evaluator_calls = result.evaluations;
-  r.members = result.evaluations + result.cache_hits;
-  r.best = result.best_evaluation;
-  return r;
+  return timed_run(evaluator, o, "cellsched");
+}
+
+/// The memetic preset (its own population, rates and local search: MODEL.md §6a) on the same
+/// islands, migration and threads, stopped by a wall-time budget instead of a generation count:
+/// it spends its evaluations differently (local search on every child), so the fair match for it
+/// is the time another solver took.
+RunRecord run_memetic(const BatchEvaluator& evaluator, const Settings& s, std::uint64_t seed,
+                      double budget_s) {
+  SearchOptions search;
+  search.preset = "memetic";
+  ga::apply_preset(search);
+  ga::ArchipelagoOptions o = ga::archipelago_options(search);
+  o.seed = seed;
+  o.islands = s.islands;
+  o.migration_interval = s.migration_interval;
+  o.migrants = std::min(s.migrants, o.ga.population / 2);
+  o.topology = s.islands > 1 ? ga::Topology::ring : ga::Topology::none;
+  o.threads = s.threads;
+  o.stopping.generations = std::numeric_limits<int>::max() / 2;
+  o.stopping.time_limit_s = budget_s;
+  return timed_run(evaluator, o, "cellsched-memetic");
 }
 
 RunRecord run_pagmo(const BatchEvaluator& evaluator, const Settings& s, const SgaSetting& a,
@@ -394,7 +423,7 @@ nlohmann::json run_json(const RunRecord& r) {
                    {"cycle_time", r.best.cycle_time},
                    {"collisions", r.best.collisions},
                    {"unreachable", r.best.unreachable}};
-  if (r.solver != "cellsched") j["pagmo_fevals"] = r.pagmo_fevals;
+  if (r.solver.rfind("pagmo", 0) == 0) j["pagmo_fevals"] = r.pagmo_fevals;
   if (r.repeats >= 0) j["repeated_schedules"] = r.repeats;
   return j;
 }
@@ -407,7 +436,7 @@ int run(int argc, char** argv) {
   int points = 18;
   std::uint64_t cell_seed = 1, first_seed = 1;
   int seeds = 20;
-  bool count_repeats = false;
+  bool count_repeats = false, memetic = false;
   Settings s;
   app.add_option("--config", config, "cell config (JSON); default: a generated cell")->check(CLI::ExistingFile);
   app.add_option("--points", points, "tasks of the generated cell")->capture_default_str();
@@ -432,6 +461,9 @@ int run(int argc, char** argv) {
   app.add_flag("--count-repeats", count_repeats,
                "after the timed runs, rerun pagmo (untimed) counting fitness calls of schedules its "
                "island had already evaluated");
+  app.add_flag("--memetic", memetic,
+               "also run cellsched's memetic preset, each seed for the wall time the last pagmo "
+               "setting (or, without one, the paper GA) took on that seed");
   app.add_option("--json", json_path, "write every run's figures to this JSON file");
   try {
     app.parse(argc, argv);
@@ -486,11 +518,15 @@ int run(int argc, char** argv) {
   const std::string date = utc_now();
   std::vector<Summary> summaries{{"cellsched", {}}};
   for (const SgaSetting& a : settings) summaries.push_back({"pagmo sga (" + a.name + ")", {}});
+  if (memetic) summaries.push_back({"cellsched memetic (equal wall time)", {}});
   for (int i = 0; i < seeds; ++i) {
     const std::uint64_t seed = first_seed + static_cast<std::uint64_t>(i);
     summaries[0].runs.push_back(run_cellsched(evaluator, s, seed));
     for (std::size_t k = 0; k < settings.size(); ++k)
       summaries[k + 1].runs.push_back(run_pagmo(evaluator, s, settings[k], seed, false));
+    if (memetic)
+      summaries.back().runs.push_back(
+          run_memetic(evaluator, s, seed, summaries[settings.size()].runs.back().wall_s));
     std::cerr << "peer_pagmo: seed " << seed << " done\n";
   }
   const std::string load_after = load_average();
@@ -556,7 +592,8 @@ int run(int argc, char** argv) {
   }
   bool counts_agree = true;
   for (std::size_t k = 1; k < summaries.size(); ++k)
-    for (const RunRecord& r : summaries[k].runs) counts_agree &= r.pagmo_fevals == r.evaluator_calls;
+    for (const RunRecord& r : summaries[k].runs)
+      if (r.solver.rfind("pagmo", 0) == 0) counts_agree &= r.pagmo_fevals == r.evaluator_calls;
   if (!settings.empty())
     out << "\npagmo's own fitness counts " << (counts_agree ? "equal" : "DIFFER from")
         << " the calls counted inside the problem.\n";

@@ -753,10 +753,10 @@ def study_peer(a: argparse.Namespace) -> None:
     a.out_dir.mkdir(parents=True, exist_ok=True)
     args = ["--points", "18", "--cell-seed", "1", "--islands", "4", "--population", "150",
             "--generations", "100", "--seeds", "20", "--threads", str(a.threads), "--sga", "both",
-            "--count-repeats"]
+            "--count-repeats", "--memetic"]
     if a.quick:
         args = ["--points", "10", "--islands", "2", "--population", "40", "--generations", "20",
-                "--seeds", "3", "--threads", str(a.threads), "--sga", "both", "--count-repeats"]
+                "--seeds", "3", "--threads", str(a.threads), "--sga", "both", "--count-repeats", "--memetic"]
     cmd = [str(peer), *args, "--json", str(raw)]
     p = subprocess.run(cmd, stdout=subprocess.PIPE)
     if p.returncode != 0:

@@ -84,8 +84,8 @@ if(CELLSCHED_BUILD_TESTS)
       CELLSCHED_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
       CELLSCHED_CLI="$<TARGET_FILE:cellsched>")
     file(READ ${test_source} test_text)
-    string(FIND "${test_text}" "CELLSCHED_CLI" uses_cli)
-    if(uses_cli GREATER -1)  # end-to-end tests run the CLI binary
+    string(REGEX MATCH "CELLSCHED_CLI|run_cli\\(" uses_cli "${test_text}")
+    if(uses_cli)  # end-to-end tests run the CLI binary (tests/test_support.hpp: run_cli)
       add_dependencies(${test_name} cellsched)
     endif()
     gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)

@@ -2,13 +2,15 @@
 // limits, every validation of MODEL.md §8). Bad input must end in io::InputError and nothing else;
 // any other exception, a crash or a sanitizer report is a bug. A cell that loads must also survive
 // the rest of what `load_cell` users do with it: io::cell_to_json must give a config that loads
-// back, and the Problem tables must build.
+// back, the Problem tables must build, and a schedule of it must have a finite objective.
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <string>
 
 #include <nlohmann/json.hpp>
 
+#include "cellsched/evaluator.hpp"
 #include "cellsched/io/cell_json.hpp"
 #include "cellsched/io/config.hpp"
 #include "cellsched/problem.hpp"
@@ -36,7 +38,16 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     __builtin_trap();
   if (cell.tasks.size() <= kMaxTasksForProblem) {
     const cellsched::Problem problem(cell);
-    (void)problem;
+    // Some schedule of it (tasks in file order, split in half, first genes) has a finite cycle
+    // time and objective: results never hold an infinite or NaN number (MODEL.md §4, §8).
+    cellsched::Chromosome c;
+    const int n = problem.n_tasks();
+    for (int p = 0; p < n; ++p) c.seq.push_back(p);
+    c.cfg.assign(c.seq.size(), 0);
+    c.split.assign(c.seq.size() - 2, 0);
+    for (std::size_t i = 0; i < c.split.size() / 2; ++i) c.split[i] = 1;
+    const cellsched::Evaluation e = cellsched::BatchEvaluator(problem, false).evaluate(c);
+    if (!std::isfinite(e.cycle_time) || !std::isfinite(e.objective)) __builtin_trap();
   }
   return 0;
 }

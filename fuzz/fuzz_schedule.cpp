@@ -72,6 +72,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     cellsched::io::ResultInfo info;
     info.search = {{"solver", "fuzz"}};
     const nlohmann::json result = cellsched::io::result_to_json(t->problem, schedule, e, info);
+    // Numbers, never null (an infinite E or T would be written as null).
+    if (!result["objective"].is_number() || !result["cycle_time_s"].is_number()) __builtin_trap();
     const cellsched::Schedule back = cellsched::io::read_schedule(
         t->problem, cellsched::io::parse_json_text(result.dump(2), "written"), "written");
     if (!same_visits(schedule, back)) __builtin_trap();

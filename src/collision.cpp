@@ -344,8 +344,8 @@ void load_move_bound(const ArmModel& arm, const Problem& problem, int robot, int
 namespace {
 
 /// Eight doubles, lowered by GCC to whatever vectors the target has (one zmm, two ymm, four xmm).
-typedef double V8 __attribute__((vector_size(64)));
-typedef long long V8i __attribute__((vector_size(64)));
+using V8 __attribute__((vector_size(64))) = double;
+using V8i __attribute__((vector_size(64))) = long long;
 
 constexpr std::uint32_t kAllRows = (1u << kLinks) - 1;
 
@@ -729,14 +729,14 @@ std::array<Vec3, kLinkPoints> CollisionChecker::link_points_at(int robot,
   return out;
 }
 
-std::array<double, kLinks * kLinks> link_pair_distances(const std::array<Vec3, kLinkPoints>& a,
+std::array<double, std::size_t{kLinks} * kLinks> link_pair_distances(const std::array<Vec3, kLinkPoints>& a,
                                                         const std::array<Vec3, kLinkPoints>& b) {
   ArmPoints pa, pb;
   for (int i = 0; i < kLinkPoints; ++i) {
     pa.set(i, a[i]);
     pb.set(i, b[i]);
   }
-  std::array<double, kLinks * kLinks> out;
+  std::array<double, std::size_t{kLinks} * kLinks> out;
   kernels(best_simd_level()).pair_distances(pa, pb, out.data());
   return out;
 }

@@ -53,9 +53,17 @@ Evaluation BatchEvaluator::evaluate(const Schedule& s) const {
   return e;
 }
 
+double penalised_objective(double penalty, int penalties, double cycle_time) noexcept {
+  if (!(cycle_time < kMaxObjective)) return kMaxObjective;
+  if (penalties <= 0 || !(cycle_time > 0.0)) return cycle_time;  // 0·e^x is 0 even past overflow
+  const double exponent = penalty * penalties;
+  // Saturate before exp overflows; below that, the plain product (bit for bit Eq. 7).
+  if (exponent >= std::log(kMaxObjective / cycle_time)) return kMaxObjective;
+  return std::min(std::exp(exponent) * cycle_time, kMaxObjective);
+}
+
 double BatchEvaluator::objective(double cycle_time, int penalties) const noexcept {
-  return penalties == 0 ? cycle_time
-                        : std::exp(problem_.cell().collision.penalty * penalties) * cycle_time;
+  return penalised_objective(problem_.cell().collision.penalty, penalties, cycle_time);
 }
 
 Evaluation BatchEvaluator::evaluate(const Chromosome& c) const {

@@ -1,16 +1,22 @@
 #include "cellsched/problem.hpp"
 
 #include <limits>
+#include <stdexcept>
+#include <string>
 
 namespace cellsched {
 
 Problem::Problem(const Cell& cell) : cell_(cell) {
   const int n = n_tasks();
+  if (n > kMaxTasks)
+    throw std::length_error("Problem: " + std::to_string(n) + " tasks, at most " +
+                            std::to_string(kMaxTasks) + " (the move-time tables would take " +
+                            std::to_string(move_table_bytes(n) >> 20) + " MiB per robot)");
   const int nodes = n * kConfigs;
   for (const Robot& robot : cell_.robots) {
     RobotTables t;
     t.n_tasks = n;
-    t.valid.assign(nodes, 0);
+    t.valid.assign(static_cast<std::size_t>(nodes), 0);
     t.resolve.assign(nodes, kNoConfig);
     t.joints.assign(nodes + 1, Joints{});
     t.n_valid.assign(n, 0);

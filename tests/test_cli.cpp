@@ -2,18 +2,16 @@
 // rule that bad input leaves stdout empty.
 #include <gtest/gtest.h>
 
-#include <sys/wait.h>
-
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
-#include <fstream>
-#include <random>
 #include <sstream>
 #include <string>
 
 #include <nlohmann/json.hpp>
 
+#include "test_support.hpp"
+
+namespace cellsched {
 namespace {
 
 namespace fs = std::filesystem;
@@ -21,51 +19,16 @@ using nlohmann::json;
 
 constexpr double kTol = 1e-9;
 
-struct RunResult {
-  int exit_code = -1;
-  std::string out;
-  std::string err;
-};
+using test::CliResult;
 
 class CliTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    std::random_device rd;
-    dir_ = fs::temp_directory_path() / ("cellsched_test_cli_" + std::to_string(rd()));
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-
   /// Runs `cellsched ARGS` (a shell fragment), capturing stdout, stderr and the exit code.
-  RunResult run(const std::string& args) {
-    const fs::path err_file = dir_ / "stderr.txt";
-    std::ostringstream cmd_text;
-    cmd_text << '\'' << CELLSCHED_CLI << "' " << args << " 2>'" << err_file.string() << '\'';
-    const std::string cmd = cmd_text.str();
-    RunResult r;
-    FILE* pipe = popen(cmd.c_str(), "r");
-    if (!pipe) {
-      ADD_FAILURE() << "popen failed: " << cmd;
-      return r;
-    }
-    char buf[4096];
-    std::size_t n;
-    while ((n = std::fread(buf, 1, sizeof buf, pipe)) > 0) r.out.append(buf, n);
-    const int status = pclose(pipe);
-    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    std::ifstream e(err_file);
-    std::stringstream ss;
-    ss << e.rdbuf();
-    r.err = ss.str();
-    return r;
-  }
+  CliResult run(const std::string& args) { return test::run_cli(args, dir_.path()); }
 
   /// Runs and parses stdout as JSON, expecting exit code 0.
   json run_json(const std::string& args) {
-    const RunResult r = run(args);
+    const CliResult r = run(args);
     EXPECT_EQ(r.exit_code, 0) << args << "\n" << r.err;
     try {
       return json::parse(r.out);
@@ -76,24 +39,20 @@ class CliTest : public ::testing::Test {
   }
 
   std::string write(const std::string& name, const std::string& text) {
-    const fs::path p = dir_ / name;
-    std::ofstream(p) << text;
-    return p.string();
+    return dir_.write(name, text);
   }
 
-  static std::string config(const std::string& name) {
-    return (fs::path(CELLSCHED_SOURCE_DIR) / "configs" / name).string();
-  }
+  static std::string config(const std::string& name) { return test::config_path(name); }
 
   /// Expects exit code 2, nothing on stdout and every `parts` on stderr.
   void expect_input_error(const std::string& args, std::initializer_list<std::string> parts) {
-    const RunResult r = run(args);
+    const CliResult r = run(args);
     EXPECT_EQ(r.exit_code, 2) << args;
     EXPECT_TRUE(r.out.empty()) << args << " wrote to stdout:\n" << r.out;
     for (const std::string& p : parts) EXPECT_NE(r.err.find(p), std::string::npos) << r.err;
   }
 
-  fs::path dir_;
+  test::TempDir dir_{"cellsched-cli"};
 };
 
 void expect_pose_shape(const json& pose) {
@@ -105,7 +64,7 @@ void expect_pose_shape(const json& pose) {
 }
 
 TEST_F(CliTest, Version) {
-  const RunResult r = run("--version");
+  const CliResult r = run("--version");
   EXPECT_EQ(r.exit_code, 0);
   EXPECT_NE(r.out.find("cellsched"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find(CELLSCHED_VERSION), std::string::npos) << r.out;
@@ -113,7 +72,7 @@ TEST_F(CliTest, Version) {
 
 TEST_F(CliTest, HelpOnEachCommand) {
   for (const char* cmd : {"", "fk ", "ik ", "inspect "}) {
-    const RunResult r = run(std::string(cmd) + "--help");
+    const CliResult r = run(std::string(cmd) + "--help");
     EXPECT_EQ(r.exit_code, 0) << cmd;
     EXPECT_NE(r.out.find("Usage"), std::string::npos) << cmd << r.out;
   }
@@ -217,7 +176,7 @@ TEST_F(CliTest, InspectWarnsAboutTasksOnlyOneRobotReaches) {
 }
 
 TEST_F(CliTest, InspectTable) {
-  const RunResult r = run("inspect '" + config("facing_pumas.json") + "'");
+  const CliResult r = run("inspect '" + config("facing_pumas.json") + "'");
   EXPECT_EQ(r.exit_code, 0) << r.err;
   for (const char* part : {"robots", "task 1", "summary", "warnings", "left", "right", "run"})
     EXPECT_NE(r.out.find(part), std::string::npos) << part << "\n" << r.out;
@@ -248,3 +207,4 @@ TEST_F(CliTest, BadArgumentsExitTwoWithEmptyStdout) {
 }
 
 }  // namespace
+}  // namespace cellsched

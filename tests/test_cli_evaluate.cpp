@@ -1,13 +1,8 @@
 // End-to-end: `cellsched generate` and `cellsched evaluate` run as a user would run them.
 #include <gtest/gtest.h>
 
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <cmath>
-#include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -15,6 +10,7 @@
 #include "cellsched/evaluator.hpp"
 #include "cellsched/io/config.hpp"
 #include "cellsched/io/result.hpp"
+#include "test_support.hpp"
 
 namespace cellsched {
 namespace {
@@ -22,54 +18,20 @@ namespace {
 using nlohmann::json;
 namespace fs = std::filesystem;
 
-#define EXPECT_CONTAINS(text, part) \
-  EXPECT_NE(std::string(text).find(part), std::string::npos) << "in: " << (text)
-
-struct CliRun {
-  int exit_code = -1;
-  std::string out;
-  std::string err;
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
-void write_text(const fs::path& p, const std::string& text) { std::ofstream(p) << text; }
+using test::read_file;
+using test::write_file;
 
 class CliTest : public ::testing::Test {
  protected:
-  CliTest() {
-    std::string templ = (fs::temp_directory_path() / "cellsched-cli-XXXXXX").string();
-    dir_ = ::mkdtemp(templ.data());
-  }
-  ~CliTest() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-
   fs::path file(const std::string& name) const { return dir_ / name; }
 
   /// Runs `cellsched ARGS` with stdout and stderr captured.
-  CliRun cli(const std::string& args) const {
-    const fs::path out = dir_ / ".stdout", err = dir_ / ".stderr";
-    const std::string command = std::string("'") + CELLSCHED_CLI + "' " + args + " >'" +
-                                out.string() + "' 2>'" + err.string() + "'";
-    const int status = std::system(command.c_str());
-    CliRun r;
-    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = slurp(out);
-    r.err = slurp(err);
-    fs::remove(out);
-    fs::remove(err);
-    return r;
-  }
+  test::CliResult cli(const std::string& args) const { return test::run_cli(args, dir_.path()); }
 
   /// A generated facing cell written to config.json.
   std::string make_config(int points, int seed) const {
     const std::string path = file("config.json").string();
-    const CliRun r = cli("generate --points " + std::to_string(points) + " --seed " +
+    const test::CliResult r = cli("generate --points " + std::to_string(points) + " --seed " +
                          std::to_string(seed) + " --out '" + path + "'");
     EXPECT_EQ(r.exit_code, 0) << r.err;
     EXPECT_TRUE(r.out.empty());
@@ -89,22 +51,22 @@ class CliTest : public ::testing::Test {
     return {{"robots", robots}};
   }
 
-  fs::path dir_;
+  test::TempDir dir_{"cellsched-cli"};
 };
 
 TEST_F(CliTest, GenerateIsReproducibleAndLoads) {
-  const CliRun a = cli("generate --points 10 --seed 4");
-  const CliRun b = cli("generate --points 10 --seed 4 --layout facing");
+  const test::CliResult a = cli("generate --points 10 --seed 4");
+  const test::CliResult b = cli("generate --points 10 --seed 4 --layout facing");
   ASSERT_EQ(a.exit_code, 0) << a.err;
   EXPECT_EQ(a.out, b.out);
   EXPECT_NE(a.out, cli("generate --points 10 --seed 5").out);
   const std::string path = make_config(10, 4);
-  EXPECT_EQ(slurp(path), a.out) << "--out writes what stdout shows";
+  EXPECT_EQ(read_file(path), a.out) << "--out writes what stdout shows";
   const Cell cell = io::load_cell(path);
   EXPECT_EQ(cell.name, "generated-facing-N10-seed4");
   EXPECT_EQ(cell.tasks.size(), 10u);
   for (const char* layout : {"side-by-side", "mixed"}) {
-    const CliRun r = cli(std::string("generate --points 5 --seed 1 --layout ") + layout);
+    const test::CliResult r = cli(std::string("generate --points 5 --seed 1 --layout ") + layout);
     EXPECT_EQ(r.exit_code, 0) << r.err;
     EXPECT_EQ(json::parse(r.out)["tasks"].size(), 5u);
   }
@@ -113,12 +75,12 @@ TEST_F(CliTest, GenerateIsReproducibleAndLoads) {
 TEST_F(CliTest, GenerateRejectsBadArguments) {
   for (const char* args : {"generate --points 1 --seed 1", "generate --points 5000 --seed 1",
                            "generate --points 5 --seed 1 --layout circle", "generate --points 5"}) {
-    const CliRun r = cli(args);
+    const test::CliResult r = cli(args);
     EXPECT_EQ(r.exit_code, 2) << args;
     EXPECT_TRUE(r.out.empty()) << args;
     EXPECT_FALSE(r.err.empty()) << args;
   }
-  EXPECT_CONTAINS(cli("generate --points 1 --seed 1").err, "[2, 4096], got 1");
+  EXPECT_CONTAINS(cli("generate --points 1 --seed 1").err, "[2, 1024], got 1");
   EXPECT_CONTAINS(cli("generate --points 5 --seed 1 --layout circle").err, "unknown layout");
 }
 
@@ -126,9 +88,9 @@ TEST_F(CliTest, EvaluateRecomputesEveryDerivedField) {
   const std::string config = make_config(10, 7);
   const Problem problem(io::load_cell(config));
   const json schedule = hand_schedule(problem);
-  write_text(file("schedule.json"), schedule.dump(2));
+  write_file(file("schedule.json"), schedule.dump(2));
 
-  const CliRun r = cli("evaluate '" + config + "' '" + file("schedule.json").string() + "'");
+  const test::CliResult r = cli("evaluate '" + config + "' '" + file("schedule.json").string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const json result = json::parse(r.out);
   EXPECT_EQ(result["format"], "cellsched.result/1");
@@ -155,12 +117,12 @@ TEST_F(CliTest, EvaluateRecomputesEveryDerivedField) {
 
   // A result is itself a valid schedule: evaluating it again changes nothing.
   const fs::path out = file("result.json");
-  const CliRun again = cli("evaluate '" + config + "' '" + file("schedule.json").string() +
+  const test::CliResult again = cli("evaluate '" + config + "' '" + file("schedule.json").string() +
                            "' --out '" + out.string() + "'");
   ASSERT_EQ(again.exit_code, 0) << again.err;
   EXPECT_TRUE(again.out.empty());
-  EXPECT_EQ(slurp(out), r.out);
-  const CliRun twice = cli("evaluate '" + config + "' '" + out.string() + "'");
+  EXPECT_EQ(read_file(out), r.out);
+  const test::CliResult twice = cli("evaluate '" + config + "' '" + out.string() + "'");
   ASSERT_EQ(twice.exit_code, 0) << twice.err;
   EXPECT_EQ(twice.out, r.out);
 }
@@ -170,9 +132,9 @@ TEST_F(CliTest, EvaluateRejectsATaskVisitedTwice) {
   const Problem problem(io::load_cell(config));
   json schedule = hand_schedule(problem);
   schedule["robots"][1]["tour"].push_back(schedule["robots"][1]["tour"][2]);
-  write_text(file("twice.json"), schedule.dump(2));
+  write_file(file("twice.json"), schedule.dump(2));
   const fs::path out = file("result.json");
-  const CliRun r = cli("evaluate '" + config + "' '" + file("twice.json").string() + "' --out '" +
+  const test::CliResult r = cli("evaluate '" + config + "' '" + file("twice.json").string() + "' --out '" +
                        out.string() + "'");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_TRUE(r.out.empty());
@@ -180,27 +142,27 @@ TEST_F(CliTest, EvaluateRejectsATaskVisitedTwice) {
                   "twice.json: /robots/1/tour/5/task: robot 'right', visit 5: task 8 is visited "
                   "twice (first by robot 'right' at visit 2)");
   EXPECT_FALSE(fs::exists(out)) << "nothing is written on error";
-  const CliRun to_stdout = cli("evaluate '" + config + "' '" + file("twice.json").string() + "'");
+  const test::CliResult to_stdout = cli("evaluate '" + config + "' '" + file("twice.json").string() + "'");
   EXPECT_EQ(to_stdout.exit_code, 2);
   EXPECT_TRUE(to_stdout.out.empty());
 }
 
 TEST_F(CliTest, EvaluateReportsBadFiles) {
   const std::string config = make_config(6, 2);
-  write_text(file("broken.json"), "{\"robots\": [\n  {\"tour\": [}\n]}");
-  const CliRun syntax = cli("evaluate '" + config + "' '" + file("broken.json").string() + "'");
+  write_file(file("broken.json"), "{\"robots\": [\n  {\"tour\": [}\n]}");
+  const test::CliResult syntax = cli("evaluate '" + config + "' '" + file("broken.json").string() + "'");
   EXPECT_EQ(syntax.exit_code, 2);
   EXPECT_TRUE(syntax.out.empty());
   EXPECT_CONTAINS(syntax.err, "broken.json: line 2, column");
 
-  const CliRun missing = cli("evaluate '" + config + "' '" + file("nope.json").string() + "'");
+  const test::CliResult missing = cli("evaluate '" + config + "' '" + file("nope.json").string() + "'");
   EXPECT_EQ(missing.exit_code, 2);
   EXPECT_CONTAINS(missing.err, "nope.json: cannot read the file");
 
   const Problem problem(io::load_cell(config));
-  write_text(file("schedule.json"), hand_schedule(problem).dump());
+  write_file(file("schedule.json"), hand_schedule(problem).dump());
   const std::string bad_out = file("no-such-dir/result.json").string();
-  const CliRun unwritable = cli("evaluate '" + config + "' '" + file("schedule.json").string() +
+  const test::CliResult unwritable = cli("evaluate '" + config + "' '" + file("schedule.json").string() +
                                 "' --out '" + bad_out + "'");
   EXPECT_EQ(unwritable.exit_code, 2);
   EXPECT_TRUE(unwritable.out.empty());

@@ -7,7 +7,6 @@
 #include <fstream>
 #include <functional>
 #include <numbers>
-#include <random>
 #include <set>
 #include <sstream>
 #include <string>
@@ -18,6 +17,7 @@
 #include "cellsched/cell.hpp"
 #include "cellsched/io/config.hpp"
 #include "cellsched/kinematics.hpp"
+#include "test_support.hpp"
 
 namespace cellsched {
 namespace {
@@ -29,37 +29,12 @@ constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr double kTol = 1e-12;
 
 /// Two facing PUMAs and three tasks both reach.
-json good_config() {
-  return json::parse(R"({
-    "name": "test-cell",
-    "robots": [
-      {"name": "left",  "model": "puma560"},
-      {"name": "right", "model": "puma560", "base": {"xyz": [1.2, 0, 0], "rpy_deg": [0, 0, 180]}}
-    ],
-    "tasks": [
-      {"id": 1, "xyz": [0.6, 0.0, 0.4]},
-      {"id": 2, "xyz": [0.5, 0.25, 0.35]},
-      {"id": 3, "xyz": [0.7, -0.25, 0.35]}
-    ]
-  })");
-}
+json good_config() { return test::two_pumas_config("test-cell"); }
 
 class ConfigTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    std::random_device rd;
-    dir_ = fs::temp_directory_path() / ("cellsched_test_config_" + std::to_string(rd()));
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-
   std::string write(const std::string& name, const std::string& text) {
-    const fs::path p = dir_ / name;
-    std::ofstream(p) << text;
-    return p.string();
+    return dir_.write(name, text);
   }
 
   /// Message of the InputError load_cell throws for this text; fails the test if none.
@@ -85,7 +60,7 @@ class ConfigTest : public ::testing::Test {
 
   static void load_cell_checked(const std::string& path) { (void)io::load_cell(path); }
 
-  fs::path dir_;
+  test::TempDir dir_{"cellsched-config"};
 };
 
 #define EXPECT_HAS(msg, part) EXPECT_NE((msg).find(part), std::string::npos) << (msg)
@@ -433,7 +408,7 @@ TEST_F(ConfigTest, TooManyTasksRejectedEarly) {
     FAIL() << "no error";
   } catch (const io::InputError& e) {
     // The count is checked before any task is read, so the bogus keys are not what it reports.
-    EXPECT_HAS(std::string(e.what()), "huge.json: /tasks: too many tasks: 5000 (at most 4096)");
+    EXPECT_HAS(std::string(e.what()), "huge.json: /tasks: too many tasks: 5000 (at most 1024: the move-time tables");
   }
 }
 

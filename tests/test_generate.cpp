@@ -175,10 +175,10 @@ TEST(Generate, BadArgumentsAreInputErrors) {
     }
     return std::string("no InputError");
   };
-  EXPECT_NE(message([] { generate_cell(1, 1, "facing"); }).find("[2, 4096], got 1"),
+  EXPECT_NE(message([] { generate_cell(1, 1, "facing"); }).find("[2, 1024], got 1"),
             std::string::npos);
   EXPECT_NE(message([] { generate_cell(-5, 1, "facing"); }).find("got -5"), std::string::npos);
-  EXPECT_NE(message([] { generate_cell(4097, 1, "facing"); }).find("got 4097"), std::string::npos);
+  EXPECT_NE(message([] { generate_cell(1025, 1, "facing"); }).find("got 1025"), std::string::npos);
   const std::string layout = message([] { generate_cell(10, 1, "circle"); });
   EXPECT_NE(layout.find("unknown layout \"circle\""), std::string::npos) << layout;
   EXPECT_NE(layout.find("facing, side-by-side, mixed"), std::string::npos) << layout;

@@ -7,14 +7,18 @@
 #include <sys/resource.h>
 #include <sys/wait.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <initializer_list>
+#include <limits>
 #include <memory>
 #include <random>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -26,6 +30,7 @@
 #include "cellsched/io/result.hpp"
 #include "cellsched/problem.hpp"
 #include "cellsched/schedule.hpp"
+#include "test_support.hpp"
 
 #if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
 #define CELLSCHED_TEST_SANITIZED 1
@@ -49,66 +54,22 @@ constexpr int kHugeTaskCount = 1'000'000;
 /// stays below this (the document of a million tasks would take several hundred MB).
 constexpr long kHugeConfigMaxRssKb = 160 * 1024;
 
-struct RunResult {
-  int exit_code = -1;
-  std::string out;
-  std::string err;
-};
+using test::CliResult;
 
-/// Two facing PUMAs and three tasks both reach (configs/facing_pumas.json, shortened).
-json good_config() {
-  return json::parse(R"({
-    "name": "hostile",
-    "robots": [
-      {"name": "left",  "model": "puma560"},
-      {"name": "right", "model": "puma560", "base": {"xyz": [1.2, 0, 0], "rpy_deg": [0, 0, 180]}}
-    ],
-    "tasks": [
-      {"id": 1, "xyz": [0.6, 0.0, 0.4]},
-      {"id": 2, "xyz": [0.5, 0.25, 0.35]},
-      {"id": 3, "xyz": [0.7, -0.25, 0.35]}
-    ]
-  })");
-}
+/// Every command that reads a cell config, as a command line before the config's path.
+const std::vector<std::string> kConfigCommands = {"inspect", "solve", "exact", "two-phase"};
+
+/// Two facing PUMAs and three tasks both reach.
+json good_config() { return test::two_pumas_config("hostile"); }
 
 class HostileInput : public ::testing::Test {
  protected:
-  void SetUp() override {
-    std::random_device rd;
-    dir_ = fs::temp_directory_path() / ("cellsched_test_hostile_" + std::to_string(rd()));
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-
   /// Runs `cellsched ARGS` (a shell fragment), capturing stdout, stderr and the exit code.
-  RunResult run(const std::string& args) {
-    const fs::path err_file = dir_ / "stderr.txt";
-    const std::string cmd =
-        "'" + std::string(CELLSCHED_CLI) + "' " + args + " 2>'" + err_file.string() + "'";
-    RunResult r;
-    FILE* pipe = popen(cmd.c_str(), "r");
-    if (!pipe) {
-      ADD_FAILURE() << "popen failed: " << cmd;
-      return r;
-    }
-    char buf[4096];
-    std::size_t n;
-    while ((n = std::fread(buf, 1, sizeof buf, pipe)) > 0) r.out.append(buf, n);
-    const int status = pclose(pipe);
-    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;  // −1: killed by a signal
-    std::ifstream e(err_file, std::ios::binary);
-    std::stringstream ss;
-    ss << e.rdbuf();
-    r.err = ss.str();
-    return r;
-  }
+  CliResult run(const std::string& args) { return test::run_cli(args, dir_.path()); }
 
   /// Expects exit code 2, nothing on stdout and every one of `parts` on stderr.
-  RunResult expect_input_error(const std::string& args, std::initializer_list<std::string> parts) {
-    RunResult r = run(args);
+  CliResult expect_input_error(const std::string& args, std::initializer_list<std::string> parts) {
+    CliResult r = run(args);
     EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.err;
     EXPECT_TRUE(r.out.empty()) << args << " wrote to stdout:\n" << r.out.substr(0, 2000);
     EXPECT_EQ(r.err.find("internal error"), std::string::npos) << r.err;
@@ -119,12 +80,10 @@ class HostileInput : public ::testing::Test {
   }
 
   std::string write(const std::string& name, const std::string& text) {
-    const fs::path p = dir_ / name;
-    std::ofstream(p, std::ios::binary) << text;
-    return p.string();
+    return dir_.write(name, text);
   }
 
-  static std::string quote(const std::string& path) { return "'" + path + "'"; }
+  static std::string quote(const std::string& path) { return test::shell_quote(path); }
 
   /// `inspect` of good_config() changed by `edit`: expects an input error naming every part.
   void expect_config_error(const std::function<void(json&)>& edit,
@@ -149,11 +108,9 @@ class HostileInput : public ::testing::Test {
     return write("schedule.json", io::result_to_json(problem, s, e, {}).dump(2));
   }
 
-  static std::string facing_pumas() {
-    return (fs::path(CELLSCHED_SOURCE_DIR) / "configs" / "facing_pumas.json").string();
-  }
+  static std::string facing_pumas() { return test::config_path("facing_pumas.json"); }
 
-  fs::path dir_;
+  test::TempDir dir_{"cellsched-hostile"};
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -188,11 +145,8 @@ TEST_F(HostileInput, TruncatedJson) {
       EXPECT_NE(std::string(e.what()).find("prefix.json"), std::string::npos) << e.what();
     }
   }
-  const std::string schedule = good_schedule_file();
-  std::ifstream in(schedule);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const std::string cut = write("cut.json", ss.str().substr(0, ss.str().size() * 2 / 3));
+  const std::string schedule = test::read_file(good_schedule_file());
+  const std::string cut = write("cut.json", schedule.substr(0, schedule.size() * 2 / 3));
   expect_input_error("evaluate " + quote(facing_pumas()) + " " + quote(cut), {cut, "syntax error"});
 }
 
@@ -269,7 +223,7 @@ TEST_F(HostileInput, NegativeZeroAndUnderflow) {
   const std::string good = good_config().dump();
   std::string text = good;
   text.replace(text.find("[0.6,0.0,0.4]"), 13, "[0.6,-0,0.4]");
-  const RunResult ok = run("inspect " + quote(write("zero.json", text)));
+  const CliResult ok = run("inspect " + quote(write("zero.json", text)));
   EXPECT_EQ(ok.exit_code, 0) << ok.err;
   expect_config_error(
       [](json& j) { j["robots"][0]["joint_speed_deg_s"] = {-0.0, 87, 138, 306, 292, 329}; },
@@ -297,7 +251,7 @@ TEST_F(HostileInput, HugeTaskCountIsRefusedWhileReading) {
   text += "]}";
   ASSERT_LT(text.size(), 16u << 20);
   const std::string path = write("huge.json", text);
-  expect_input_error("inspect " + quote(path), {path, "/tasks: too many tasks", "at most 4096"});
+  expect_input_error("inspect " + quote(path), {path, "/tasks: too many tasks", "at most 1024"});
 #ifndef CELLSCHED_TEST_SANITIZED
   rusage usage{};
   ASSERT_EQ(getrusage(RUSAGE_CHILDREN, &usage), 0);
@@ -308,22 +262,49 @@ TEST_F(HostileInput, HugeTaskCountIsRefusedWhileReading) {
   expect_input_error("inspect " + quote(larger), {larger, "too large"});
 }
 
-TEST_F(HostileInput, JustOverTheTaskLimit) {
-  expect_config_error(
-      [](json& j) {
-        j["tasks"] = json::array();
-        for (int i = 0; i < 4097; ++i) j["tasks"].push_back({{"xyz", {0.6, 0.0, 0.4}}});
-      },
-      {"/tasks", "too many tasks"});
-  // The same through parse_cell of an already built document names the count.
+/// good_config() with `n` copies of its first task.
+json config_with_tasks(int n) {
   json j = good_config();
+  const json task = {{"xyz", j["tasks"][0]["xyz"]}};
   j["tasks"] = json::array();
-  for (int i = 0; i < 5000; ++i) j["tasks"].push_back({{"xyz", {0.6, 0.0, 0.4}}});
+  for (int i = 0; i < n; ++i) j["tasks"].push_back(task);
+  return j;
+}
+
+TEST_F(HostileInput, TaskCountsAtAndOverTheLimit) {
+  // 4096 tasks once passed the loader and then died in bad_alloc building 2 × 8.6 GB of move-time
+  // tables (exit 1). Every command refuses it with the limit and its reason, before building.
+  const std::string at_4096 = write("n4096.json", config_with_tasks(4096).dump());
+  for (const std::string& command : kConfigCommands)
+    expect_input_error(command + " " + quote(at_4096),
+                       {at_4096, "/tasks: too many tasks", "at most 1024", "1 GiB"});
+  expect_input_error("evaluate " + quote(at_4096) + " " + quote(good_schedule_file()),
+                     {at_4096, "too many tasks"});
+  expect_input_error("generate --seed 1 --points 4096", {"number of points", "[2, 1024], got 4096"});
+  expect_config_error([](json& j) { j = config_with_tasks(kMaxTasks + 1); },
+                      {"/tasks", "too many tasks", "at most 1024"});
+  // Exactly at the limit the config loads (the tables it implies fit in kMaxMoveTablesBytes).
+  const Cell cell = io::parse_cell_text(config_with_tasks(kMaxTasks).dump(), "n1024.json");
+  EXPECT_EQ(cell.tasks.size(), static_cast<std::size_t>(kMaxTasks));
+  EXPECT_LE(2 * move_table_bytes(kMaxTasks), kMaxMoveTablesBytes);
+  EXPECT_EQ(move_table_bytes(4096), std::size_t{8} * 4096 * 8 * 4096 * 8);  // 8.6 GB
+  // A library user who builds a bigger Cell by hand gets an exception, not a bad_alloc.
+  Cell bigger = cell;
+  bigger.tasks.push_back(bigger.tasks.front());
+  bigger.tasks.back().id = kMaxTasks + 1;
   try {
-    (void)io::parse_cell(j, "built.json");
+    const Problem problem(bigger);
+    ADD_FAILURE() << "a Problem of " << problem.n_tasks() << " tasks was built";
+  } catch (const std::length_error& e) {
+    EXPECT_NE(std::string(e.what()).find("at most 1024"), std::string::npos) << e.what();
+  }
+  // The same through parse_cell of an already built document names the count.
+  try {
+    (void)io::parse_cell(config_with_tasks(5000), "built.json");
     ADD_FAILURE() << "5000 tasks accepted";
   } catch (const io::InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("too many tasks: 5000 (at most 4096)"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("too many tasks: 5000 (at most 1024: the move-time tables"),
+              std::string::npos)
         << e.what();
   }
 }
@@ -373,6 +354,62 @@ TEST_F(HostileInput, HugeScheduleArrays) {
 }
 
 // ---------------------------------------------------------------------------------------------
+// Objective overflow
+
+TEST(PenalisedObjective, SaturatesInsteadOfOverflowing) {
+  // Below saturation it is Eq. 7 bit for bit.
+  EXPECT_EQ(penalised_objective(5.0, 0, 12.5), 12.5);
+  EXPECT_EQ(penalised_objective(5.0, 1, 12.5), std::exp(5.0) * 12.5);
+  EXPECT_EQ(penalised_objective(5.0, 100, 12.5), std::exp(500.0) * 12.5);
+  EXPECT_EQ(penalised_objective(0.0, 7, 12.5), 12.5);
+  // exp(5·142) alone overflows a double; such counts, a huge ct, or a huge T saturate.
+  ASSERT_TRUE(std::isinf(std::exp(5.0 * 142)));
+  EXPECT_EQ(penalised_objective(5.0, 142, 12.5), kMaxObjective);
+  EXPECT_EQ(penalised_objective(5.0, std::numeric_limits<int>::max(), 12.5), kMaxObjective);
+  EXPECT_EQ(penalised_objective(1e308, 3, 12.5), kMaxObjective);
+  EXPECT_EQ(penalised_objective(5.0, 0, std::numeric_limits<double>::infinity()), kMaxObjective);
+  EXPECT_EQ(penalised_objective(5.0, 1, 1e299), kMaxObjective);
+  // T = 0 stays 0 (not 0·∞ = NaN).
+  EXPECT_EQ(penalised_objective(5.0, 1000, 0.0), 0.0);
+  // Monotone in the penalty count, finite everywhere: ordering by E stays sound.
+  double previous = 0.0;
+  for (int k = 0; k < 400; ++k) {
+    const double e = penalised_objective(5.0, k, 12.5);
+    EXPECT_TRUE(std::isfinite(e)) << k;
+    EXPECT_GE(e, previous) << k;
+    previous = e;
+  }
+  // Sums of a million saturated objectives (population means) stay finite.
+  EXPECT_TRUE(std::isfinite(kMaxObjective * 1e6));
+}
+
+TEST_F(HostileInput, HugePenaltyGivesANumberNotNull) {
+  // Task 4 stands behind robot left, beyond robot right's reach; a schedule that gives it to
+  // right pays the penalty once, and e^1000 overflows.
+  json j = good_config();
+  j["tasks"].push_back({{"id", 4}, {"xyz", {-0.5, 0.0, 0.4}}});
+  j["collision"] = {{"penalty", 1000}};
+  const std::string config = write("penalty.json", j.dump());
+  const Problem problem(io::load_cell(config));
+  ASSERT_FALSE(problem.robot(1).reachable(3));
+  ASSERT_TRUE(problem.robot(0).reachable(3));
+  Chromosome c;
+  c.seq = {0, 1, 2, 3};
+  c.cfg = {0, 0, 0, 0};
+  c.split = {1, 0};  // N1 = 2: left takes tasks 1, 2; right takes 3, 4
+  const Schedule s = decode(problem, c);
+  const Evaluation e = BatchEvaluator(problem).evaluate(s);
+  ASSERT_EQ(e.unreachable, 1);
+  EXPECT_EQ(e.objective, kMaxObjective);
+  const std::string schedule = write("s.json", io::result_to_json(problem, s, e, {}).dump());
+  const CliResult r = run("evaluate " + quote(config) + " " + quote(schedule));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json out = json::parse(r.out);
+  ASSERT_TRUE(out["objective"].is_number()) << out["objective"];
+  EXPECT_EQ(out["objective"].get<double>(), kMaxObjective);
+}
+
+// ---------------------------------------------------------------------------------------------
 // Geometry that cannot be served
 
 TEST_F(HostileInput, TaskAtTheBaseOrigin) {
@@ -405,6 +442,35 @@ TEST_F(HostileInput, ZeroJointSpeeds) {
       {"/robots/0/joint_speed_deg_s/2", "positive"});
 }
 
+TEST_F(HostileInput, SpeedsAndDwellsThatWouldMakeTheCycleTimeInfinite) {
+  // A subnormal joint speed made τ = Δq/ω infinite, and two dwells of 1e308 s summed to ∞: T and
+  // E were written as JSON null. Both are refused with the bound and the reason.
+  expect_config_error(
+      [](json& j) { j["robots"][0]["joint_speed_deg_s"] = {110, 87, 138, 306, 292, 1e-310}; },
+      {"/robots/0/joint_speed_deg_s/5", "too slow", "at least 1e-06 deg/s"});
+  expect_config_error(
+      [](json& j) { j["robots"][1]["joint_speed_deg_s"] = {1e-7, 87, 138, 306, 292, 329}; },
+      {"/robots/1/joint_speed_deg_s/0", "too slow"});
+  expect_config_error(
+      [](json& j) {
+        j["tasks"][0]["dwell_s"] = 1e308;
+        j["tasks"][1]["dwell_s"] = 1e308;
+      },
+      {"/tasks/0/dwell_s", "task id 1", "too long", "at most 1000000 s"});
+  // At the bounds the cell loads and its cycle time is finite.
+  json j = good_config();
+  j["robots"][0]["joint_speed_deg_s"] = {1e-6, 1e-6, 1e-6, 1e-6, 1e-6, 1e-6};
+  for (json& task : j["tasks"]) task["dwell_s"] = 1e6;
+  const Problem problem(io::parse_cell_text(j.dump(), "slow.json"));
+  Chromosome c;
+  c.seq = {0, 1, 2};
+  c.cfg = {0, 0, 0};
+  c.split = {1};  // left takes two tasks: one slow move each way
+  const Evaluation e = BatchEvaluator(problem, false).evaluate(c);
+  EXPECT_TRUE(std::isfinite(e.cycle_time)) << e.cycle_time;
+  EXPECT_GT(e.cycle_time, 2e6);
+}
+
 TEST_F(HostileInput, BothRobotsAtTheSameBase) {
   expect_config_error([](json& j) { j["robots"][1]["base"] = {{"xyz", {0, 0, 0}}}; },
                       {"/robots/1/base", "robots left and right stand too close", "overlapping"});
@@ -421,7 +487,7 @@ TEST_F(HostileInput, BothRobotsAtTheSameBase) {
   json j = good_config();
   j["robots"][1]["base"] = {{"xyz", {0, 0.25, 0}}};
   j["collision"] = {{"clearance_m", 0.1}, {"enabled", false}};
-  const RunResult r = run("inspect " + quote(write("apart.json", j.dump())));
+  const CliResult r = run("inspect " + quote(write("apart.json", j.dump())));
   EXPECT_EQ(r.exit_code, 0) << r.err;
 }
 
@@ -453,7 +519,7 @@ TEST_F(HostileInput, NonUtf8FileNameBecomesAValidCellName) {
   json j = good_config();
   j.erase("name");
   const std::string path = write("caf\xE9.json", j.dump());
-  const RunResult r = run("inspect --json " + quote(path));
+  const CliResult r = run("inspect --json " + quote(path));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const json out = json::parse(r.out);
   EXPECT_EQ(out["cell"].get<std::string>(), "caf\xEF\xBF\xBD");
@@ -467,34 +533,62 @@ TEST_F(HostileInput, NonUtf8FileNameBecomesAValidCellName) {
 // Paths
 
 TEST_F(HostileInput, DirectoryAsConfigOrSchedule) {
-  expect_input_error("inspect " + quote(dir_.string()), {dir_.string(), "it is a directory"});
-  expect_input_error("evaluate " + quote(dir_.string()) + " " + quote(good_schedule_file()),
-                     {dir_.string(), "it is a directory"});
-  expect_input_error("evaluate " + quote(facing_pumas()) + " " + quote(dir_.string()),
-                     {dir_.string(), "it is a directory"});
+  const std::string dir = dir_.path().string();
+  for (const std::string& command : kConfigCommands)
+    expect_input_error(command + " " + quote(dir), {dir, "it is a directory"});
+  expect_input_error("evaluate " + quote(dir) + " " + quote(good_schedule_file()),
+                     {dir, "it is a directory"});
+  expect_input_error("evaluate " + quote(facing_pumas()) + " " + quote(dir),
+                     {dir, "it is a directory"});
+  expect_input_error("solve " + quote(facing_pumas()) + " --seed-from " + quote(dir),
+                     {dir, "it is a directory"});
   expect_input_error("inspect /dev/null", {"/dev/null", "not a regular file"});
   expect_input_error("inspect ''", {"cannot read"});
 }
 
 TEST_F(HostileInput, UnwritableOut) {
   const std::string schedule = good_schedule_file();
+  const std::string config = write("small.json", good_config().dump());
+  // Every command that takes --out (and solve's --history), each with a search small enough that
+  // a command which checked its output only at the end would still end quickly.
+  const std::vector<std::string> commands = {
+      "generate --points 4 --seed 1",
+      "evaluate " + quote(facing_pumas()) + " " + quote(schedule),
+      "solve " + quote(config) + " --generations 2 --population 8 --quiet",
+      "exact " + quote(config) + " --budget 5",
+      "two-phase " + quote(config),
+  };
   const std::string missing_dir = (dir_ / "no" / "such" / "dir" / "out.json").string();
-  for (const std::string& out : {std::string("/proc/x/y"), std::string("/proc/cellsched.json"),
-                                missing_dir, dir_.string(), std::string("/dev/null/x")}) {
-    expect_input_error("generate --points 4 --seed 1 --out " + quote(out), {out, "cannot write"});
-    expect_input_error(
-        "evaluate " + quote(facing_pumas()) + " " + quote(schedule) + " --out " + quote(out),
-        {out, "cannot write"});
+  const std::string existing_file = write("existing.json", "{}");
+  const std::string below_file = existing_file + "/out.json";
+  const std::vector<std::string> outs = {"/proc/x/y", "/proc/cellsched.json", missing_dir,
+                                         dir_.path().string(), "/dev/null/x", below_file, "."};
+  for (const std::string& command : commands) {
+    for (const std::string& out : outs)
+      expect_input_error(command + " --out " + quote(out), {out, "cannot write"});
   }
-  // Nothing half-written is left behind in a directory that exists.
-  for (const auto& entry : fs::directory_iterator(dir_))
-    EXPECT_EQ(entry.path().filename().string().find(".tmp."), std::string::npos) << entry.path();
+  const std::string result = (dir_ / "result.json").string();
+  for (const std::string& out : outs) {
+    expect_input_error("solve " + quote(config) + " --generations 2 --population 8 --quiet --out " +
+                           quote(result) + " --history " + quote(out),
+                       {out, "cannot write"});
+  }
+  // Nothing written and nothing half-written left behind: the scratch directory holds only the
+  // files this test made.
+  std::vector<std::string> names;
+  for (const auto& entry : fs::directory_iterator(dir_.path()))
+    names.push_back(entry.path().filename().string());
+  std::sort(names.begin(), names.end());
+  EXPECT_EQ(names, (std::vector<std::string>{"existing.json", "schedule.json", "small.json"}));
+  EXPECT_EQ(test::read_file(existing_file), "{}");
   // The good paths work, so the failures above are about the paths.
-  const std::string ok = (dir_ / "result.json").string();
-  EXPECT_EQ(run("evaluate " + quote(facing_pumas()) + " " + quote(schedule) + " --out " + quote(ok))
-                .exit_code,
-            0);
-  EXPECT_TRUE(fs::is_regular_file(ok));
+  for (const std::string& command : commands) {
+    const CliResult r = run(command + " --out " + quote(result));
+    EXPECT_EQ(r.exit_code, 0) << command << "\n" << r.err;
+    EXPECT_TRUE(r.out.empty()) << command;
+    EXPECT_TRUE(fs::is_regular_file(result)) << command;
+    fs::remove(result);
+  }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -509,13 +603,6 @@ std::vector<fs::path> files_under(const fs::path& dir) {
   return out;
 }
 
-std::string read_bytes(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 TEST(FuzzInputs, ConfigsAreLoadedOrRefusedWithInputError) {
   const fs::path root(CELLSCHED_SOURCE_DIR);
   std::size_t n = 0;
@@ -523,7 +610,7 @@ TEST(FuzzInputs, ConfigsAreLoadedOrRefusedWithInputError) {
     for (const fs::path& p : files_under(dir)) {
       ++n;
       try {
-        (void)io::parse_cell_text(read_bytes(p), p.string());
+        (void)io::parse_cell_text(test::read_file(p), p.string());
       } catch (const io::InputError&) {
       }  // any other exception fails the test
     }
@@ -543,7 +630,7 @@ TEST(FuzzInputs, SchedulesAreReadOrRefusedWithInputError) {
       ++n;
       json j;
       try {
-        j = io::parse_json_text(read_bytes(p), p.string());
+        j = io::parse_json_text(test::read_file(p), p.string());
       } catch (const io::InputError&) {
         continue;
       }

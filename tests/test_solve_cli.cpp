@@ -18,6 +18,7 @@
 
 #include "cellsched/io/config.hpp"
 #include "cellsched/kinematics.hpp"
+#include "test_support.hpp"
 
 namespace cellsched {
 namespace {
@@ -25,31 +26,10 @@ namespace {
 using nlohmann::json;
 namespace fs = std::filesystem;
 
-#define EXPECT_CONTAINS(text, part) \
-  EXPECT_NE(std::string(text).find(part), std::string::npos) << "in: " << (text)
+using test::config_path;
+using test::read_file;
 
-struct CliRun {
-  int exit_code = -1;
-  std::string out;
-  std::string err;
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
-std::string config_path(const std::string& name) {
-  return std::string(CELLSCHED_SOURCE_DIR) + "/configs/" + name;
-}
-
-/// 'path', for a shell command line.
-std::string quoted(const std::string& path) {
-  std::string q = "'";
-  q += path;
-  q += '\'';
-  return q;
-}
+using test::shell_quote;
 
 /// The result without the fields that legitimately depend on the machine: thread count and
 /// wall-clock figures.
@@ -62,36 +42,17 @@ std::string without_timing(json j) {
 
 class SolveCli : public ::testing::Test {
  protected:
-  SolveCli() {
-    std::string templ = (fs::temp_directory_path() / "cellsched-solve-XXXXXX").string();
-    dir_ = ::mkdtemp(templ.data());
-  }
-  ~SolveCli() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-
   fs::path file(const std::string& name) const { return dir_ / name; }
 
-  CliRun cli(const std::string& args) const {
-    const fs::path out = dir_ / ".stdout", err = dir_ / ".stderr";
-    const std::string command = std::string("'") + CELLSCHED_CLI + "' " + args + " >'" +
-                                out.string() + "' 2>'" + err.string() + "'";
-    const int status = std::system(command.c_str());
-    CliRun r;
-    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = slurp(out);
-    r.err = slurp(err);
-    return r;
-  }
+  test::CliResult cli(const std::string& args) const { return test::run_cli(args, dir_.path()); }
 
   /// Runs solve and returns its result JSON (from --out), expecting success.
   json solve(const std::string& args, const std::string& name = "result.json") const {
     const fs::path out = file(name);
-    const CliRun r = cli("solve " + args + " --out '" + out.string() + "'");
+    const test::CliResult r = cli("solve " + args + " --out '" + out.string() + "'");
     EXPECT_EQ(r.exit_code, 0) << r.err;
     EXPECT_TRUE(r.out.empty());
-    return json::parse(slurp(out));
+    return json::parse(read_file(out));
   }
 
   /// Spawns solve in the background with stderr to a file; waits until it reports progress,
@@ -113,7 +74,7 @@ class SolveCli : public ::testing::Test {
     // Wait for the second progress line: the search is running and the handler is installed.
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
     for (;;) {
-      const std::string text = slurp(err);
+      const std::string text = read_file(err);
       std::size_t lines = 0;
       for (std::size_t at = text.find("gen "); at != std::string::npos;
            at = text.find("gen ", at + 1))
@@ -127,7 +88,7 @@ class SolveCli : public ::testing::Test {
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   }
 
-  fs::path dir_;
+  test::TempDir dir_{"cellsched-solve"};
 };
 
 TEST(PaperCells, EveryTaskIsReachableByBothRobots) {
@@ -153,7 +114,7 @@ TEST(PaperCells, EveryTaskIsReachableByBothRobots) {
 TEST_F(SolveCli, PaperPresetOnCaseTwoIsConfirmedByEvaluate) {
   const std::string config = config_path("paper_case2.json");
   for (const char* islands : {"1", "4"}) {
-    const json r = solve(quoted(config) + " --preset paper --islands " + islands);
+    const json r = solve(shell_quote(config) + " --preset paper --islands " + islands);
     EXPECT_EQ(r["format"], "cellsched.result/1");
     EXPECT_EQ(r["status"], "completed");
     EXPECT_EQ(r["search"]["solver"], "ga");
@@ -166,7 +127,7 @@ TEST_F(SolveCli, PaperPresetOnCaseTwoIsConfirmedByEvaluate) {
               static_cast<std::size_t>(std::stoi(islands)));
     EXPECT_EQ(r["search"]["evaluations"].get<long>() + r["search"]["cache_hits"].get<long>(),
               std::stol(islands) * 150 * 401);
-    const CliRun check = cli("evaluate '" + config + "' '" + file("result.json").string() + "'");
+    const test::CliResult check = cli("evaluate '" + config + "' '" + file("result.json").string() + "'");
     ASSERT_EQ(check.exit_code, 0) << check.err;
     const json e = json::parse(check.out);
     EXPECT_EQ(e["objective"], r["objective"]);
@@ -177,7 +138,7 @@ TEST_F(SolveCli, PaperPresetOnCaseTwoIsConfirmedByEvaluate) {
 }
 
 TEST_F(SolveCli, ByteIdenticalForOneTwoAndEightThreads) {
-  const std::string args = quoted(config_path("paper_case3.json")) +
+  const std::string args = shell_quote(config_path("paper_case3.json")) +
                            " --islands 3 --population 30 --generations 24 --migration-interval 5 "
                            "--migrants 4 --seed 9 --quiet --threads ";
   const json one = solve(args + "1", "one.json");
@@ -187,7 +148,7 @@ TEST_F(SolveCli, ByteIdenticalForOneTwoAndEightThreads) {
   EXPECT_EQ(without_timing(one), without_timing(eight));
   EXPECT_EQ(one["search"]["threads"], 1);
   // A different seed searches differently.
-  const json other = solve(quoted(config_path("paper_case3.json")) +
+  const json other = solve(shell_quote(config_path("paper_case3.json")) +
                                " --islands 3 --population 30 --generations 24 --seed 10 --quiet",
                            "other.json");
   EXPECT_NE(one["history"][0]["mean"], other["history"][0]["mean"]);
@@ -195,14 +156,14 @@ TEST_F(SolveCli, ByteIdenticalForOneTwoAndEightThreads) {
 
 TEST_F(SolveCli, StdoutHistoryCsvAndQuiet) {
   const fs::path csv = file("history.csv");
-  const CliRun r =
+  const test::CliResult r =
       cli("solve '" + config_path("paper_case1.json") +
           "' --population 20 --generations 7 --islands 2 --quiet --history '" + csv.string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_TRUE(r.err.empty()) << "--quiet: " << r.err;
   const json result = json::parse(r.out);
   EXPECT_EQ(result["history"].size(), 8u);
-  std::istringstream lines(slurp(csv));
+  std::istringstream lines(read_file(csv));
   std::string header, line;
   std::getline(lines, header);
   EXPECT_EQ(header,
@@ -212,7 +173,7 @@ TEST_F(SolveCli, StdoutHistoryCsvAndQuiet) {
   while (std::getline(lines, line)) ++rows;
   EXPECT_EQ(rows, 8);
 
-  const CliRun loud =
+  const test::CliResult loud =
       cli("solve '" + config_path("paper_case1.json") + "' --population 20 --generations 7");
   ASSERT_EQ(loud.exit_code, 0);
   EXPECT_CONTAINS(loud.err, "gen      0/7");
@@ -224,7 +185,7 @@ TEST_F(SolveCli, StdoutHistoryCsvAndQuiet) {
 }
 
 TEST_F(SolveCli, StoppingRulesSetTheStatus) {
-  const std::string config = quoted(config_path("paper_case1.json")) + " --population 20 --quiet ";
+  const std::string config = shell_quote(config_path("paper_case1.json")) + " --population 20 --quiet ";
   const json target = solve(config + "--target 1e300");
   EXPECT_EQ(target["status"], "target_reached");
   EXPECT_EQ(target["search"]["generations"], 0);
@@ -245,18 +206,18 @@ TEST_F(SolveCli, SigintAndSigtermWriteTheBestSoFarAndExit130) {
     fs::remove(out);
     EXPECT_EQ(solve_and_signal(config, out, sig), 130) << "signal " << sig;
     ASSERT_TRUE(fs::exists(out));
-    const json r = json::parse(slurp(out));
+    const json r = json::parse(read_file(out));
     EXPECT_EQ(r["status"], "interrupted");
     EXPECT_EQ(r["search"]["status"], "interrupted");
     EXPECT_GT(r["search"]["generations"].get<int>(), 0);
-    const CliRun check = cli("evaluate '" + config + "' '" + out.string() + "'");
+    const test::CliResult check = cli("evaluate '" + config + "' '" + out.string() + "'");
     ASSERT_EQ(check.exit_code, 0) << check.err;
     EXPECT_EQ(json::parse(check.out)["objective"], r["objective"]);
   }
 }
 
 TEST_F(SolveCli, SeedFromAPreviousResult) {
-  const std::string config = quoted(config_path("paper_case2.json")) + " --population 40 --quiet ";
+  const std::string config = shell_quote(config_path("paper_case2.json")) + " --population 40 --quiet ";
   const json first = solve(config + "--generations 30 --seed 3", "first.json");
   // Generation 0 of an unrelated seed already holds the previous best (10 % of it are copies).
   const json seeded =
@@ -267,7 +228,7 @@ TEST_F(SolveCli, SeedFromAPreviousResult) {
 }
 
 TEST_F(SolveCli, BadInputExitsWithCodeTwoAndNothingOnStdout) {
-  const std::string config = quoted(config_path("paper_case1.json")) + "";
+  const std::string config = shell_quote(config_path("paper_case1.json")) + "";
   const fs::path out = file("never.json");
   struct Case {
     std::string args;
@@ -287,7 +248,7 @@ TEST_F(SolveCli, BadInputExitsWithCodeTwoAndNothingOnStdout) {
        "paper_case2.json"},
   };
   for (const Case& c : cases) {
-    const CliRun r = cli(c.args + " --out '" + out.string() + "'");
+    const test::CliResult r = cli(c.args + " --out '" + out.string() + "'");
     EXPECT_EQ(r.exit_code, 2) << c.args << "\n" << r.err;
     EXPECT_TRUE(r.out.empty()) << c.args;
     EXPECT_CONTAINS(r.err, c.message);
@@ -295,18 +256,18 @@ TEST_F(SolveCli, BadInputExitsWithCodeTwoAndNothingOnStdout) {
   }
   // A result of another cell does not seed this one.
   const json other =
-      solve(quoted(config_path("paper_case2.json")) + " --population 10 --generations 1 --quiet",
+      solve(shell_quote(config_path("paper_case2.json")) + " --population 10 --generations 1 --quiet",
             "case2.json");
-  const CliRun wrong =
+  const test::CliResult wrong =
       cli("solve " + config + " --seed-from '" + file("case2.json").string() + "'");
   EXPECT_EQ(wrong.exit_code, 2) << wrong.err;
   EXPECT_CONTAINS(wrong.err, "case2.json");
   // A config value that only the command line makes wrong is reported at its JSON path.
-  json cell = json::parse(slurp(config_path("paper_case1.json")));
+  json cell = json::parse(read_file(config_path("paper_case1.json")));
   cell["search"]["islands"] = 2;
   cell["search"]["migrants"] = 15;
   std::ofstream(file("two_islands.json")) << cell.dump();
-  const CliRun small = cli("solve '" + file("two_islands.json").string() + "' --population 10");
+  const test::CliResult small = cli("solve '" + file("two_islands.json").string() + "' --population 10");
   EXPECT_EQ(small.exit_code, 2);
   EXPECT_TRUE(small.out.empty());
   EXPECT_CONTAINS(small.err,

@@ -56,7 +56,7 @@ std::vector<Timeline> build_timelines(const Problem& problem, const Schedule& s)
 
 /// Distances between the link segments of two arms (polylines of link points): entry 5·i + j is
 /// the distance of segment i of `a` and segment j of `b`. The vectorised kernel of the check.
-std::array<double, kLinks * kLinks> link_pair_distances(const std::array<Vec3, kLinkPoints>& a,
+std::array<double, std::size_t{kLinks} * kLinks> link_pair_distances(const std::array<Vec3, kLinkPoints>& a,
                                                         const std::array<Vec3, kLinkPoints>& b);
 
 struct CollisionModel;

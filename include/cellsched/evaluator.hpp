@@ -18,6 +18,15 @@ struct Evaluation {
   int unreachable = 0;                     ///< n_unreach
 };
 
+/// Largest objective ever reported: E saturates here instead of overflowing to infinity (which a
+/// JSON file cannot hold). exp(ct·k)·T reaches it only for absurd penalty counts (k ≈ 137 at the
+/// paper's ct = 5 and T = 10 s); it leaves room for sums of a million of them (population means).
+inline constexpr double kMaxObjective = 1e300;
+
+/// E = exp(ct·penalties)·T (Eq. 7), saturated at kMaxObjective (MODEL.md §4). Exactly T without
+/// penalties; never NaN or infinite for a finite T ≥ 0 and ct ≥ 0.
+double penalised_objective(double penalty, int penalties, double cycle_time) noexcept;
+
 class CollisionChecker;
 
 /// Const, thread-safe evaluator over a shared Problem.
@@ -40,7 +49,7 @@ class BatchEvaluator {
 
   const Problem& problem() const noexcept { return problem_; }
   bool checks_collisions() const noexcept { return check_collisions_; }
-  /// E = exp(ct·penalties)·T (Eq. 7), with penalties = n_coll + n_unreach.
+  /// penalised_objective with the cell's ct, for penalties = n_coll + n_unreach.
   double objective(double cycle_time, int penalties) const noexcept;
 
  private:

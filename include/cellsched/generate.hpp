@@ -10,12 +10,13 @@
 #include <vector>
 
 #include "cellsched/cell.hpp"
+#include "cellsched/problem.hpp"
 
 namespace cellsched {
 
 /// Fewest and most task points generate_cell accepts.
 inline constexpr int kGenerateMinPoints = 2;
-inline constexpr int kGenerateMaxPoints = 4096;
+inline constexpr int kGenerateMaxPoints = kMaxTasks;
 /// Largest angle between a generated tool axis and straight down (degrees).
 inline constexpr double kGenerateMaxTiltDeg = 30.0;
 
@@ -28,7 +29,7 @@ std::vector<std::string> generate_layouts();
 /// `side-by-side`: two PUMA 560s 1.0 m apart along y, both facing +x, tasks in front of them;
 /// `mixed`: an ABB IRB 2400 and a KUKA KR 6 R700 facing each other over a shared workspace.
 /// Tools point down within kGenerateMaxTiltDeg; yaw is random. Collision and search options are
-/// the defaults. Throws io::InputError for n_points outside [2, 4096] or an unknown layout.
+/// the defaults. Throws io::InputError for n_points outside [2, kMaxTasks] or an unknown layout.
 Cell generate_cell(int n_points, std::uint64_t seed, const std::string& layout);
 
 }  // namespace cellsched

@@ -3,12 +3,27 @@
 // construction and shared by every thread.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
 #include "cellsched/cell.hpp"
 
 namespace cellsched {
+
+/// Bytes of one robot's move-time table τ_β for n tasks: (8n)² doubles (MODEL.md §8).
+constexpr std::size_t move_table_bytes(int n_tasks) noexcept {
+  const std::size_t nodes = static_cast<std::size_t>(n_tasks) * kConfigs;
+  return nodes * nodes * sizeof(double);
+}
+
+/// Most tasks a cell may have. The move-time tables of the two robots take 2·(8N)²·8 bytes, which
+/// is 1 GiB at N = 1024 and grows fourfold per doubling (8.6 GB per robot at N = 4096); configs and
+/// generated cells beyond it are refused before anything is built (MODEL.md §8).
+inline constexpr int kMaxTasks = 1024;
+/// Memory the move-time tables of a two-robot cell may take at most.
+inline constexpr std::size_t kMaxMoveTablesBytes = std::size_t{1} << 30;
+static_assert(2 * move_table_bytes(kMaxTasks) <= kMaxMoveTablesBytes);
 
 /// Sentinel for "this robot cannot reach this task in any configuration".
 inline constexpr std::uint8_t kNoConfig = 0xFF;
@@ -26,13 +41,16 @@ struct RobotTables {
   int home_node() const noexcept { return n_tasks * kConfigs; }
   bool reachable(int task) const noexcept { return n_valid[task] > 0; }
   double tau(int from_node, int to_node) const noexcept {
-    return move_time[static_cast<std::size_t>(from_node) * (n_tasks * kConfigs) + to_node];
+    return move_time[static_cast<std::size_t>(from_node) * (static_cast<std::size_t>(n_tasks) * kConfigs) +
+                     static_cast<std::size_t>(to_node)];
   }
 };
 
 /// The optimisation problem of a cell.
 class Problem {
  public:
+  /// Throws std::length_error for more than kMaxTasks tasks, before allocating any table (the
+  /// config loader refuses such cells with a located message first).
   explicit Problem(const Cell& cell);
 
   const Cell& cell() const noexcept { return cell_; }

@@ -24,6 +24,7 @@ struct EvaluateOptions {
 
 void run_evaluate(const EvaluateOptions& o) {
   const Cell cell = read_cell(o.config);
+  if (!o.out.empty()) io::check_output_path(o.out);
   const Problem problem(cell);
   const Schedule schedule = io::load_schedule(problem, o.schedule);
   const BatchEvaluator evaluator(problem);

@@ -72,6 +72,7 @@ void run_exact(const ExactOptions& o) {
   opts.max_memory = parse_bytes(o.max_memory);
 
   const Cell cell = read_cell(o.config);
+  if (!o.out.empty()) io::check_output_path(o.out);
   opts.threads = o.threads >= 0 ? o.threads : cell.search.threads;
   const Problem problem(cell);
   try {

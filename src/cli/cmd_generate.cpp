@@ -36,6 +36,7 @@ std::uint64_t parse_seed(const std::string& text) {
 
 void run_generate(const GenerateOptions& o) {
   const std::uint64_t seed = parse_seed(o.seed);
+  if (!o.out.empty()) io::check_output_path(o.out);
   const nlohmann::json config = io::cell_to_json(generate_cell(o.points, seed, o.layout));
   if (o.out.empty()) {
     print_json(config);
@@ -50,7 +51,10 @@ void register_generate(CLI::App& app) {
   auto opts = std::make_shared<GenerateOptions>();
   CLI::App* sub = app.add_subcommand(
       "generate", "Write a reproducible random cell config whose tasks both robots can reach");
-  sub->add_option("--points", opts->points, "Number of task points N (2…4096)")->required();
+  sub->add_option("--points", opts->points,
+                  "Number of task points N (" + std::to_string(kGenerateMinPoints) + "…" +
+                      std::to_string(kGenerateMaxPoints) + ")")
+      ->required();
   sub->add_option("--seed", opts->seed, "Random seed; the same seed gives the same cell")
       ->required();
   sub->add_option("--layout", opts->layout,

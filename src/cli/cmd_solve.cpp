@@ -284,6 +284,8 @@ std::string tour_text(const Problem& problem, int robot, const RobotTour& tour) 
 void run_solve(const SolveOptions& o) {
   const auto log = make_logger(o);
   const Cell cell = read_cell(o.config);
+  for (const std::string* path : {&o.out, &o.history_csv})  // fail before the search, not after
+    if (!path->empty()) io::check_output_path(*path);
   const Problem problem(cell);
 
   SearchOptions search;

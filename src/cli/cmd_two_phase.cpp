@@ -23,6 +23,7 @@ struct TwoPhaseOptions {
 
 void run_two_phase(const TwoPhaseOptions& o) {
   const Cell cell = read_cell(o.config);
+  if (!o.out.empty()) io::check_output_path(o.out);
   const Problem problem(cell);
   if (problem.n_robots() != 2)
     throw io::InputError(o.config + ": /robots: the two-phase method needs exactly two robots, got " +

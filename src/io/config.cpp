@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "cellsched/io/files.hpp"
+#include "cellsched/problem.hpp"
 
 namespace cellsched::io {
 
@@ -28,8 +29,13 @@ constexpr double kDegToRad = std::numbers::pi / 180.0;
 constexpr int kRobotCount = 2;
 /// Fewest tasks of a cell (MODEL.md §2).
 constexpr int kMinTasks = 2;
-/// More tasks than this is refused before any per-task work (the tables grow as (8N)²).
-constexpr int kMaxTasks = 4096;
+/// Why there are at most kMaxTasks tasks, for the message that refuses more.
+constexpr std::string_view kTaskLimitReason =
+    "the move-time tables of the two robots take 2·(8N)²·8 bytes, 1 GiB at N = 1024";
+/// Slowest joint speed and longest dwell a config may give: they keep every cycle time finite
+/// (at most ~10¹² s for 1024 tasks), so no result holds an infinite T (MODEL.md §8).
+constexpr double kMinJointSpeedDegS = 1e-6;
+constexpr double kMaxDwellS = 1e6;
 /// Config files larger than this are refused unread.
 constexpr std::uintmax_t kMaxConfigBytes = 16u << 20;
 /// Sanity caps on search sizes, so that a typo does not ask for terabytes.
@@ -353,6 +359,9 @@ Robot read_robot(const Node& n, int index) {
       const Node v = sp[j];
       const double w = v.number();
       if (!(w > 0)) v.fail("joint speeds must be positive, got " + num(w));
+      if (w < kMinJointSpeedDegS)
+        v.fail("joint speed " + num(w) + " deg/s is too slow (at least " + num(kMinJointSpeedDegS) +
+               " deg/s, so that cycle times stay finite)");
       r.model.joint_speed[j] = w * kDegToRad;
     }
   }
@@ -403,6 +412,9 @@ Task read_task(const Node& raw, int index) {
     const Node d = n["dwell_s"];
     t.dwell = d.number();
     if (t.dwell < 0) d.fail("dwell time must be ≥ 0, got " + num(t.dwell));
+    if (t.dwell > kMaxDwellS)
+      d.fail("dwell time " + num(t.dwell) + " s is too long (at most " + num(kMaxDwellS) +
+             " s, so that cycle times stay finite)");
   }
   return t;
 }
@@ -544,7 +556,7 @@ Cell parse_cell(const nlohmann::json& j, const std::string& source) {
                std::to_string(tasks.size()));
   if (tasks.size() > static_cast<std::size_t>(kMaxTasks))
     tasks.fail("too many tasks: " + std::to_string(tasks.size()) + " (at most " +
-               std::to_string(kMaxTasks) + ")");
+               std::to_string(kMaxTasks) + ": " + std::string(kTaskLimitReason) + ")");
   std::map<int, std::size_t> task_ids;
   cell.tasks.reserve(tasks.size());
   for (std::size_t i = 0; i < tasks.size(); ++i) {
@@ -610,7 +622,8 @@ Cell load_cell(const std::string& path) {
 Cell parse_cell_text(const std::string& text, const std::string& source) {
   // The task count is checked while parsing, so that a config of a million tasks is refused
   // without building its document.
-  const json j = parse_json_text(text, source, TopLevelArrayLimit{"tasks", kMaxTasks, "tasks"});
+  const json j = parse_json_text(text, source,
+                                 TopLevelArrayLimit{"tasks", kMaxTasks, "tasks", kTaskLimitReason});
   return parse_cell(j, source);
 }
 

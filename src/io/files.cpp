@@ -134,7 +134,9 @@ class CheckedDomBuilder {
       throw InputError(source_ + ": /" + escape_pointer_token(limit_->key) + ": too many " +
                        std::string(limit_->what) + ": more than " +
                        std::to_string(limit_->max_elements) + " (at most " +
-                       std::to_string(limit_->max_elements) + "); refused while reading");
+                       std::to_string(limit_->max_elements) +
+                       (limit_->why.empty() ? std::string() : ": " + std::string(limit_->why)) +
+                       "); refused while reading");
   }
 
   /// JSON pointer of the value about to be stored (in an object: at the current key).
@@ -244,11 +246,11 @@ nlohmann::json parse_json_text(const std::string& text, const std::string& sourc
   }
 }
 
-void write_json_atomically(const std::string& path, const nlohmann::json& j) {
-  if (path.empty()) throw InputError("cannot write the file: empty path");
-  // Invalid UTF-8 in a string (e.g. a name taken from a file name) becomes U+FFFD, not a throw.
-  const std::string text = j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
+namespace {
 
+/// The directory `path` would be written in, after the checks every output path gets.
+fs::path output_directory(const std::string& path) {
+  if (path.empty()) throw InputError("cannot write the file: empty path");
   const fs::path target(path);
   const std::string name = target.filename().string();
   if (name.empty() || name == "." || name == "..") cannot_write(path, "not a file name");
@@ -258,10 +260,14 @@ void write_json_atomically(const std::string& path, const nlohmann::json& j) {
     cannot_write(path, "the directory " + dir.string() +
                            (fs::exists(dir, ec) ? " is not a directory" : " does not exist"));
   if (fs::is_directory(target, ec)) cannot_write(path, "it is a directory");
+  return dir;
+}
 
-  // A fresh name in the same directory (so rename is atomic); mode 0666 less the umask.
+/// Creates a fresh temporary file beside `path` (so that a rename over it is atomic), mode 0666
+/// less the umask; returns its descriptor and sets `temp` to its name.
+int create_temp_beside(const std::string& path, const fs::path& dir, std::string& temp) {
   static std::atomic<unsigned long> counter{0};
-  std::string temp;
+  const std::string name = fs::path(path).filename().string();
   int fd = -1;
   for (int attempt = 0; attempt < kMaxTempNameTries; ++attempt) {
     temp = (dir / ("." + name + ".tmp." + std::to_string(::getpid()) + "." +
@@ -272,6 +278,25 @@ void write_json_atomically(const std::string& path, const nlohmann::json& j) {
   }
   if (fd < 0)
     cannot_write(path, "cannot create a file in " + dir.string() + ": " + std::strerror(errno));
+  return fd;
+}
+
+}  // namespace
+
+void check_output_path(const std::string& path) {
+  const fs::path dir = output_directory(path);
+  std::string temp;
+  const int fd = create_temp_beside(path, dir, temp);
+  ::close(fd);
+  ::unlink(temp.c_str());
+}
+
+void write_json_atomically(const std::string& path, const nlohmann::json& j) {
+  const fs::path dir = output_directory(path);
+  // Invalid UTF-8 in a string (e.g. a name taken from a file name) becomes U+FFFD, not a throw.
+  const std::string text = j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
+  std::string temp;
+  int fd = create_temp_beside(path, dir, temp);
 
   const auto fail = [&](const char* step) {
     const int err = errno;

@@ -174,8 +174,9 @@ struct Recurrence {
           }
         }
       }
-      std::copy(acc, acc + nj * L, dst);
-      dst += nj * L;
+      const std::ptrdiff_t filled = static_cast<std::ptrdiff_t>(nj) * L;
+      std::copy(acc, acc + filled, dst);
+      dst += filled;
     }
   }
 
@@ -211,7 +212,7 @@ HeldKarp::HeldKarp(const Problem& problem, int robot, int threads) : robot_(robo
     first_node_.push_back(static_cast<int>(config_of_.size()));
     for (int k = 0; k < kConfigs; ++k) {
       if (!t.valid[t.node(global_of_[p], k)]) continue;
-      lane_of_[p * kConfigs + k] = static_cast<std::int8_t>(config_of_.size() - first_node_.back());
+      lane_of_[p * kConfigs + k] = static_cast<std::int16_t>(config_of_.size() - first_node_.back());
       config_of_.push_back(static_cast<std::uint8_t>(k));
     }
     dwell_.push_back(problem.dwell(global_of_[p]));
@@ -663,7 +664,7 @@ Result run(const Problem& problem, const Options& options, Mode mode) {
     collisions = [ev = evaluator.get()](const Schedule& s) { return ev->evaluate(s).collisions; };
   }
   auto objective = [&](const Schedule& s, int n_coll) {
-    return std::exp(ct * (n_coll + count_unreachable(s))) * s.cycle_time();
+    return penalised_objective(ct, n_coll + count_unreachable(s), s.cycle_time());
   };
 
   // Splits ordered by their bound max(f_0(S), f_1(S̄)); T_drop bounds schedules that assign a task
@@ -859,9 +860,8 @@ Result run(const Problem& problem, const Options& options, Mode mode) {
   result.schedule = best;
   result.evaluation = BatchEvaluator(problem, false).evaluate(best);
   result.evaluation.collisions = best_e == kInf ? collisions(best) : best_coll;
-  result.evaluation.objective =
-      std::exp(ct * (result.evaluation.collisions + result.evaluation.unreachable)) *
-      result.evaluation.cycle_time;
+  result.evaluation.objective = penalised_objective(
+      ct, result.evaluation.collisions + result.evaluation.unreachable, result.evaluation.cycle_time);
   result.lower_bound = lower_bound;
   // Unchecked schedules have T ≥ lower_bound (so E ≥ lower_bound) or assign an unreachable task
   // (E ≥ e^ct·T_drop); checked ones have E ≥ the written one's.
@@ -893,8 +893,8 @@ Result relaxed_optimum(const Problem& problem, const Options& options) {
   r.evaluation = BatchEvaluator(problem, false).evaluate(r.schedule);
   r.evaluation.collisions = collisions(r.schedule);
   r.evaluation.objective =
-      std::exp(problem.cell().collision.penalty * (r.evaluation.collisions + r.evaluation.unreachable)) *
-      r.evaluation.cycle_time;
+      penalised_objective(problem.cell().collision.penalty,
+                          r.evaluation.collisions + r.evaluation.unreachable, r.evaluation.cycle_time);
   r.lower_bound = r.relaxed_optimum;
   r.certified = r.evaluation.collisions == 0 && r.stop == StopReason::Optimal &&
                 r.evaluation.objective <= r.objective_lower_bound * (1 + kObjectiveTolerance);

@@ -362,13 +362,12 @@ ConfigPlan choose_configs(const Problem& problem, int robot, std::span<const int
 
   // One layered shortest path per start configuration c of order[0], closed back to (order[0], c).
   double best = kInf;
-  std::vector<std::array<std::int8_t, kConfigs>> pred(m);
   for (int c = 0; c < kConfigs; ++c) {
     if (!t.valid[t.node(order[0], c)]) continue;
     std::array<double, kConfigs> dist;
     dist.fill(kInf);
     dist[c] = 0.0;
-    std::vector<std::array<std::int8_t, kConfigs>> pc(m);
+    std::vector<std::array<int, kConfigs>> pc(m);  // predecessor config, −1 for none
     for (int i = 1; i < m; ++i) {
       std::array<double, kConfigs> next;
       next.fill(kInf);
@@ -380,7 +379,7 @@ ConfigPlan choose_configs(const Problem& problem, int robot, std::span<const int
           const double v = dist[k] + t.tau(t.node(order[i - 1], k), t.node(order[i], l));
           if (v < next[l]) {
             next[l] = v;
-            pc[i][l] = static_cast<std::int8_t>(k);
+            pc[i][l] = k;
           }
         }
       }

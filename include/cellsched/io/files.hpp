@@ -28,6 +28,7 @@ struct TopLevelArrayLimit {
   std::string_view key;          ///< key of the array in the top-level object, e.g. "tasks"
   std::size_t max_elements = 0;  ///< more elements than this are refused
   std::string_view what;         ///< plural noun for the message, e.g. "tasks"
+  std::string_view why = {};     ///< optional reason for the limit, appended to the message
 };
 
 /// The parsing half of read_json_file: `text` parsed with the same checks and messages, `source`
@@ -40,5 +41,11 @@ nlohmann::json parse_json_text(const std::string& text, const std::string& sourc
 /// over `path`. Throws InputError naming the path when it cannot be written; the temporary file is
 /// removed on every failure.
 void write_json_atomically(const std::string& path, const nlohmann::json& j);
+
+/// Throws the InputError write_json_atomically would throw for `path` before it writes anything:
+/// an empty or directory path, a missing directory, or one in which no file can be created (tried
+/// with a temporary file that is removed again). Commands call it before their work, so that an
+/// unwritable --out fails at once and leaves nothing behind.
+void check_output_path(const std::string& path);
 
 }  // namespace cellsched::io

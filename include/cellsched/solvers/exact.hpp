@@ -91,7 +91,7 @@ class HeldKarp {
   std::vector<int> global_of_;         ///< [local task]: global task index
   std::vector<int> first_node_;        ///< [local task]: its first valid node; [n] = node count
   std::vector<std::uint8_t> config_of_;///< [valid node]: configuration index
-  std::vector<std::int8_t> lane_of_;   ///< [local task · 8 + k]: index of k among V(task), or −1
+  std::vector<std::int16_t> lane_of_;  ///< [local task · 8 + k]: index of k among V(task), or −1
   std::vector<float> tau_;             ///< [valid node · nodes + valid node]: τ
   std::vector<double> dwell_;          ///< [local task]
   std::vector<std::uint64_t> offset_;  ///< [local set]: first value of D[S]

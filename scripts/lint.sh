@@ -4,6 +4,7 @@
 #
 #   scripts/lint.sh [BUILD_DIR]     default: build/ (configured here if it is not yet)
 #   scripts/lint.sh [BUILD_DIR] -- FILE…   only these files
+# CELLSCHED_LINT_JOBS: clang-tidy processes at once (default: nproc).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build_dir="${CELLSCHED_BUILD_DIR:-$root/build}"
@@ -24,7 +25,7 @@ fi
 log="$(mktemp)"
 trap 'rm -f "$log"' EXIT
 (cd "$root" && printf '%s\n' "${files[@]}" |
-   xargs -P "$(nproc)" -n 1 "$tidy" -p "$build_dir" --quiet 2>/dev/null) >"$log" || true
+   xargs -P "${CELLSCHED_LINT_JOBS:-$(nproc)}" -n 1 "$tidy" -p "$build_dir" --quiet 2>/dev/null) >"$log" || true
 
 # Each finding once (a header's findings repeat in every file that includes it), with its source
 # line and caret.

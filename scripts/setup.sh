@@ -4,7 +4,7 @@
 #
 # Options (for the optional tool paths; the default stays lean):
 #   --fuzz       also install clang and libFuzzer (scripts/fuzz.sh)
-#   --sanitize   also install the sanitizer runtimes of g++ (scripts/test.sh --sanitize)
+#   --sanitize   also install the sanitizer runtimes of g++ and clang (scripts/test.sh --sanitize)
 #   --lint       also install clang-tidy (scripts/lint.sh)
 #   --no-build   install packages only; configure and build nothing
 set -euo pipefail
@@ -17,7 +17,7 @@ build=1
 for arg in "$@"; do
   case "$arg" in
     --fuzz) packages+=(clang-14 libclang-rt-14-dev libfuzzer-14-dev) ;;
-    --sanitize) packages+=(libasan8 libubsan1 libtsan2) ;;
+    --sanitize) packages+=(libasan8 libubsan1 libtsan2 clang-14 libclang-rt-14-dev) ;;
     --lint) packages+=(clang-14 clang-tidy-14) ;;
     --no-build) build=0 ;;
     *) echo "setup: unknown option $arg (known: --fuzz --sanitize --lint --no-build)" >&2; exit 2 ;;

@@ -2,34 +2,54 @@
 # Sets everything up, builds, and runs the whole test suite with CTest. Arguments go to ctest.
 #
 #   scripts/test.sh --sanitize [CTEST ARGS…]
-#     instead builds build-asan/ (AddressSanitizer + UndefinedBehaviorSanitizer, RelWithDebInfo) and
-#     runs the whole suite there, then builds build-tsan/ (ThreadSanitizer) and runs the tests of
-#     the parallel code (archipelago, islands, evaluator, collision checker). Any report fails.
+#     instead builds build-asan/ (AddressSanitizer + UndefinedBehaviorSanitizer) and runs the whole
+#     suite there, then builds build-tsan/ (ThreadSanitizer) and runs the tests of the parallel code
+#     (archipelago, islands, evaluator, collision checker, determinism). Any report fails.
+#   scripts/test.sh --asan | --tsan [CTEST ARGS…]
+#     only one of the two.
+# Sanitizer builds are RelWithDebInfo at -O1 -g1 (line tables for the reports, quicker to build
+# than -O2 -g); CELLSCHED_CMAKE_ARGS adds CMake arguments to every build this script configures.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build_dir="${CELLSCHED_BUILD_DIR:-$root/build}"
 
-if [ "${1:-}" != "--sanitize" ]; then
-  "$root/scripts/setup.sh"
-  cd "$build_dir"
-  ctest --output-on-failure -j"$(nproc)" "$@"
-  exit
-fi
+run_asan=0 run_tsan=0
+case "${1:-}" in
+  --sanitize) run_asan=1 run_tsan=1 ;;
+  --asan) run_asan=1 ;;
+  --tsan) run_tsan=1 ;;
+  *)
+    "$root/scripts/setup.sh"
+    cd "$build_dir"
+    ctest --output-on-failure -j"$(nproc)" "$@"
+    exit
+    ;;
+esac
 shift
 
 asan_dir="${CELLSCHED_ASAN_BUILD_DIR:-$root/build-asan}"
 tsan_dir="${CELLSCHED_TSAN_BUILD_DIR:-$root/build-tsan}"
-# Test suites (GoogleTest suite names, a ctest -R regex) and test programs of the ThreadSanitizer run.
-tsan_tests='^(Archipelago|Island|Evaluator|BatchEvaluator|Collision|Batch|Determinism)'
-tsan_programs='^test_(archipelago|island|evaluator|collision|batch|determinism)[a-z_]*$'
+# The ThreadSanitizer run: its tests (a ctest -R regex over Suite.Test names: the archipelago and
+# islands, the batch evaluator and collision checker, the parallel exact solver, and solve's
+# byte-identical results over thread counts) and the test programs that hold them.
+tsan_tests='^(Archipelago|Island|BatchEvaluator|CollisionChecker|LinkPairDistances|Exact|HeldKarp)\.|^SolveCli\.ByteIdentical'
+tsan_programs='^test_(archipelago|collision|exact|solve_cli)$'
 
 "$root/scripts/setup.sh" --sanitize --no-build
 
-# configure DIR SANITIZERS: a RelWithDebInfo sanitizer build (benchmarks left out).
+# The ASan build uses clang when there is one, so that it is also the clang -Wall -Wextra
+# -Wpedantic build of everything; the TSan build uses g++. CELLSCHED_ASAN_CXX / CELLSCHED_TSAN_CXX
+# choose others.
+asan_cxx="${CELLSCHED_ASAN_CXX:-$(command -v clang++-14 || command -v clang++ || echo g++)}"
+tsan_cxx="${CELLSCHED_TSAN_CXX:-g++}"
+
+# configure DIR SANITIZERS COMPILER: a RelWithDebInfo sanitizer build (benchmarks left out).
 configure() {
   if [ ! -f "$1/build.ninja" ]; then
     cmake -S "$root" -B "$1" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCELLSCHED_SANITIZE="$2" \
-          -DCELLSCHED_BUILD_BENCH=OFF ${CELLSCHED_CMAKE_ARGS:-} >/dev/null
+          -DCMAKE_CXX_COMPILER="$3" \
+          -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DCELLSCHED_BUILD_BENCH=OFF \
+          ${CELLSCHED_CMAKE_ARGS:-} >/dev/null
   fi
 }
 # build DIR [TARGETS…]
@@ -41,6 +61,10 @@ build() {
   cmake --build "$dir" "${targets[@]}" -- -j"$(nproc)" | { grep -v '^\[' || true; }
 }
 
+# The sanitizers slow the code 3–15×: the two sampled-oracle sweeps run with fewer samples there
+# (the full counts stay in the plain suite).
+export CELLSCHED_COLLISION_SCHEDULES="${CELLSCHED_COLLISION_SCHEDULES:-90}"
+export CELLSCHED_RT_SAMPLES="${CELLSCHED_RT_SAMPLES:-10000}"
 # Leak checking stays on (ASan's default); UBSan is fatal via -fno-sanitize-recover at build time.
 export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:strict_string_checks=1}"
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
@@ -49,22 +73,26 @@ tsan_options="halt_on_error=1:second_deadlock_stack=1"
 [ ! -f "$root/tsan.supp" ] || tsan_options+=":suppressions=$root/tsan.supp"
 export TSAN_OPTIONS="${TSAN_OPTIONS:-$tsan_options}"
 
-start=$SECONDS
-echo "test.sh: AddressSanitizer + UndefinedBehaviorSanitizer build in $asan_dir" >&2
-configure "$asan_dir" "address,undefined"
-build "$asan_dir"
-(cd "$asan_dir" && ctest --output-on-failure -j"$(nproc)" "$@")
-echo "test.sh: asan+ubsan build and run took $((SECONDS - start)) s" >&2
-
-start=$SECONDS
-echo "test.sh: ThreadSanitizer build in $tsan_dir" >&2
-configure "$tsan_dir" "thread"
-mapfile -t programs < <(cd "$root/tests" && ls test_*.cpp | sed 's/\.cpp$//' |
-                        grep -E "$tsan_programs" || true)
-if ((${#programs[@]} == 0)); then
-  echo "test.sh: no test program matches $tsan_programs" >&2
-  exit 1
+if ((run_asan)); then
+  start=$SECONDS
+  echo "test.sh: AddressSanitizer + UndefinedBehaviorSanitizer build in $asan_dir" >&2
+  configure "$asan_dir" "address,undefined" "$asan_cxx"
+  build "$asan_dir"
+  (cd "$asan_dir" && ctest --output-on-failure -j"$(nproc)" "$@")
+  echo "test.sh: asan+ubsan build and run took $((SECONDS - start)) s" >&2
 fi
-build "$tsan_dir" cellsched "${programs[@]}"
-(cd "$tsan_dir" && ctest --output-on-failure -j"$(nproc)" -R "$tsan_tests" "$@")
-echo "test.sh: tsan build and run took $((SECONDS - start)) s" >&2
+
+if ((run_tsan)); then
+  start=$SECONDS
+  echo "test.sh: ThreadSanitizer build in $tsan_dir" >&2
+  configure "$tsan_dir" "thread" "$tsan_cxx"
+  mapfile -t programs < <(cd "$root/tests" && ls test_*.cpp | sed 's/\.cpp$//' |
+                          grep -E "$tsan_programs" || true)
+  if ((${#programs[@]} == 0)); then
+    echo "test.sh: no test program matches $tsan_programs" >&2
+    exit 1
+  fi
+  build "$tsan_dir" cellsched "${programs[@]}"
+  (cd "$tsan_dir" && ctest --output-on-failure -j"$(nproc)" -R "$tsan_tests" "$@")
+  echo "test.sh: tsan build and run took $((SECONDS - start)) s" >&2
+fi

@@ -50,9 +50,12 @@ using nlohmann::json;
 constexpr std::size_t kDeepNesting = 1u << 20;
 /// Tasks in the huge config: just under the 16 MB file limit, so the parser sees them.
 constexpr int kHugeTaskCount = 1'000'000;
+#ifndef CELLSCHED_TEST_SANITIZED
 /// The huge config must be refused without building its document: peak memory of the process
-/// stays below this (the document of a million tasks would take several hundred MB).
+/// stays below this (the document of a million tasks would take several hundred MB). Not checked
+/// under the sanitizers, whose shadow memory counts too.
 constexpr long kHugeConfigMaxRssKb = 160 * 1024;
+#endif
 
 using test::CliResult;
 
@@ -202,12 +205,20 @@ TEST_F(HostileInput, NumbersOutOfRange) {
     EXPECT_NE(at, std::string::npos) << from;
     return text.replace(at, from.size(), to);
   };
+  // [x, 0.0, 0.4] with x spelled `first`. Appended piece by piece: `"[" + std::string(...)` trips
+  // a false -Wrestrict of g++ 12 at -O3 (GCC bug 105329).
+  const auto xyz_with = [](const char* first) {
+    std::string text = "[";
+    text += first;
+    text += ",0.0,0.4]";
+    return text;
+  };
   for (const char* big : {"1e400", "-1e400", "1E+999"}) {
-    const std::string path = write("big.json", with("[0.6,0.0,0.4]", "[" + std::string(big) + ",0.0,0.4]"));
+    const std::string path = write("big.json", with("[0.6,0.0,0.4]", xyz_with(big)));
     expect_input_error("inspect " + quote(path), {path, "number overflow"});
   }
   for (const char* word : {"NaN", "nan", "Infinity", "-Infinity", "inf"}) {
-    const std::string path = write("nan.json", with("[0.6,0.0,0.4]", "[" + std::string(word) + ",0.0,0.4]"));
+    const std::string path = write("nan.json", with("[0.6,0.0,0.4]", xyz_with(word)));
     expect_input_error("inspect " + quote(path), {path, "line 1", "syntax error"});
   }
   // A task id beyond int, an integer beyond 64 bits, a fractional id.

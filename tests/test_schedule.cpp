@@ -11,8 +11,6 @@
 namespace cellsched {
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180.0;
-
 /// Two PUMA 560s facing each other 1.2 m apart, with a few tasks in between.
 Cell facing_cell(int n_tasks, double dwell) {
   Cell cell;

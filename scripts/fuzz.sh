@@ -18,6 +18,7 @@ build_dir="${CELLSCHED_FUZZ_BUILD_DIR:-$root/build-fuzz}"
 if [ ! -f "$build_dir/build.ninja" ]; then
   cmake -S "$root" -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
         -DCMAKE_CXX_COMPILER=clang++-14 -DCELLSCHED_FUZZ=ON -DCELLSCHED_BUILD_TESTS=OFF \
+        -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
         -DCELLSCHED_BUILD_BENCH=OFF >/dev/null
 fi
 # pipefail: the pipeline fails when the build does (grep finding no line is not a failure).

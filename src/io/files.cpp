@@ -254,7 +254,7 @@ fs::path output_directory(const std::string& path) {
   const fs::path target(path);
   const std::string name = target.filename().string();
   if (name.empty() || name == "." || name == "..") cannot_write(path, "not a file name");
-  const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
   std::error_code ec;
   if (!fs::is_directory(dir, ec))
     cannot_write(path, "the directory " + dir.string() +

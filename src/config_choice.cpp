@@ -33,7 +33,7 @@ ConfigPlan choose_configs(const Problem& problem, int robot, std::span<const int
 
   // One layered shortest path per start configuration c of order[0], closed back to (order[0], c).
   double best = kInf;
-  std::vector<std::array<std::int8_t, kConfigs>> pred(static_cast<std::size_t>(m));
+  std::vector<std::array<int, kConfigs>> pred(static_cast<std::size_t>(m));  // −1: none
   for (int c = 0; c < kConfigs; ++c) {
     if (!t.valid[t.node(order[0], c)]) continue;
     std::array<double, kConfigs> dist;
@@ -50,7 +50,7 @@ ConfigPlan choose_configs(const Problem& problem, int robot, std::span<const int
           const double v = dist[k] + t.tau(t.node(order[i - 1], k), t.node(order[i], l));
           if (v < next[l]) {
             next[l] = v;
-            pred[i][l] = static_cast<std::int8_t>(k);
+            pred[i][l] = k;
           }
         }
       }

@@ -278,7 +278,7 @@ std::string history_csv(const ga::SearchResult& r) {
 /// fail later, e.g. on a full disk: that is reported then).
 void require_writable(const std::string& path, const char* option) {
   try {
-    io::check_writable_path(path);
+    io::check_output_path(path);
   } catch (const io::InputError& e) {
     throw io::InputError(std::string(option) + ": " + e.what());
   }
@@ -307,6 +307,9 @@ void run_solve(const SolveOptions& o) {
     throw io::InputError("--checkpoint-every: must be a number of seconds, 0 or more");
   const auto log = make_logger(o);
   const Cell cell = read_cell(o.config);
+  // Output paths fail before the search, not after it.
+  if (!o.out.empty()) require_writable(o.out, "--out");
+  if (!o.history_csv.empty()) require_writable(o.history_csv, "--history");
   const Problem problem(cell);
 
   SearchOptions search;
@@ -351,7 +354,6 @@ void run_solve(const SolveOptions& o) {
   // Checkpoints go to --checkpoint, or back to the file resumed from.
   const std::string checkpoint_path = o.checkpoint.empty() ? o.resume : o.checkpoint;
   if (!checkpoint_path.empty()) require_writable(checkpoint_path, "--checkpoint");
-  if (!o.out.empty()) require_writable(o.out, "--out");
 
   log->info("solve {}: {} tasks, preset {}, {} island(s) × {} members, {} generations, seed {}{}{}",
             o.config, problem.n_tasks(), options.preset, options.islands, options.ga.population,

@@ -28,6 +28,7 @@ struct TopLevelArrayLimit {
   std::string_view key;          ///< key of the array in the top-level object, e.g. "tasks"
   std::size_t max_elements = 0;  ///< more elements than this are refused
   std::string_view what;         ///< plural noun for the message, e.g. "tasks"
+  std::string_view why = {};     ///< optional reason for the limit, appended to the message
 };
 
 /// The parsing half of read_json_file: `text` parsed with the same checks and messages, `source`
@@ -42,8 +43,10 @@ nlohmann::json parse_json_text(const std::string& text, const std::string& sourc
 void write_json_atomically(const std::string& path, const nlohmann::json& j);
 /// The same for any text, written as given.
 void write_text_atomically(const std::string& path, const std::string& text);
-/// The checks write_text_atomically makes before writing (a file name whose directory exists and
-/// that is no directory itself), for refusing a path before a long computation. Throws InputError.
-void check_writable_path(const std::string& path);
+/// Throws the InputError write_json_atomically (or write_text_atomically) would throw for `path` before it writes anything:
+/// an empty or directory path, a missing directory, or one in which no file can be created (tried
+/// with a temporary file that is removed again). Commands call it before their work, so that an
+/// unwritable --out fails at once and leaves nothing behind.
+void check_output_path(const std::string& path);
 
 }  // namespace cellsched::io

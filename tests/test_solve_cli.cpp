@@ -156,7 +156,7 @@ TEST_F(SolveCli, ByteIdenticalForOneTwoAndEightThreads) {
 
 TEST_F(SolveCli, MemeticAndMixedPresetsByteIdenticalForOneTwoAndEightThreads) {
   for (const std::string presets : {"--preset memetic", "--preset memetic --island-presets paper,memetic"}) {
-    const std::string args = quoted(config_path("paper_case3.json")) + " " + presets +
+    const std::string args = shell_quote(config_path("paper_case3.json")) + " " + presets +
                              " --islands 3 --population 10 --generations 6 --migration-interval 3 "
                              "--migrants 3 --seed 4 --quiet --threads ";
     const json one = solve(args + "1", "m_one.json");
@@ -167,7 +167,7 @@ TEST_F(SolveCli, MemeticAndMixedPresetsByteIdenticalForOneTwoAndEightThreads) {
     EXPECT_EQ(one["search"]["preset"], "memetic");
     EXPECT_GT(one["search"]["local_search"]["accepted"].get<long long>(), 0);
   }
-  const json mixed = solve(quoted(config_path("paper_case1.json")) +
+  const json mixed = solve(shell_quote(config_path("paper_case1.json")) +
                                " --island-presets paper,memetic --islands 2 --population 10 --migrants 3 "
                                "--generations 3 --quiet",
                            "mixed.json");
@@ -175,32 +175,32 @@ TEST_F(SolveCli, MemeticAndMixedPresetsByteIdenticalForOneTwoAndEightThreads) {
 }
 
 TEST_F(SolveCli, MemeticFromTheConfigAndWithEveryStoppingRule) {
-  json cell = json::parse(slurp(config_path("paper_case1.json")));
+  json cell = json::parse(read_file(config_path("paper_case1.json")));
   cell["search"] = {{"preset", "memetic"}, {"generations", 5}};
   const fs::path config = file("memetic_cell.json");
   std::ofstream(config) << cell.dump();
-  const json r = solve(quoted(config.string()) + " --quiet", "from_config.json");
+  const json r = solve(shell_quote(config.string()) + " --quiet", "from_config.json");
   EXPECT_EQ(r["search"]["preset"], "memetic");
   EXPECT_EQ(r["search"]["population"], 25) << "the preset's default population";
   EXPECT_EQ(r["search"]["generations"], 5) << "a field given in the config wins over the preset";
   // Stopping rules and seeding work as for the paper preset.
-  const json target = solve(quoted(config_path("paper_case1.json")) +
+  const json target = solve(shell_quote(config_path("paper_case1.json")) +
                                 " --preset memetic --target 100 --quiet",
                             "target.json");
   EXPECT_EQ(target["status"], "target_reached");
-  const json timed = solve(quoted(config_path("paper_case1.json")) +
+  const json timed = solve(shell_quote(config_path("paper_case1.json")) +
                                " --preset memetic --generations 100000000 --time-limit 0.3 --quiet",
                            "timed.json");
   EXPECT_EQ(timed["status"], "time_limit");
-  const json stalled = solve(quoted(config_path("paper_case1.json")) +
+  const json stalled = solve(shell_quote(config_path("paper_case1.json")) +
                                  " --preset memetic --stall 2 --quiet",
                              "stalled.json");
   EXPECT_EQ(stalled["status"], "stalled");
   const fs::path csv = file("memetic_history.csv");
-  const json seeded = solve(quoted(config_path("paper_case1.json")) + " --preset memetic " +
+  const json seeded = solve(shell_quote(config_path("paper_case1.json")) + " --preset memetic " +
                                 "--generations 2 --quiet --seed-from " +
-                                quoted(file("stalled.json").string()) + " --history " +
-                                quoted(csv.string()),
+                                shell_quote(file("stalled.json").string()) + " --history " +
+                                shell_quote(csv.string()),
                             "seeded.json");
   EXPECT_LE(seeded["objective"].get<double>(), stalled["objective"].get<double>() + 1e-12);
   EXPECT_TRUE(fs::exists(csv));

@@ -1,4 +1,5 @@
 #include "cellsched/ga/archipelago.hpp"
+#include "cellsched/parallel.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -312,7 +313,7 @@ SearchResult Archipelago::run(const RunControl& control) {
           island_preset(options_, i)));
     const Chromosome* seed = seed_ ? &*seed_ : nullptr;
     arena.execute(
-        [&] { tbb::parallel_for(0, k, [&](int i) { islands[i]->initialise(seed, parallel); }); });
+        [&] { parallel_for_index(0, k, [&](int i) { islands[i]->initialise(seed, parallel); }); });
   }
 
   // Merges the islands' logs of generations first…last (all islands reached `last`) into the
@@ -423,7 +424,7 @@ SearchResult Archipelago::run(const RunControl& control) {
       break;
     }
     arena.execute([&] {
-      tbb::parallel_for(0, k, [&](int i) {
+      parallel_for_index(0, k, [&](int i) {
         while (islands[i]->generation() < epoch_end && !should_stop()) {
           islands[i]->evolve(parallel);
           offer_improvement(*islands[i]);

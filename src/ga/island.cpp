@@ -1,4 +1,5 @@
 #include "cellsched/ga/island.hpp"
+#include "cellsched/parallel.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -68,7 +69,7 @@ void Island::for_chunks(std::size_t n, std::size_t grain, bool parallel, const B
   // Isolated: while this island waits for its chunks, its thread takes no other island's work
   // (which would hold this island up); idle threads still steal these chunks.
   tbb::this_task_arena::isolate([&] {
-    tbb::parallel_for(
+    parallel_for_range(
         tbb::blocked_range<std::size_t>(0, n, grain),
         [&](const tbb::blocked_range<std::size_t>& r) { body(r.begin(), r.end()); },
         tbb::simple_partitioner());

@@ -16,6 +16,7 @@
 
 #include "cellsched/io/config.hpp"
 #include "cellsched/solvers/two_phase.hpp"
+#include "cellsched/parallel.hpp"
 
 namespace cellsched::exact {
 
@@ -256,7 +257,7 @@ HeldKarp::HeldKarp(const Problem& problem, int robot, int threads) : robot_(robo
   tbb::task_arena arena(threads > 0 ? threads : tbb::info::default_concurrency());
   arena.execute([&] {
     for (int k = 2; k <= n; ++k) {
-      tbb::parallel_for(tbb::blocked_range<std::size_t>(layer_start[k], layer_start[k + 1], 64),
+      parallel_for_range(tbb::blocked_range<std::size_t>(layer_start[k], layer_start[k + 1], 64),
                         [&](const tbb::blocked_range<std::size_t>& r) {
                           for (std::size_t i = r.begin(); i != r.end(); ++i) {
                             const std::uint32_t set = by_size[i];
@@ -264,7 +265,7 @@ HeldKarp::HeldKarp(const Problem& problem, int robot, int threads) : robot_(robo
                           }
                         });
     }
-    tbb::parallel_for(tbb::blocked_range<std::uint32_t>(0, n_sets, 256),
+    parallel_for_range(tbb::blocked_range<std::uint32_t>(0, n_sets, 256),
                       [&](const tbb::blocked_range<std::uint32_t>& r) {
                         for (std::uint32_t set = r.begin(); set != r.end(); ++set) {
                           double dwell = 0.0;
@@ -802,7 +803,7 @@ Result run(const Problem& problem, const Options& options, Mode mode) {
         batch.resize(1);
       } else {
         arena.execute([&] {
-          tbb::parallel_for(std::size_t{0}, count, [&](std::size_t k) {
+          parallel_for_index(std::size_t{0}, count, [&](std::size_t k) {
             build(k);
             batch_collisions[k] = collisions(batch[k]);
           });

@@ -32,6 +32,7 @@
 #include "cellsched/io/checkpoint.hpp"
 #include "cellsched/io/config.hpp"
 #include "cellsched/problem.hpp"
+#include "test_support.hpp"
 
 namespace cellsched {
 namespace {
@@ -39,8 +40,6 @@ namespace {
 using nlohmann::json;
 namespace fs = std::filesystem;
 
-#define EXPECT_CONTAINS(text, part) \
-  EXPECT_NE(std::string(text).find(part), std::string::npos) << "in: " << (text)
 
 // ---------------------------------------------------------------------------------------------
 // The library: Archipelago::restore from the states RunControl::on_checkpoint hands out.
@@ -294,20 +293,8 @@ TEST(Checkpoint, DoublesAndWordsRoundTripExactly) {
 // ---------------------------------------------------------------------------------------------
 // The command line.
 
-struct CliRun {
-  int exit_code = -1;
-  std::string out;
-  std::string err;
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
-std::string config_path(const std::string& name) {
-  return std::string(CELLSCHED_SOURCE_DIR) + "/configs/" + name;
-}
+using test::config_path;
+using test::read_file;
 
 /// The result without what legitimately differs between an interrupted-and-resumed run and an
 /// uninterrupted one: threads, wall clock, and the evaluator/cache split of the counts.
@@ -324,28 +311,9 @@ std::string comparable(json j) {
 
 class CheckpointCli : public ::testing::Test {
  protected:
-  CheckpointCli() {
-    std::string templ = (fs::temp_directory_path() / "cellsched-ckpt-XXXXXX").string();
-    dir_ = ::mkdtemp(templ.data());
-  }
-  ~CheckpointCli() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
+  fs::path file(const std::string& name) const { return tmp_ / name; }
 
-  fs::path file(const std::string& name) const { return dir_ / name; }
-
-  CliRun cli(const std::string& args) const {
-    const fs::path out = dir_ / ".stdout", err = dir_ / ".stderr";
-    const std::string command = std::string("'") + CELLSCHED_CLI + "' " + args + " >'" +
-                                out.string() + "' 2>'" + err.string() + "'";
-    const int status = std::system(command.c_str());
-    CliRun r;
-    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = slurp(out);
-    r.err = slurp(err);
-    return r;
-  }
+  test::CliResult cli(const std::string& args) const { return test::run_cli(args, tmp_.path()); }
 
   /// Starts `cellsched solve ARGS…` in the background (stdout, stderr to /dev/null).
   pid_t spawn(const std::vector<std::string>& args) const {
@@ -371,7 +339,7 @@ class CheckpointCli : public ::testing::Test {
     return WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
   }
 
-  fs::path dir_;
+  test::TempDir tmp_{"cellsched-ckpt"};
 };
 
 /// A search of a second or so on case 1 with short epochs.
@@ -387,10 +355,10 @@ std::string joined(const std::vector<std::string>& args) {
 
 TEST_F(CheckpointCli, SigintOrSigtermWritesTheCheckpointAndResumingGivesTheUninterruptedResult) {
   const std::string config = config_path("paper_case1.json");
-  const CliRun whole = cli("solve '" + config + "'" + joined(kLongArgs) +
+  const test::CliResult whole = cli("solve '" + config + "'" + joined(kLongArgs) +
                            " --threads 1 --quiet --out '" + file("whole.json").string() + "'");
   ASSERT_EQ(whole.exit_code, 0) << whole.err;
-  const json reference = json::parse(slurp(file("whole.json")));
+  const json reference = json::parse(read_file(file("whole.json")));
   const double wall = reference["search"]["wall_time_s"].get<double>();
 
   int resumed = 0;
@@ -413,14 +381,14 @@ TEST_F(CheckpointCli, SigintOrSigtermWritesTheCheckpointAndResumingGivesTheUnint
       ASSERT_EQ(code, 130) << "signal " << sig << " after " << share * wall << " s";
       ASSERT_TRUE(fs::exists(ckpt)) << "an interrupted run writes its checkpoint";
       ++resumed;
-      EXPECT_EQ(json::parse(slurp(out))["status"], "interrupted");
+      EXPECT_EQ(json::parse(read_file(out))["status"], "interrupted");
       // Resume on the other thread count; checkpoints go back to the same file.
       const std::string other = std::string(threads) == "1" ? "2" : "1";
-      const CliRun rest = cli("solve '" + config + "'" + joined(kLongArgs) + " --threads " +
+      const test::CliResult rest = cli("solve '" + config + "'" + joined(kLongArgs) + " --threads " +
                               other + " --quiet --resume '" + ckpt.string() + "' --out '" +
                               out.string() + "'");
       ASSERT_EQ(rest.exit_code, 0) << rest.err;
-      EXPECT_EQ(comparable(json::parse(slurp(out))), comparable(reference))
+      EXPECT_EQ(comparable(json::parse(read_file(out))), comparable(reference))
           << "interrupted after " << share * wall << " s with " << threads << " thread(s)";
     }
   }
@@ -446,18 +414,18 @@ TEST_F(CheckpointCli, KillNineAtAnyMomentLeavesAValidBestSoFar) {
     ASSERT_EQ(wait_for(pid), -SIGKILL);
     if (fs::exists(out)) {
       ++with_result;
-      const json r = json::parse(slurp(out));  // complete JSON, never a torn file
+      const json r = json::parse(read_file(out));  // complete JSON, never a torn file
       EXPECT_EQ(r["status"], "running");
-      const CliRun check = cli("evaluate '" + config + "' '" + out.string() + "'");
+      const test::CliResult check = cli("evaluate '" + config + "' '" + out.string() + "'");
       ASSERT_EQ(check.exit_code, 0) << "killed after " << ms << " ms:\n" << check.err;
       EXPECT_EQ(json::parse(check.out)["objective"], r["objective"]);
     }
     if (fs::exists(ckpt)) {
-      const json c = json::parse(slurp(ckpt));
+      const json c = json::parse(read_file(ckpt));
       EXPECT_EQ(c["checksum"], io::checkpoint_checksum(c)) << "killed after " << ms << " ms";
     }
     // Only temporary files of the atomic writes may be left besides the two.
-    for (const auto& entry : fs::directory_iterator(dir_)) {
+    for (const auto& entry : fs::directory_iterator(tmp_.path())) {
       const std::string name = entry.path().filename().string();
       EXPECT_TRUE(name == "best.json" || name == "k.ckpt" || name.rfind(".", 0) == 0) << name;
     }
@@ -473,10 +441,10 @@ TEST_F(CheckpointCli, BadCheckpointsExitWithCodeTwoAndAClearMessage) {
   const fs::path good = file("good.ckpt");
   // With --checkpoint-every 0 every epoch boundary is saved: the last one, after generation 25,
   // stays behind.
-  const CliRun made = cli("solve '" + config + "'" + args + " --checkpoint '" + good.string() +
+  const test::CliResult made = cli("solve '" + config + "'" + args + " --checkpoint '" + good.string() +
                           "' --checkpoint-every 0 --out '" + file("r.json").string() + "'");
   ASSERT_EQ(made.exit_code, 0) << made.err;
-  const std::string text = slurp(good);
+  const std::string text = read_file(good);
   const json doc = json::parse(text);
   ASSERT_EQ(doc["format"], "cellsched.checkpoint/1");
   EXPECT_EQ(doc["state"]["done"], 25);
@@ -540,7 +508,7 @@ TEST_F(CheckpointCli, BadCheckpointsExitWithCodeTwoAndAClearMessage) {
         c.extra.empty()                     ? args
         : c.extra.rfind("seed", 0) == 0     ? common + " --" + c.extra + " --generations 30"
                                             : common + " --seed 3 --" + c.extra;
-    const CliRun r = cli("solve '" + config + "'" + settings + " --resume '" + c.resume +
+    const test::CliResult r = cli("solve '" + config + "'" + settings + " --resume '" + c.resume +
                          "' --out '" + out.string() + "'");
     EXPECT_EQ(r.exit_code, 2) << c.resume << c.extra << "\n" << r.err;
     EXPECT_CONTAINS(r.err, c.message);
@@ -548,26 +516,26 @@ TEST_F(CheckpointCli, BadCheckpointsExitWithCodeTwoAndAClearMessage) {
     EXPECT_FALSE(fs::exists(out)) << c.resume << ": no output on bad input";
   }
   // Another cell: same settings, other tasks.
-  const CliRun other = cli("solve '" + config_path("paper_case3.json") + "'" + args +
+  const test::CliResult other = cli("solve '" + config_path("paper_case3.json") + "'" + args +
                            " --resume '" + good.string() + "'");
   EXPECT_EQ(other.exit_code, 2);
   EXPECT_CONTAINS(other.err, "the checkpoint belongs to another cell");
   // Unwritable checkpoint paths are refused before the search starts.
-  const CliRun nodir = cli("solve '" + config + "'" + args + " --checkpoint '" +
+  const test::CliResult nodir = cli("solve '" + config + "'" + args + " --checkpoint '" +
                            file("no/such/dir.ckpt").string() + "'");
   EXPECT_EQ(nodir.exit_code, 2);
   EXPECT_CONTAINS(nodir.err, "--checkpoint: ");
   EXPECT_CONTAINS(nodir.err, "does not exist");
-  const CliRun negative = cli("solve '" + config + "'" + args + " --checkpoint-every -1");
+  const test::CliResult negative = cli("solve '" + config + "'" + args + " --checkpoint-every -1");
   EXPECT_EQ(negative.exit_code, 2);
   EXPECT_CONTAINS(negative.err, "--checkpoint-every");
 
   // The good checkpoint itself resumes to the result of the run that wrote it.
-  const CliRun resumed = cli("solve '" + config + "'" + args + " --resume '" + good.string() +
+  const test::CliResult resumed = cli("solve '" + config + "'" + args + " --resume '" + good.string() +
                              "' --out '" + file("again.json").string() + "'");
   ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
-  EXPECT_EQ(comparable(json::parse(slurp(file("again.json")))),
-            comparable(json::parse(slurp(file("r.json")))));
+  EXPECT_EQ(comparable(json::parse(read_file(file("again.json")))),
+            comparable(json::parse(read_file(file("r.json")))));
 }
 
 }  // namespace

@@ -6,9 +6,9 @@
 /// and what the tasks wrote is seen by the caller after the loop returns. oneTBB provides that
 /// ordering inside libtbb.so, which Debian does not build with -fsanitize=thread, so a TSan build
 /// does not see it and reports races between the caller and the tasks that cannot happen. These
-/// wrappers state the same ordering to TSan with its annotations (a release before the loop and at
-/// the end of every task, an acquire at the start of every task and after the loop); in any other
-/// build they are exactly tbb::parallel_for. Every parallel loop of the library goes through them.
+/// wrappers state the same ordering to TSan with its annotations (see detail::FencedBody); in any
+/// other build they are exactly tbb::parallel_for. Every parallel loop of the library goes through them.
+#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
 #include <utility>
@@ -26,51 +26,65 @@
 
 namespace cellsched {
 
-/// The hand-over point of one parallel loop (no state outside a TSan build).
-class LoopFence {
+namespace detail {
+inline void tsan_acquire([[maybe_unused]] const void* p) noexcept {
+#ifdef CELLSCHED_TSAN_ANNOTATIONS
+  __tsan_acquire(const_cast<void*>(p));
+#endif
+}
+inline void tsan_release([[maybe_unused]] const void* p) noexcept {
+#ifdef CELLSCHED_TSAN_ANNOTATIONS
+  __tsan_release(const_cast<void*>(p));
+#endif
+}
+
+/// The body tbb::parallel_for copies into its tasks. Every copy publishes itself (a release on
+/// its own address once its fields are written) and every use or copy of it first acquires the
+/// object it reads, so the hand-over through the scheduler is ordered for TSan; the caller's
+/// writes before the loop come before the first body's construction, and each run of the body
+/// ends with a release on `done`, which the caller acquires after the loop.
+template <class Range, class Body>
+class FencedBody {
  public:
-  void acquire() noexcept {
-#ifdef CELLSCHED_TSAN_ANNOTATIONS
-    __tsan_acquire(&token_);
-#endif
+  FencedBody(const Body& body, const char& done) noexcept : body_(&body), done_(&done) {
+    tsan_release(this);
   }
-  void release() noexcept {
-#ifdef CELLSCHED_TSAN_ANNOTATIONS
-    __tsan_release(&token_);
-#endif
+  FencedBody(const FencedBody& o) noexcept {
+    tsan_acquire(&o);
+    body_ = o.body_;
+    done_ = o.done_;
+    tsan_release(this);
+  }
+  FencedBody& operator=(const FencedBody&) = delete;
+  ~FencedBody() = default;
+
+  void operator()(const Range& r) const {
+    tsan_acquire(this);
+    (*body_)(r);
+    tsan_release(done_);
   }
 
  private:
-  [[maybe_unused]] char token_ = 0;
+  const Body* body_;
+  const char* done_;
 };
+}  // namespace detail
 
-/// tbb::parallel_for(first, last, f).
-template <class Index, class F>
-void parallel_for_index(Index first, Index last, const F& f) {
-  LoopFence fence;
-  fence.release();
-  tbb::parallel_for(first, last, [&](Index i) {
-    fence.acquire();
-    f(i);
-    fence.release();
-  });
-  fence.acquire();
-}
-
-/// tbb::parallel_for(range, body, partitioner…).
+/// tbb::parallel_for(range, body, partitioner…): body(subrange) over pieces of `range`.
 template <class Range, class Body, class... Partitioner>
 void parallel_for_range(const Range& range, const Body& body, Partitioner&&... partitioner) {
-  LoopFence fence;
-  fence.release();
-  tbb::parallel_for(
-      range,
-      [&](const Range& r) {
-        fence.acquire();
-        body(r);
-        fence.release();
-      },
-      std::forward<Partitioner>(partitioner)...);
-  fence.acquire();
+  const char done = 0;
+  tbb::parallel_for(range, detail::FencedBody<Range, Body>(body, done),
+                    std::forward<Partitioner>(partitioner)...);
+  detail::tsan_acquire(&done);
+}
+
+/// tbb::parallel_for(first, last, f): f(i) for every i in [first, last).
+template <class Index, class F>
+void parallel_for_index(Index first, Index last, const F& f) {
+  parallel_for_range(tbb::blocked_range<Index>(first, last), [&](const tbb::blocked_range<Index>& r) {
+    for (Index i = r.begin(); i != r.end(); ++i) f(i);
+  });
 }
 
 }  // namespace cellsched

@@ -191,6 +191,7 @@ double remaining_s(const ga::EpochReport& e, double time_limit_s) {
 /// The preset of every island, in island order.
 std::vector<std::string> island_preset_names(const ga::ArchipelagoOptions& a) {
   std::vector<std::string> names;
+  names.reserve(static_cast<std::size_t>(a.islands));
   for (int i = 0; i < a.islands; ++i)
     names.push_back(ga::island_preset(a, i) == ga::IslandPreset::memetic ? "memetic" : "paper");
   return names;

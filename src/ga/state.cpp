@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "cellsched/ga/operators.hpp"
+#include "cellsched/io/files.hpp"
 
 namespace cellsched::ga::state {
 
@@ -33,18 +34,6 @@ std::string type_name(const Json& j) {
   }
 }
 
-std::string escape_token(std::string_view key) {
-  std::string out;
-  for (char c : key) {
-    if (c == '~')
-      out += "~0";
-    else if (c == '/')
-      out += "~1";
-    else
-      out += c;
-  }
-  return out;
-}
 
 }  // namespace
 
@@ -109,7 +98,7 @@ Reader Reader::at(std::string_view key) const {
   if (!j_->is_object()) fail("expected an object, got " + type_name(*j_));
   const auto it = j_->find(key);
   if (it == j_->end()) fail("missing \"" + std::string(key) + "\"");
-  return Reader(*it, pointer_ + "/" + escape_token(key));
+  return Reader(*it, pointer_ + "/" + io::escape_pointer_token(key));
 }
 
 Reader Reader::at(std::size_t i) const {

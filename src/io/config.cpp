@@ -50,17 +50,6 @@ constexpr long long kMaxSearchGenes = 1LL << 27;
 /// Replacement for bytes of a derived name that are not UTF-8 (U+FFFD).
 constexpr std::string_view kReplacementCharacter = "\xEF\xBF\xBD";
 
-/// Escapes a key for use in a JSON pointer (RFC 6901).
-std::string escape_pointer_token(std::string_view key) {
-  std::string out;
-  for (char c : key) {
-    if (c == '~') out += "~0";
-    else if (c == '/') out += "~1";
-    else out += c;
-  }
-  return out;
-}
-
 std::string join(const std::vector<std::string>& items, std::string_view sep) {
   std::string out;
   for (std::size_t i = 0; i < items.size(); ++i) {

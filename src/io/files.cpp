@@ -22,14 +22,6 @@
 
 namespace cellsched::io {
 
-namespace {
-
-using nlohmann::json;
-namespace fs = std::filesystem;
-
-/// Tries at finding an unused temporary name before giving up.
-constexpr int kMaxTempNameTries = 100;
-
 std::string escape_pointer_token(std::string_view key) {
   std::string out;
   for (char c : key) {
@@ -42,6 +34,15 @@ std::string escape_pointer_token(std::string_view key) {
   }
   return out;
 }
+
+namespace {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+/// Tries at finding an unused temporary name before giving up.
+constexpr int kMaxTempNameTries = 100;
+
 
 /// Builds the document from nlohmann's SAX events, checking as it goes: a key given twice in one
 /// object (nlohmann would keep the last one silently), nesting deeper than kMaxJsonDepth, and the

@@ -124,7 +124,7 @@ class Archipelago {
   /// uninterrupted run gives, except evaluator and cache counts (the cache starts empty) and wall
   /// time. Elapsed time is carried over (it counts against time_limit_s). Throws state::StateError
   /// "/json/pointer: what" for a state that does not fit these options, changing nothing.
-  void restore(const state::Json& state);
+  void restore(const state::Json& j);
 
   /// Runs the search to its first stopping rule (from the restored state, if any).
   SearchResult run(const RunControl& control = {});

@@ -84,7 +84,7 @@ class LocalSearch {
   };
 
   void screen(const Schedule& s, const Evaluation& e);
-  Schedule apply(const Schedule& s, const Candidate& m) const;
+  Schedule apply(const Schedule& s, const Candidate& c) const;
   Evaluation evaluate(const Schedule& s) const;
 
   const BatchEvaluator& evaluator_;

@@ -12,6 +12,9 @@
 
 namespace cellsched::io {
 
+/// `key` escaped as one token of a JSON pointer (RFC 6901: "~" → "~0", "/" → "~1").
+std::string escape_pointer_token(std::string_view key);
+
 /// Files larger than this are refused unread by read_json_file.
 inline constexpr std::uintmax_t kMaxJsonFileBytes = 256u << 20;
 /// JSON nested deeper than this is refused while parsing (results are 6 levels deep), so that no

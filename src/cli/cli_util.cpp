@@ -1,5 +1,7 @@
 #include "cli_util.hpp"
 
+#include "cellsched/io/files.hpp"
+
 #include <cmath>
 #include <iostream>
 
@@ -92,6 +94,14 @@ Cell read_cell(const std::string& path) { return io::load_cell(path); }
 
 void print_json(const Json& j) {
   std::cout << j.dump(2, ' ', false, Json::error_handler_t::replace) << '\n' << std::flush;
+}
+
+void emit_json(const nlohmann::json& j, const std::string& out) {
+  if (out.empty()) {
+    print_json(j);
+  } else {
+    io::write_json_atomically(out, j);
+  }
 }
 
 }  // namespace cellsched::cli

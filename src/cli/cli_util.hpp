@@ -65,4 +65,8 @@ void print_json(const BasicJson& j) {
   std::cout << j.dump(2, ' ', false, BasicJson::error_handler_t::replace) << '\n' << std::flush;
 }
 
+/// A command's JSON output: printed on stdout (print_json) when `out` is empty, else written
+/// atomically to the file `out` (io::write_json_atomically).
+void emit_json(const nlohmann::json& j, const std::string& out);
+
 }  // namespace cellsched::cli

@@ -32,11 +32,7 @@ void run_evaluate(const EvaluateOptions& o) {
   io::ResultInfo info;
   info.search = {{"solver", "evaluate"}};
   const nlohmann::json result = io::result_to_json(problem, schedule, evaluation, info);
-  if (o.out.empty()) {
-    print_json(result);
-  } else {
-    io::write_json_atomically(o.out, result);
-  }
+  emit_json(result, o.out);
 }
 
 }  // namespace

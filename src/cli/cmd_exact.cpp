@@ -111,11 +111,7 @@ void run_exact(const ExactOptions& o) {
                  {"search_time_s", r.search_time_s},
                  {"wall_time_s", wall}};
   const nlohmann::json result = io::result_to_json(problem, r.schedule, r.evaluation, info);
-  if (o.out.empty()) {
-    print_json(result);
-  } else {
-    io::write_json_atomically(o.out, result);
-  }
+  emit_json(result, o.out);
 }
 
 }  // namespace

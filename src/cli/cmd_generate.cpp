@@ -38,11 +38,7 @@ void run_generate(const GenerateOptions& o) {
   const std::uint64_t seed = parse_seed(o.seed);
   if (!o.out.empty()) io::check_output_path(o.out);
   const nlohmann::json config = io::cell_to_json(generate_cell(o.points, seed, o.layout));
-  if (o.out.empty()) {
-    print_json(config);
-  } else {
-    io::write_json_atomically(o.out, config);
-  }
+  emit_json(config, o.out);
 }
 
 }  // namespace

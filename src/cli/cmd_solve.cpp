@@ -462,11 +462,7 @@ void run_solve(const SolveOptions& o) {
   const std::string csv = o.history_csv.empty() ? std::string() : history_csv(result);
 
   if (!o.history_csv.empty()) io::write_text_atomically(o.history_csv, csv);
-  if (o.out.empty()) {
-    print_json(out);
-  } else {
-    io::write_json_atomically(o.out, out);
-  }
+  emit_json(out, o.out);
   if (result.status == ga::Status::interrupted && !checkpoint_path.empty())
     log->info("search state saved in {}; continue with --resume {}", checkpoint_path,
               checkpoint_path);

@@ -35,11 +35,7 @@ void run_two_phase(const TwoPhaseOptions& o) {
                  {"phase1_tour_length_m", {r.plan.length[0], r.plan.length[1]}},
                  {"wall_time_s", r.wall_time_s}};
   const nlohmann::json result = io::result_to_json(problem, r.schedule, r.evaluation, info);
-  if (o.out.empty()) {
-    print_json(result);
-  } else {
-    io::write_json_atomically(o.out, result);
-  }
+  emit_json(result, o.out);
 }
 
 }  // namespace

@@ -100,10 +100,16 @@ constexpr std::uint32_t active_rows(std::uint64_t lanes) {
 /// compute move bounds on the fly.
 constexpr std::size_t kMaxMoveTableBytes = std::size_t{96} << 20;
 constexpr std::size_t kMaxStaticTableBytes = std::size_t{64} << 20;
-/// Depth of the narrow phase's window stack. Each window is at most half its parent, and a window
-/// shorter than 2·kContactTolerance/V has no children, so the depth stays below
-/// log2(T·V / kContactTolerance) + 2 — under 64 for any T·V below 10^15 m.
-constexpr int kMaxWindows = 64;
+/// The narrow phase samples two windows at a time while its stack holds between 2 and this many,
+/// and one at a time otherwise.
+constexpr int kBatchedDepth = 32;
+/// Size of the narrow phase's window stack. Each window is at most half its parent, and a window
+/// shorter than 2·kContactTolerance/V has no children, so windows are at most
+/// D = log2(T·V / kContactTolerance) + 2 levels deep — under 64 for any T·V below 10^15 m. A
+/// two-window step leaves at most kBatchedDepth + 2 windows; above kBatchedDepth, one-window steps
+/// work depth first on the top window, adding at most D + 1 before the stack is back at
+/// kBatchedDepth. So the stack never holds more than kBatchedDepth + 2 + D < kMaxWindows − 4.
+constexpr int kMaxWindows = 128;
 
 /// The six link points of one arm at one instant, world frame, structure of arrays.
 /// Entries 6…8 repeat P5 so that the kernel can load P0…P7 and P1…P8 as full vectors.
@@ -383,9 +389,14 @@ CELLSCHED_TARGET_PUSH(CELLSCHED_V4_FEATURES)
 #endif
 #define CELLSCHED_SQRT8(v) ((V8)_mm512_sqrt_pd((__m512d)(v)))
 #define CELLSCHED_MASK8(m) static_cast<unsigned>(_mm512_movepi64_mask((__m512i)(m)))
+// minpd(x, y) = x < y ? x : y and maxpd(x, y) = x > y ? x : y, NaN handling included.
+#define CELLSCHED_MIN8(x, y) ((V8)_mm512_min_pd((__m512d)(x), (__m512d)(y)))
+#define CELLSCHED_MAX8(x, y) ((V8)_mm512_max_pd((__m512d)(x), (__m512d)(y)))
 #include "collision_kernel.inc"
 #undef CELLSCHED_SQRT8
 #undef CELLSCHED_MASK8
+#undef CELLSCHED_MIN8
+#undef CELLSCHED_MAX8
 #pragma GCC diagnostic pop
 CELLSCHED_TARGET_POP
 }  // namespace isa_v4
@@ -406,11 +417,29 @@ inline unsigned mask8(V8i m) noexcept {
   return static_cast<unsigned>(_mm256_movemask_pd(_mm256_load_pd(d)) |
                                (_mm256_movemask_pd(_mm256_load_pd(d + 4)) << 4));
 }
+/// Lane-wise minpd / maxpd of two eight-lane vectors, as two four-lane halves.
+#define CELLSCHED_V3_HALVES(name, op)                                        \
+  __attribute__((always_inline)) inline V8 name(V8 x, V8 y) noexcept {        \
+    alignas(64) double a[8], b[8];                                           \
+    std::memcpy(a, &x, sizeof x);                                            \
+    std::memcpy(b, &y, sizeof y);                                            \
+    _mm256_store_pd(a, op(_mm256_load_pd(a), _mm256_load_pd(b)));            \
+    _mm256_store_pd(a + 4, op(_mm256_load_pd(a + 4), _mm256_load_pd(b + 4))); \
+    std::memcpy(&x, a, sizeof x);                                            \
+    return x;                                                                \
+  }
+CELLSCHED_V3_HALVES(min8_halves, _mm256_min_pd)
+CELLSCHED_V3_HALVES(max8_halves, _mm256_max_pd)
+#undef CELLSCHED_V3_HALVES
 #define CELLSCHED_SQRT8(v) sqrt8(v)
 #define CELLSCHED_MASK8(m) mask8(m)
+#define CELLSCHED_MIN8(x, y) min8_halves(x, y)
+#define CELLSCHED_MAX8(x, y) max8_halves(x, y)
 #include "collision_kernel.inc"
 #undef CELLSCHED_SQRT8
 #undef CELLSCHED_MASK8
+#undef CELLSCHED_MIN8
+#undef CELLSCHED_MAX8
 CELLSCHED_TARGET_POP
 }  // namespace isa_v3
 

@@ -10,15 +10,21 @@ inline double min2(double a, double b) noexcept { return b < a ? b : a; }
 inline double max2(double a, double b) noexcept { return a < b ? b : a; }
 inline double clamp01(double x) noexcept { return min2(max2(x, 0.0), 1.0); }
 
-inline V8 load8(const double* p) noexcept {
+__attribute__((always_inline)) inline V8 load8(const double* p) noexcept {
   V8 v;
   std::memcpy(&v, p, sizeof v);
   return v;
 }
-inline void store8(double* p, V8 v) noexcept { std::memcpy(p, &v, sizeof v); }
-inline V8 min8(V8 a, V8 b) noexcept { return b < a ? b : a; }
-inline V8 max8(V8 a, V8 b) noexcept { return a < b ? b : a; }
-inline V8 clamp01(V8 x) noexcept {
+__attribute__((always_inline)) inline void store8(double* p, V8 v) noexcept { std::memcpy(p, &v, sizeof v); }
+#ifdef CELLSCHED_MIN8
+// One instruction each (the compare-and-select form becomes a compare and a masked move).
+__attribute__((always_inline)) inline V8 min8(V8 a, V8 b) noexcept { return CELLSCHED_MIN8(b, a); }
+__attribute__((always_inline)) inline V8 max8(V8 a, V8 b) noexcept { return CELLSCHED_MAX8(b, a); }
+#else
+__attribute__((always_inline)) inline V8 min8(V8 a, V8 b) noexcept { return b < a ? b : a; }
+__attribute__((always_inline)) inline V8 max8(V8 a, V8 b) noexcept { return a < b ? b : a; }
+#endif
+__attribute__((always_inline)) inline V8 clamp01(V8 x) noexcept {
   const V8 zero = {}, one = zero + 1.0;
   return min8(max8(x, zero), one);
 }
@@ -51,59 +57,67 @@ __attribute__((always_inline)) inline void fast_sincos(V x, V& s, V& c) noexcept
   c = ((q + 1) & 2) != 0 ? -c0 : c0;
 }
 
-/// Two independent fast_sincos evaluations, written side by side so that their dependency chains
-/// are scheduled together.
-__attribute__((always_inline)) inline void fast_sincos2(V8 x, V8 y, V8& sx, V8& cx, V8& sy,
-                                                       V8& cy) noexcept {
-  fast_sincos(x, sx, cx);
-  fast_sincos(y, sy, cy);
+/// The link segments of two arms at one instant, ready for the gap kernel: B's segments one per
+/// lane (lanes 5…7 hold zero-length copies of P5), A's as per-row scalars.
+struct Segments {
+  V8 qx, qy, qz, ex, ey, ez, e, inv_e;
+  alignas(64) double px[kRowWidth], py[kRowWidth], pz[kRowWidth];
+  alignas(64) double dx[kRowWidth], dy[kRowWidth], dz[kRowWidth], aa[kRowWidth], inv_aa[kRowWidth];
+};
+
+constexpr double kDegenerateSq = 1e-24;
+constexpr double kParallel = 1e-14;
+
+__attribute__((always_inline)) inline void prepare_segments(const ArmPoints& A, const ArmPoints& B,
+                                                           Segments& sg) noexcept {
+  static_assert(kRowWidth == 8);
+  sg.qx = load8(B.x), sg.qy = load8(B.y), sg.qz = load8(B.z);
+  sg.ex = load8(B.x + 1) - sg.qx, sg.ey = load8(B.y + 1) - sg.qy, sg.ez = load8(B.z + 1) - sg.qz;
+  sg.e = sg.ex * sg.ex + sg.ey * sg.ey + sg.ez * sg.ez;
+  sg.inv_e = 1.0 / max8(sg.e, V8{} + kDegenerateSq);
+  const V8 px = load8(A.x), py = load8(A.y), pz = load8(A.z);
+  const V8 dx = load8(A.x + 1) - px, dy = load8(A.y + 1) - py, dz = load8(A.z + 1) - pz;
+  const V8 a = dx * dx + dy * dy + dz * dz;
+  store8(sg.px, px), store8(sg.py, py), store8(sg.pz, pz);
+  store8(sg.dx, dx), store8(sg.dy, dy), store8(sg.dz, dz), store8(sg.aa, a);
+  store8(sg.inv_aa, 1.0 / max8(a, V8{} + kDegenerateSq));
 }
 
-/// Gap (surface distance minus clearance) of the 25 link pairs between two arms: lane 8·i + j for
-/// segment i of A and segment j of B, computed for the rows i in `rows` only. Closest points of
-/// segments after Ericson, Real-Time Collision Detection §5.1.9, branch-free: s from the lines'
-/// closest points (0 when parallel or degenerate), t from s, then t clamped and s recomputed.
+/// Gap (surface distance minus clearance) of the link pairs in row i: lane j for segment i of A and
+/// segment j of B. Closest points of segments after Ericson, Real-Time Collision Detection
+/// §5.1.9, branch-free: s from the lines' closest points (0 when parallel or degenerate), t from s,
+/// then t clamped and s recomputed.
+__attribute__((always_inline)) inline V8 row_gap(const Segments& sg, const double* reach,
+                                                int i) noexcept {
+  const double px = sg.px[i], py = sg.py[i], pz = sg.pz[i];
+  const double dx1 = sg.dx[i], dy1 = sg.dy[i], dz1 = sg.dz[i];
+  const double a = sg.aa[i], inv_a = sg.inv_aa[i];
+  const V8 rx = px - sg.qx, ry = py - sg.qy, rz = pz - sg.qz;
+  const V8 bb = dx1 * sg.ex + dy1 * sg.ey + dz1 * sg.ez;
+  const V8 c = dx1 * rx + dy1 * ry + dz1 * rz;
+  const V8 f = sg.ex * rx + sg.ey * ry + sg.ez * rz;
+  const V8 ae = a * sg.e;
+  const V8 denom = ae - bb * bb;
+  const V8i skew = denom > kParallel * ae;
+  const V8 s_line = (bb * f - c * sg.e) / (skew ? denom : V8{} + 1.0);
+  const V8 s0 = skew ? clamp01(s_line) : V8{};
+  const V8 t = clamp01((bb * s0 + f) * sg.inv_e);
+  const V8 s = clamp01((bb * t - c) * inv_a);
+  const V8 dx = rx + s * dx1 - t * sg.ex;
+  const V8 dy = ry + s * dy1 - t * sg.ey;
+  const V8 dz = rz + s * dz1 - t * sg.ez;
+  return CELLSCHED_SQRT8(dx * dx + dy * dy + dz * dz) - load8(reach + lane(i, 0));
+}
+
+/// Gaps of the 25 link pairs between two arms (lane 8·i + j), for the rows i in `rows` only.
 __attribute__((always_inline)) inline void link_gaps(const ArmPoints& A, const ArmPoints& B,
                                                     const double* reach, std::uint32_t rows,
                                                     double* gap) noexcept {
-  static_assert(kRowWidth == 8);
-  constexpr double kDegenerateSq = 1e-24;
-  constexpr double kParallel = 1e-14;
-  // B's segments, one per lane (lanes 5…7 hold zero-length copies of P5).
-  const V8 qx = load8(B.x), qy = load8(B.y), qz = load8(B.z);
-  const V8 ex = load8(B.x + 1) - qx, ey = load8(B.y + 1) - qy, ez = load8(B.z + 1) - qz;
-  const V8 e = ex * ex + ey * ey + ez * ez;
-  const V8 inv_e = 1.0 / max8(e, V8{} + kDegenerateSq);
-  // A's segments likewise, turned into per-row scalars below.
-  alignas(64) double adx[kRowWidth], ady[kRowWidth], adz[kRowWidth], aa[kRowWidth],
-      inv_aa[kRowWidth];
-  {
-    const V8 px = load8(A.x), py = load8(A.y), pz = load8(A.z);
-    const V8 dx = load8(A.x + 1) - px, dy = load8(A.y + 1) - py, dz = load8(A.z + 1) - pz;
-    const V8 a = dx * dx + dy * dy + dz * dz;
-    store8(adx, dx), store8(ady, dy), store8(adz, dz), store8(aa, a);
-    store8(inv_aa, 1.0 / max8(a, V8{} + kDegenerateSq));
-  }
+  Segments sg;
+  prepare_segments(A, B, sg);
   for (std::uint32_t rs = rows; rs; rs &= rs - 1) {
     const int i = std::countr_zero(rs);
-    const double px = A.x[i], py = A.y[i], pz = A.z[i];
-    const double dx1 = adx[i], dy1 = ady[i], dz1 = adz[i];
-    const double a = aa[i], inv_a = inv_aa[i];
-    const V8 rx = px - qx, ry = py - qy, rz = pz - qz;
-    const V8 bb = dx1 * ex + dy1 * ey + dz1 * ez;
-    const V8 c = dx1 * rx + dy1 * ry + dz1 * rz;
-    const V8 f = ex * rx + ey * ry + ez * rz;
-    const V8 ae = a * e;
-    const V8 denom = ae - bb * bb;
-    const V8i skew = denom > kParallel * ae;
-    const V8 s_line = (bb * f - c * e) / (skew ? denom : V8{} + 1.0);
-    const V8 s0 = skew ? clamp01(s_line) : V8{};
-    const V8 t = clamp01((bb * s0 + f) * inv_e);
-    const V8 s = clamp01((bb * t - c) * inv_a);
-    const V8 dx = rx + s * dx1 - t * ex;
-    const V8 dy = ry + s * dy1 - t * ey;
-    const V8 dz = rz + s * dz1 - t * ez;
-    store8(gap + lane(i, 0), CELLSCHED_SQRT8(dx * dx + dy * dy + dz * dz) - load8(reach + lane(i, 0)));
+    store8(gap + lane(i, 0), row_gap(sg, reach, i));
   }
 }
 
@@ -183,29 +197,31 @@ __attribute__((always_inline)) inline V8 angles_at(const ArmMotion& m, double t)
   return load8(th);
 }
 
-/// Link points of the moving arms at time t. With both arms moving, their sixteen angles go
-/// through one sin/cos evaluation so that the two polynomial chains overlap.
+/// Link points of the moving arms at the K instants t[k], into pa[k] and pb[k] (whose fixed
+/// points are already set). All the arms' angle vectors go through sin/cos side by side so that
+/// their polynomial chains overlap.
+template <int K>
 __attribute__((always_inline)) inline void motions_at(const ArmMotion& A, const ArmMotion& B,
-                                                     double t, ArmPoints& pa,
-                                                     ArmPoints& pb) noexcept {
-  alignas(64) double s[16], c[16];
+                                                     const double* t, ArmPoints* pa,
+                                                     ArmPoints* pb) noexcept {
+  alignas(64) double s[2 * K][8], c[2 * K][8];
   if (A.moving && B.moving) {
-    V8 sa, ca, sb, cb;
-    fast_sincos2(angles_at(A, t), angles_at(B, t), sa, ca, sb, cb);
-    store8(s, sa);
-    store8(c, ca);
-    store8(s + 8, sb);
-    store8(c + 8, cb);
-    place(*A.arm, s, c, pa);
-    place(*B.arm, s + 8, c + 8, pb);
+    V8 x[2 * K], sv[2 * K], cv[2 * K];
+    for (int k = 0; k < K; ++k) x[2 * k] = angles_at(A, t[k]), x[2 * k + 1] = angles_at(B, t[k]);
+    for (int m = 0; m < 2 * K; ++m) fast_sincos(x[m], sv[m], cv[m]);
+    for (int m = 0; m < 2 * K; ++m) store8(s[m], sv[m]), store8(c[m], cv[m]);
+    for (int k = 0; k < K; ++k) {
+      place(*A.arm, s[2 * k], c[2 * k], pa[k]);
+      place(*B.arm, s[2 * k + 1], c[2 * k + 1], pb[k]);
+    }
     return;
   }
   const ArmMotion& m = A.moving ? A : B;
-  V8 sv, cv;
-  fast_sincos(angles_at(m, t), sv, cv);
-  store8(s, sv);
-  store8(c, cv);
-  place(*m.arm, s, c, A.moving ? pa : pb);
+  V8 x[K], sv[K], cv[K];
+  for (int k = 0; k < K; ++k) x[k] = angles_at(m, t[k]);
+  for (int k = 0; k < K; ++k) fast_sincos(x[k], sv[k], cv[k]);
+  for (int k = 0; k < K; ++k) store8(s[k], sv[k]), store8(c[k], cv[k]);
+  for (int k = 0; k < K; ++k) place(*m.arm, s[k], c[k], A.moving ? pa[k] : pb[k]);
 }
 
 /// Link points of one arm at time t of its interval (for tests).
@@ -220,13 +236,68 @@ void points_at(const ArmMotion& m, double t, ArmPoints& out) noexcept {
   place(*m.arm, s, c, out);
 }
 
+/// Row gaps of a sample, as window_step reads them: computed from the segments of an instant, or
+/// stored earlier.
+struct SampledGaps {
+  const Segments* sg;
+  const double* reach;
+  __attribute__((always_inline)) V8 operator()(int i) const noexcept { return row_gap(*sg, reach, i); }
+};
+struct StoredGaps {
+  const double* gap;
+  __attribute__((always_inline)) V8 operator()(int i) const noexcept { return load8(gap + lane(i, 0)); }
+};
+
+/// What one sample tells about its window: contact at the sample, the smallest certified radius
+/// of the window's lanes, and the lanes still uncertified left and right of the sample.
+struct WindowStep {
+  bool contact;
+  double r_min;
+  std::uint64_t left, right;
+};
+
+/// One sample at time t of window w: per active row, the gaps (from `row`), the certified radius
+/// (g − slack)/V of each lane, the contact test, and the lanes whose radius does not reach the
+/// window's ends.
+template <class RowGap>
+__attribute__((always_inline)) inline WindowStep window_step(const Window& w, double t, double slack,
+                                                            std::uint32_t rows, const double* inv_speed,
+                                                            RowGap row) noexcept {
+  const V8i lane_bit = {1, 2, 4, 8, 16, 32, 64, 128};
+  V8 r_lanes = V8{} + kInf;
+  unsigned contact = 0;
+  std::uint64_t left = 0, right = 0;
+  for (std::uint32_t rs = rows; rs; rs &= rs - 1) {
+    const int i = std::countr_zero(rs);
+    const unsigned on = (w.active >> (i * kRowWidth)) & 0xFFu;
+    const V8 g = row(i);
+    const V8 rad = (g - slack) * load8(inv_speed + lane(i, 0));
+    contact |= on & CELLSCHED_MASK8(g < kContactTolerance);
+    r_lanes = min8(r_lanes, (lane_bit & static_cast<long long>(on)) != 0 ? rad : V8{} + kInf);
+    left |= static_cast<std::uint64_t>(on & CELLSCHED_MASK8(t - rad > w.a)) << (i * kRowWidth);
+    right |= static_cast<std::uint64_t>(on & CELLSCHED_MASK8(t + rad < w.b)) << (i * kRowWidth);
+  }
+  double r_min = r_lanes[0];
+  for (int j = 1; j < kRowWidth; ++j) r_min = min2(r_min, r_lanes[j]);
+  return {contact != 0, r_min, left, right};
+}
+
+/// Pushes the parts of w that the sample at t leaves uncertified: right first, so that the left
+/// part is taken next.
+__attribute__((always_inline)) inline void push_children(const Window& w, double t,
+                                                        const WindowStep& step, Window* stack,
+                                                        int& top) noexcept {
+  const double left_end = min2(t - step.r_min, w.b), right_start = max2(t + step.r_min, w.a);
+  if (right_start < w.b && step.right) stack[top++] = {right_start, w.b, step.right};
+  if (left_end > w.a && step.left) stack[top++] = {w.a, left_end, step.left};
+}
+
 /// Is there contact between the two arms somewhere in [lo, hi]? (Broad then narrow phase.)
 bool motions_in_contact(const ArmMotion& A, const ArmMotion& B, const double* reach, double lo,
                    double hi) {
-  // Only the rows of a window's active lanes are ever read, and each sample writes those rows
-  // before they are read, so neither array needs clearing.
+  // Only the rows of the active lanes are ever read, and the broad phase writes all rows of
+  // `gap` before they are read, so neither array needs clearing.
   alignas(64) double gap[kLanes];
-  alignas(64) double radius[kLanes];
   alignas(64) double inv_speed[kLanes];
   const double ha = max2(A.ref_time - lo, hi - A.ref_time);
   const double hb = max2(B.ref_time - lo, hi - B.ref_time);
@@ -260,66 +331,67 @@ bool motions_in_contact(const ArmMotion& A, const ArmMotion& B, const double* re
   }
   CELLSCHED_STAT(narrow++);
 
-  // Narrow phase: conservative advancement around window midpoints, depth first. When only one
-  // arm moves, the broad phase's gaps are those of a real instant (its reference time, which may
-  // lie outside [lo, hi]) and serve as the first sample.
+  // Narrow phase: conservative advancement around window midpoints, depth first, two windows at a
+  // time where the stack holds two (their samples are independent, so their dependency chains
+  // overlap; the answer, whether some sample finds contact inside its window, does not depend on
+  // the order). When only one arm moves, the broad phase's gaps are those of a real instant (its
+  // reference time, which may lie outside [lo, hi]) and serve as the first sample.
   Window stack[kMaxWindows];
   int top = 0;
   stack[top++] = {lo, hi, active};
-  ArmPoints pa = A.ref, pb = B.ref;
-  bool reuse_reference = A.moving != B.moving;
-  while (top > 0) {
+  ArmPoints pa[2] = {A.ref, A.ref}, pb[2] = {B.ref, B.ref};
+  if (A.moving != B.moving) {
     const Window w = stack[--top];
-    const std::uint32_t rows = active_rows(w.active);
-    double t, sample_slack;
-    if (reuse_reference) {
-      reuse_reference = false;
-      t = A.moving ? A.ref_time : B.ref_time;
-      sample_slack = slack;
-    } else {
-      CELLSCHED_STAT(samples++);
-      t = 0.5 * (w.a + w.b);
-      sample_slack = kDistanceSlack;
-      motions_at(A, B, t, pa, pb);
-      link_gaps(pa, pb, reach, rows, gap);
-    }
-    const bool inside = t >= w.a && t <= w.b;
-    // Per active row: certified radius of each lane, contact test, smallest radius.
-    const V8i lane_bit = {1, 2, 4, 8, 16, 32, 64, 128};
-    V8 r_lanes = V8{} + kInf;
-    unsigned contact = 0;
-    for (std::uint32_t rs = rows; rs; rs &= rs - 1) {
-      const int i = std::countr_zero(rs);
-      const unsigned on = (w.active >> (i * kRowWidth)) & 0xFFu;
-      const V8 g = load8(gap + lane(i, 0));
-      const V8 rad = (g - sample_slack) * load8(inv_speed + lane(i, 0));
-      store8(radius + lane(i, 0), rad);
-      contact |= on & CELLSCHED_MASK8(g < kContactTolerance);
-      r_lanes = min8(r_lanes, (lane_bit & static_cast<long long>(on)) != 0 ? rad : V8{} + kInf);
-    }
-    if (contact && inside) {
+    const double t = A.moving ? A.ref_time : B.ref_time;
+    const WindowStep step = window_step(w, t, slack, active_rows(w.active), inv_speed,
+                                        StoredGaps{gap});
+    if (step.contact && t >= w.a && t <= w.b) {
       CELLSCHED_STAT(contact++);
       return true;
     }
-    double r_min = r_lanes[0];
-    for (int j = 1; j < kRowWidth; ++j) r_min = min2(r_min, r_lanes[j]);
-    if (!inside && !(r_min > 0.0)) {  // a reference instant outside the window that certifies
-      stack[top++] = w;                 // nothing: sample the window as usual
-      continue;
+    if (!(t >= w.a && t <= w.b) && !(step.r_min > 0.0)) {
+      stack[top++] = w;  // a reference instant outside the window that certifies nothing
+    } else {
+      push_children(w, t, step, stack, top);
     }
-    const double left_end = min2(t - r_min, w.b), right_start = max2(t + r_min, w.a);
-    if (left_end <= w.a && right_start >= w.b) continue;
-    std::uint64_t left = 0, right = 0;
-    for (std::uint32_t rs = rows; rs; rs &= rs - 1) {
-      const int i = std::countr_zero(rs);
-      const unsigned on = (w.active >> (i * kRowWidth)) & 0xFFu;
-      const V8 rad = load8(radius + lane(i, 0));
-      left |= static_cast<std::uint64_t>(on & CELLSCHED_MASK8(t - rad > w.a)) << (i * kRowWidth);
-      right |= static_cast<std::uint64_t>(on & CELLSCHED_MASK8(t + rad < w.b)) << (i * kRowWidth);
+  }
+  while (top > 0) {
+    if (top >= 2 && top <= kBatchedDepth) {
+      const Window w1 = stack[--top];  // the earlier window
+      const Window w2 = stack[--top];
+      CELLSCHED_STAT(samples += 2);
+      const double t[2] = {0.5 * (w1.a + w1.b), 0.5 * (w2.a + w2.b)};
+      motions_at<2>(A, B, t, pa, pb);
+      Segments sg1, sg2;
+      prepare_segments(pa[0], pb[0], sg1);
+      prepare_segments(pa[1], pb[1], sg2);
+      const std::uint32_t rows1 = active_rows(w1.active), rows2 = active_rows(w2.active);
+      const WindowStep s1 = window_step(w1, t[0], kDistanceSlack, rows1, inv_speed,
+                                        SampledGaps{&sg1, reach});
+      const WindowStep s2 = window_step(w2, t[1], kDistanceSlack, rows2, inv_speed,
+                                        SampledGaps{&sg2, reach});
+      if (s1.contact || s2.contact) {
+        CELLSCHED_STAT(contact++);
+        return true;
+      }
+      push_children(w2, t[1], s2, stack, top);  // the later window's children below
+      push_children(w1, t[0], s1, stack, top);
+    } else {
+      const Window w = stack[--top];
+      CELLSCHED_STAT(samples++);
+      const double t = 0.5 * (w.a + w.b);
+      motions_at<1>(A, B, &t, pa, pb);
+      Segments sg;
+      prepare_segments(pa[0], pb[0], sg);
+      const WindowStep step = window_step(w, t, kDistanceSlack, active_rows(w.active), inv_speed,
+                                          SampledGaps{&sg, reach});
+      if (step.contact) {
+        CELLSCHED_STAT(contact++);
+        return true;
+      }
+      push_children(w, t, step, stack, top);
     }
-    if (top + 2 > kMaxWindows) return true;  // unreachable (see kMaxWindows); stay conservative
-    if (right_start < w.b && right) stack[top++] = {right_start, w.b, right};
-    if (left_end > w.a && left) stack[top++] = {w.a, left_end, left};
+    if (top > kMaxWindows - 4) return true;  // unreachable (see kMaxWindows); stay conservative
   }
   return false;
 }

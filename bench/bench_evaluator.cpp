@@ -119,8 +119,31 @@ void BM_DenseOracle1ms(benchmark::State& state) {
   state.counters["collisions_oracle"] = oracle_collisions;
 }
 
+/// The collision check alone at each instruction-set level (0 baseline SSE2, 1 AVX2, 2 AVX-512),
+/// on the decoded schedules of the batch: how much each level of the kernels brings.
+void BM_CollisionCheckLevel(benchmark::State& state) {
+  const Fixture& f = fixture(static_cast<int>(state.range(0)));
+  const auto level = static_cast<SimdLevel>(state.range(1));
+  if (static_cast<int>(level) > static_cast<int>(best_simd_level())) {
+    state.SkipWithError("this CPU lacks the instruction-set level");
+    return;
+  }
+  const CollisionChecker checker(f.problem, level);
+  std::vector<std::vector<Timeline>> timelines;
+  for (const Chromosome& c : f.chromosomes) timelines.push_back(build_timelines(f.problem, decode(f.problem, c)));
+  long collisions = 0;
+  for (auto _ : state) {
+    collisions = 0;
+    for (const auto& tl : timelines) collisions += checker.count(0, tl[0], 1, tl[1]);
+    benchmark::DoNotOptimize(collisions);
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(timelines.size()));
+  state.counters["collisions"] = static_cast<double>(collisions) / static_cast<double>(timelines.size());
+}
+
 BENCHMARK(BM_CycleTimeOnly)->Arg(8)->Arg(12)->Arg(18);
 BENCHMARK(BM_WithCollisions)->Arg(8)->Arg(12)->Arg(18);
+BENCHMARK(BM_CollisionCheckLevel)->ArgsProduct({{18}, {0, 1, 2}});
 BENCHMARK(BM_DenseOracle1ms)->Arg(8)->Arg(12)->Arg(18)->Unit(benchmark::kMillisecond)->Iterations(1);
 
 }  // namespace

@@ -258,7 +258,7 @@ struct ArmMotion {
   const ArmModel* arm = nullptr;
   bool moving = false;
   double start = 0, inv_tau = 0;        ///< move start time and 1/τ
-  double theta0[kJoints]{}, dtheta[kJoints]{};
+  double theta0[8]{}, dtheta[8]{};      ///< angles and their change (lanes 6, 7: zero)
   double speed[kLinks]{};               ///< per-link speed bound (0 when static)
   double ref_time = 0;                  ///< instant of `ref`
   ArmPoints ref{};                      ///< link points at ref_time (exact when static)
@@ -392,78 +392,91 @@ CELLSCHED_TARGET_PUSH(CELLSCHED_V4_FEATURES)
 // minpd(x, y) = x < y ? x : y and maxpd(x, y) = x > y ? x : y, NaN handling included.
 #define CELLSCHED_MIN8(x, y) ((V8)_mm512_min_pd((__m512d)(x), (__m512d)(y)))
 #define CELLSCHED_MAX8(x, y) ((V8)_mm512_max_pd((__m512d)(x), (__m512d)(y)))
+#define CELLSCHED_NATIVE_SELECT 1
 #include "collision_kernel.inc"
 #undef CELLSCHED_SQRT8
 #undef CELLSCHED_MASK8
 #undef CELLSCHED_MIN8
 #undef CELLSCHED_MAX8
+#undef CELLSCHED_NATIVE_SELECT
 #pragma GCC diagnostic pop
 CELLSCHED_TARGET_POP
 }  // namespace isa_v4
 
-namespace isa_v3 {
-CELLSCHED_TARGET_PUSH(CELLSCHED_V3_FEATURES)
-inline V8 sqrt8(V8 v) noexcept {
-  alignas(64) double d[8];
-  std::memcpy(d, &v, sizeof v);
-  _mm256_store_pd(d, _mm256_sqrt_pd(_mm256_load_pd(d)));
-  _mm256_store_pd(d + 4, _mm256_sqrt_pd(_mm256_load_pd(d + 4)));
-  std::memcpy(&v, d, sizeof v);
-  return v;
-}
-inline unsigned mask8(V8i m) noexcept {
-  alignas(64) double d[8];
-  std::memcpy(d, &m, sizeof m);
-  return static_cast<unsigned>(_mm256_movemask_pd(_mm256_load_pd(d)) |
-                               (_mm256_movemask_pd(_mm256_load_pd(d + 4)) << 4));
-}
-/// Lane-wise minpd / maxpd of two eight-lane vectors, as two four-lane halves.
-#define CELLSCHED_V3_HALVES(name, op)                                        \
-  __attribute__((always_inline)) inline V8 name(V8 x, V8 y) noexcept {        \
-    alignas(64) double a[8], b[8];                                           \
-    std::memcpy(a, &x, sizeof x);                                            \
-    std::memcpy(b, &y, sizeof y);                                            \
-    _mm256_store_pd(a, op(_mm256_load_pd(a), _mm256_load_pd(b)));            \
-    _mm256_store_pd(a + 4, op(_mm256_load_pd(a + 4), _mm256_load_pd(b + 4))); \
-    std::memcpy(&x, a, sizeof x);                                            \
-    return x;                                                                \
+// Below AVX-512 an eight-lane vector is worked on as its native parts (two ymm, four xmm), through
+// a union: GCC and clang define reading a member other than the one last written.
+// NOLINTBEGIN(cppcoreguidelines-pro-type-union-access)
+#define CELLSCHED_PARTS_OPS(Part, n, sqrt_op, min_op, max_op, gt_op, movemask_op, set1_op, lanes) \
+  union Parts {                                                                                 \
+    V8 v;                                                                                       \
+    V8i m;                                                                                      \
+    Part p[n];                                                                                  \
+  };                                                                                            \
+  __attribute__((always_inline)) inline V8 sqrt8(V8 x) noexcept {                               \
+    Parts a;                                                                                    \
+    a.v = x;                                                                                    \
+    for (int k = 0; k < (n); ++k) a.p[k] = sqrt_op(a.p[k]);                                     \
+    return a.v;                                                                                 \
+  }                                                                                             \
+  __attribute__((always_inline)) inline unsigned mask8(V8i m) noexcept {                        \
+    Parts a;                                                                                    \
+    a.m = m;                                                                                    \
+    unsigned bits = 0;                                                                          \
+    for (int k = 0; k < (n); ++k) bits |= static_cast<unsigned>(movemask_op(a.p[k])) << (k * (lanes)); \
+    return bits;                                                                                \
+  }                                                                                             \
+  __attribute__((always_inline)) inline V8 min8_parts(V8 x, V8 y) noexcept {                    \
+    Parts a, b;                                                                                 \
+    a.v = x, b.v = y;                                                                           \
+    for (int k = 0; k < (n); ++k) a.p[k] = min_op(a.p[k], b.p[k]);                              \
+    return a.v;                                                                                 \
+  }                                                                                             \
+  __attribute__((always_inline)) inline V8 max8_parts(V8 x, V8 y) noexcept {                    \
+    Parts a, b;                                                                                 \
+    a.v = x, b.v = y;                                                                           \
+    for (int k = 0; k < (n); ++k) a.p[k] = max_op(a.p[k], b.p[k]);                              \
+    return a.v;                                                                                 \
+  }                                                                                             \
+  __attribute__((always_inline)) inline V8 splat8_parts(double x) noexcept {                    \
+    Parts a;                                                                                    \
+    for (int k = 0; k < (n); ++k) a.p[k] = set1_op(x);                                          \
+    return a.v;                                                                                 \
+  }                                                                                             \
+  __attribute__((always_inline)) inline V8i gt8_parts(V8 x, V8 y) noexcept {                    \
+    Parts a, b;                                                                                 \
+    a.v = x, b.v = y;                                                                           \
+    for (int k = 0; k < (n); ++k) a.p[k] = gt_op(a.p[k], b.p[k]);                               \
+    return a.m;                                                                                 \
   }
-CELLSCHED_V3_HALVES(min8_halves, _mm256_min_pd)
-CELLSCHED_V3_HALVES(max8_halves, _mm256_max_pd)
-#undef CELLSCHED_V3_HALVES
 #define CELLSCHED_SQRT8(v) sqrt8(v)
 #define CELLSCHED_MASK8(m) mask8(m)
-#define CELLSCHED_MIN8(x, y) min8_halves(x, y)
-#define CELLSCHED_MAX8(x, y) max8_halves(x, y)
+#define CELLSCHED_MIN8(x, y) min8_parts(x, y)
+#define CELLSCHED_MAX8(x, y) max8_parts(x, y)
+#define CELLSCHED_GT8(x, y) gt8_parts(x, y)
+#define CELLSCHED_SPLAT8(x) splat8_parts(x)
+
+namespace isa_v3 {
+CELLSCHED_TARGET_PUSH(CELLSCHED_V3_FEATURES)
+inline __m256d cmp_gt4(__m256d a, __m256d b) noexcept { return _mm256_cmp_pd(a, b, _CMP_GT_OQ); }
+CELLSCHED_PARTS_OPS(__m256d, 2, _mm256_sqrt_pd, _mm256_min_pd, _mm256_max_pd, cmp_gt4,
+                    _mm256_movemask_pd, _mm256_set1_pd, 4)
 #include "collision_kernel.inc"
-#undef CELLSCHED_SQRT8
-#undef CELLSCHED_MASK8
-#undef CELLSCHED_MIN8
-#undef CELLSCHED_MAX8
 CELLSCHED_TARGET_POP
 }  // namespace isa_v3
 
 namespace isa_base {
-inline V8 sqrt8(V8 v) noexcept {
-  alignas(64) double d[8];
-  std::memcpy(d, &v, sizeof v);
-  for (int j = 0; j < 8; j += 2) _mm_store_pd(d + j, _mm_sqrt_pd(_mm_load_pd(d + j)));
-  std::memcpy(&v, d, sizeof v);
-  return v;
-}
-inline unsigned mask8(V8i m) noexcept {
-  alignas(64) double d[8];
-  std::memcpy(d, &m, sizeof m);
-  unsigned bits = 0;
-  for (int j = 0; j < 8; j += 2) bits |= static_cast<unsigned>(_mm_movemask_pd(_mm_load_pd(d + j))) << j;
-  return bits;
-}
-#define CELLSCHED_SQRT8(v) sqrt8(v)
-#define CELLSCHED_MASK8(m) mask8(m)
+CELLSCHED_PARTS_OPS(__m128d, 4, _mm_sqrt_pd, _mm_min_pd, _mm_max_pd, _mm_cmpgt_pd, _mm_movemask_pd,
+                    _mm_set1_pd, 2)
 #include "collision_kernel.inc"
+}  // namespace isa_base
 #undef CELLSCHED_SQRT8
 #undef CELLSCHED_MASK8
-}  // namespace isa_base
+#undef CELLSCHED_MIN8
+#undef CELLSCHED_MAX8
+#undef CELLSCHED_GT8
+#undef CELLSCHED_SPLAT8
+#undef CELLSCHED_PARTS_OPS
+// NOLINTEND(cppcoreguidelines-pro-type-union-access)
 #else   // not x86-64: one portable build of the kernels
 namespace isa_base {
 inline V8 sqrt8(V8 v) noexcept {

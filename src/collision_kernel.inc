@@ -24,6 +24,47 @@ __attribute__((always_inline)) inline V8 max8(V8 a, V8 b) noexcept { return CELL
 __attribute__((always_inline)) inline V8 min8(V8 a, V8 b) noexcept { return b < a ? b : a; }
 __attribute__((always_inline)) inline V8 max8(V8 a, V8 b) noexcept { return a < b ? b : a; }
 #endif
+
+// Lane masks (all bits set where true) and blends by them. GCC 12 lowers a comparison of
+// eight-lane vectors into a mask, and a blend by a mask held in a variable, lane by lane with
+// branches on targets narrower than 512 bits; so the levels below AVX-512 define
+// CELLSCHED_GT8 with their own compare instructions and blend by bitwise operations, which every
+// target has at full width. AVX-512 compares into mask registers and blends with them natively.
+__attribute__((always_inline)) inline V8i gt8(V8 a, V8 b) noexcept {
+#ifdef CELLSCHED_GT8
+  return CELLSCHED_GT8(a, b);
+#else
+  return a > b;
+#endif
+}
+__attribute__((always_inline)) inline V8i lt8(V8 a, V8 b) noexcept { return gt8(b, a); }
+/// x in every lane. (Below AVX-512, GCC builds a splat that it has to spill with eight scalar
+/// stores; the levels there define CELLSCHED_SPLAT8 as broadcasts into the native parts.)
+__attribute__((always_inline)) inline V8 splat8(double x) noexcept {
+#ifdef CELLSCHED_SPLAT8
+  return CELLSCHED_SPLAT8(x);
+#else
+  return V8{} + x;
+#endif
+}
+/// m ? a : b, lane by lane (m from gt8, lt8 or bit_mask).
+__attribute__((always_inline)) inline V8 select8(V8i m, V8 a, V8 b) noexcept {
+#ifdef CELLSCHED_NATIVE_SELECT
+  return m ? a : b;
+#else
+  return (V8)(((V8i)a & m) | ((V8i)b & ~m));
+#endif
+}
+/// A mask for select8 from lanes that hold 0 or 1. (Integer comparisons are lowered lane by lane
+/// below AVX-512 too, so masks are made by arithmetic.)
+__attribute__((always_inline)) inline V8i bit_mask(V8i bits) noexcept {
+#ifdef CELLSCHED_NATIVE_SELECT
+  return bits;
+#else
+  return -bits;
+#endif
+}
+
 __attribute__((always_inline)) inline V8 clamp01(V8 x) noexcept {
   const V8 zero = {}, one = zero + 1.0;
   return min8(max8(x, zero), one);
@@ -31,8 +72,9 @@ __attribute__((always_inline)) inline V8 clamp01(V8 x) noexcept {
 
 /// sin and cos of a vector of angles (|x| < 2^30), accurate to 2e-10. Reduction by π/2 in
 /// two parts (Cody–Waite), Taylor polynomials on [−π/4, π/4], quadrant by selects.
-template <class V = V8, class Vi = V8i>
-__attribute__((always_inline)) inline void fast_sincos(V x, V& s, V& c) noexcept {
+__attribute__((always_inline)) inline void fast_sincos(V8 x, V8& s, V8& c) noexcept {
+  using V = V8;
+  using Vi = V8i;
   constexpr double kTwoOverPi = 0.63661977236758134308;
   constexpr double kPio2Hi = 1.57079632673412561417e+00;  // first 33 bits of π/2
   constexpr double kPio2Lo = 6.07710050650619224932e-11;  // π/2 − kPio2Hi
@@ -50,11 +92,12 @@ __attribute__((always_inline)) inline void fast_sincos(V x, V& s, V& c) noexcept
   const V cr = 1.0 - 0.5 * z +
                z * z * (((-2.7557319223985891e-7 * z + 2.4801587301587302e-5) * z -
                          1.3888888888888889e-3) * z + 4.1666666666666667e-2);
-  const Vi odd = (q & 1) != 0;
-  const V s0 = odd ? cr : sr;
-  const V c0 = odd ? sr : cr;
-  s = (q & 2) != 0 ? -s0 : s0;
-  c = ((q + 1) & 2) != 0 ? -c0 : c0;
+  const Vi odd = bit_mask(q & 1);
+  const V s0 = select8(odd, cr, sr);
+  const V c0 = select8(odd, sr, cr);
+  // Negation flips the sign bit: bit 1 of q (of q + 1) moved there.
+  s = (V)((Vi)s0 ^ ((q & 2) << 62));
+  c = (V)((Vi)c0 ^ (((q + 1) & 2) << 62));
 }
 
 /// The link segments of two arms at one instant, ready for the gap kernel: B's segments one per
@@ -74,13 +117,13 @@ __attribute__((always_inline)) inline void prepare_segments(const ArmPoints& A, 
   sg.qx = load8(B.x), sg.qy = load8(B.y), sg.qz = load8(B.z);
   sg.ex = load8(B.x + 1) - sg.qx, sg.ey = load8(B.y + 1) - sg.qy, sg.ez = load8(B.z + 1) - sg.qz;
   sg.e = sg.ex * sg.ex + sg.ey * sg.ey + sg.ez * sg.ez;
-  sg.inv_e = 1.0 / max8(sg.e, V8{} + kDegenerateSq);
+  sg.inv_e = 1.0 / max8(sg.e, splat8(kDegenerateSq));
   const V8 px = load8(A.x), py = load8(A.y), pz = load8(A.z);
   const V8 dx = load8(A.x + 1) - px, dy = load8(A.y + 1) - py, dz = load8(A.z + 1) - pz;
   const V8 a = dx * dx + dy * dy + dz * dz;
   store8(sg.px, px), store8(sg.py, py), store8(sg.pz, pz);
   store8(sg.dx, dx), store8(sg.dy, dy), store8(sg.dz, dz), store8(sg.aa, a);
-  store8(sg.inv_aa, 1.0 / max8(a, V8{} + kDegenerateSq));
+  store8(sg.inv_aa, 1.0 / max8(a, splat8(kDegenerateSq)));
 }
 
 /// Gap (surface distance minus clearance) of the link pairs in row i: lane j for segment i of A and
@@ -89,18 +132,18 @@ __attribute__((always_inline)) inline void prepare_segments(const ArmPoints& A, 
 /// then t clamped and s recomputed.
 __attribute__((always_inline)) inline V8 row_gap(const Segments& sg, const double* reach,
                                                 int i) noexcept {
-  const double px = sg.px[i], py = sg.py[i], pz = sg.pz[i];
-  const double dx1 = sg.dx[i], dy1 = sg.dy[i], dz1 = sg.dz[i];
-  const double a = sg.aa[i], inv_a = sg.inv_aa[i];
+  const V8 px = splat8(sg.px[i]), py = splat8(sg.py[i]), pz = splat8(sg.pz[i]);
+  const V8 dx1 = splat8(sg.dx[i]), dy1 = splat8(sg.dy[i]), dz1 = splat8(sg.dz[i]);
+  const V8 a = splat8(sg.aa[i]), inv_a = splat8(sg.inv_aa[i]);
   const V8 rx = px - sg.qx, ry = py - sg.qy, rz = pz - sg.qz;
   const V8 bb = dx1 * sg.ex + dy1 * sg.ey + dz1 * sg.ez;
   const V8 c = dx1 * rx + dy1 * ry + dz1 * rz;
   const V8 f = sg.ex * rx + sg.ey * ry + sg.ez * rz;
   const V8 ae = a * sg.e;
   const V8 denom = ae - bb * bb;
-  const V8i skew = denom > kParallel * ae;
-  const V8 s_line = (bb * f - c * sg.e) / (skew ? denom : V8{} + 1.0);
-  const V8 s0 = skew ? clamp01(s_line) : V8{};
+  const V8i skew = gt8(denom, kParallel * ae);
+  const V8 s_line = (bb * f - c * sg.e) / select8(skew, denom, splat8(1.0));
+  const V8 s0 = select8(skew, clamp01(s_line), V8{});
   const V8 t = clamp01((bb * s0 + f) * sg.inv_e);
   const V8 s = clamp01((bb * t - c) * inv_a);
   const V8 dx = rx + s * dx1 - t * sg.ex;
@@ -192,9 +235,7 @@ __attribute__((always_inline)) inline void place(const ArmModel& arm, const doub
 /// Paper angles of a moving arm at time t of its interval (lanes 6, 7: zero).
 __attribute__((always_inline)) inline V8 angles_at(const ArmMotion& m, double t) noexcept {
   const double u = clamp01((t - m.start) * m.inv_tau);
-  alignas(64) double th[8] = {};
-  for (int j = 0; j < kJoints; ++j) th[j] = m.theta0[j] + u * m.dtheta[j];
-  return load8(th);
+  return load8(m.theta0) + u * load8(m.dtheta);
 }
 
 /// Link points of the moving arms at the K instants t[k], into pa[k] and pb[k] (whose fixed
@@ -263,19 +304,20 @@ template <class RowGap>
 __attribute__((always_inline)) inline WindowStep window_step(const Window& w, double t, double slack,
                                                             std::uint32_t rows, const double* inv_speed,
                                                             RowGap row) noexcept {
-  const V8i lane_bit = {1, 2, 4, 8, 16, 32, 64, 128};
-  V8 r_lanes = V8{} + kInf;
+  const V8i lane_index = {0, 1, 2, 3, 4, 5, 6, 7};
+  V8 r_lanes = splat8(kInf);
   unsigned contact = 0;
   std::uint64_t left = 0, right = 0;
   for (std::uint32_t rs = rows; rs; rs &= rs - 1) {
     const int i = std::countr_zero(rs);
     const unsigned on = (w.active >> (i * kRowWidth)) & 0xFFu;
     const V8 g = row(i);
-    const V8 rad = (g - slack) * load8(inv_speed + lane(i, 0));
-    contact |= on & CELLSCHED_MASK8(g < kContactTolerance);
-    r_lanes = min8(r_lanes, (lane_bit & static_cast<long long>(on)) != 0 ? rad : V8{} + kInf);
-    left |= static_cast<std::uint64_t>(on & CELLSCHED_MASK8(t - rad > w.a)) << (i * kRowWidth);
-    right |= static_cast<std::uint64_t>(on & CELLSCHED_MASK8(t + rad < w.b)) << (i * kRowWidth);
+    const V8 rad = (g - splat8(slack)) * load8(inv_speed + lane(i, 0));
+    contact |= on & CELLSCHED_MASK8(lt8(g, splat8(kContactTolerance)));
+    const V8i on_lanes = bit_mask(((V8i{} + static_cast<long long>(on)) >> lane_index) & 1);
+    r_lanes = min8(r_lanes, select8(on_lanes, rad, splat8(kInf)));
+    left |= static_cast<std::uint64_t>(on & CELLSCHED_MASK8(gt8(splat8(t) - rad, splat8(w.a)))) << (i * kRowWidth);
+    right |= static_cast<std::uint64_t>(on & CELLSCHED_MASK8(lt8(splat8(t) + rad, splat8(w.b)))) << (i * kRowWidth);
   }
   double r_min = r_lanes[0];
   for (int j = 1; j < kRowWidth; ++j) r_min = min2(r_min, r_lanes[j]);
@@ -316,8 +358,8 @@ bool motions_in_contact(const ArmMotion& A, const ArmMotion& B, const double* re
     link_gaps(A.ref, B.ref, reach, kAllRows, gap);
     active = 0;
     for (int i = 0; i < kLinks; ++i) {
-      const V8 bound = load8(gap + lane(i, 0)) - slack - A.speed[i] * ha - vb * hb;
-      active |= static_cast<std::uint64_t>(CELLSCHED_MASK8(bound < 0.0) & 0x1Fu) << (i * kRowWidth);
+      const V8 bound = load8(gap + lane(i, 0)) - splat8(slack) - splat8(A.speed[i] * ha) - vb * hb;
+      active |= static_cast<std::uint64_t>(CELLSCHED_MASK8(lt8(bound, V8{})) & 0x1Fu) << (i * kRowWidth);
     }
   }
   if (!active) {
@@ -325,9 +367,9 @@ bool motions_in_contact(const ArmMotion& A, const ArmMotion& B, const double* re
     return false;
   }
   for (int i = 0; i < kLinks; ++i) {
-    const V8 v = A.speed[i] + vb;
-    const V8i moving = v > 0.0;
-    store8(inv_speed + lane(i, 0), moving ? 1.0 / (moving ? v : V8{} + 1.0) : V8{} + 1e300);
+    const V8 v = splat8(A.speed[i]) + vb;
+    const V8i moving = gt8(v, V8{});
+    store8(inv_speed + lane(i, 0), select8(moving, 1.0 / select8(moving, v, splat8(1.0)), splat8(1e300)));
   }
   CELLSCHED_STAT(narrow++);
 

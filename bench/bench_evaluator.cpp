@@ -84,6 +84,7 @@ void BM_DenseOracle1ms(benchmark::State& state) {
   const Fixture& f = fixture(static_cast<int>(state.range(0)));
   const std::vector<Chromosome> subset(f.chromosomes.begin(), f.chromosomes.begin() + kOracleSchedules);
   std::vector<Schedule> schedules;
+  schedules.reserve(subset.size());
   for (const Chromosome& c : subset) schedules.push_back(decode(f.problem, c));
   int oracle_collisions = 0;
   const double start = thread_seconds();
@@ -130,6 +131,7 @@ void BM_CollisionCheckLevel(benchmark::State& state) {
   }
   const CollisionChecker checker(f.problem, level);
   std::vector<std::vector<Timeline>> timelines;
+  timelines.reserve(f.chromosomes.size());
   for (const Chromosome& c : f.chromosomes) timelines.push_back(build_timelines(f.problem, decode(f.problem, c)));
   long collisions = 0;
   for (auto _ : state) {

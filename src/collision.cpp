@@ -406,6 +406,14 @@ CELLSCHED_TARGET_POP
 // Below AVX-512 an eight-lane vector is worked on as its native parts (two ymm, four xmm), through
 // a union: GCC and clang define reading a member other than the one last written.
 // NOLINTBEGIN(cppcoreguidelines-pro-type-union-access)
+/// name(x, y): op on each of the n parts of x and y, the result read as a V8 (member v) or V8i (member m).
+#define CELLSCHED_PARTS_BINARY(name, Result, member, op, n)                                     \
+  __attribute__((always_inline)) inline Result name(V8 x, V8 y) noexcept {                      \
+    Parts a, b;                                                                                 \
+    a.v = x, b.v = y;                                                                           \
+    for (int k = 0; k < (n); ++k) a.p[k] = op(a.p[k], b.p[k]);                                  \
+    return a.member;                                                                            \
+  }
 #define CELLSCHED_PARTS_OPS(Part, n, sqrt_op, min_op, max_op, gt_op, movemask_op, set1_op, lanes) \
   union Parts {                                                                                 \
     V8 v;                                                                                       \
@@ -425,28 +433,13 @@ CELLSCHED_TARGET_POP
     for (int k = 0; k < (n); ++k) bits |= static_cast<unsigned>(movemask_op(a.p[k])) << (k * (lanes)); \
     return bits;                                                                                \
   }                                                                                             \
-  __attribute__((always_inline)) inline V8 min8_parts(V8 x, V8 y) noexcept {                    \
-    Parts a, b;                                                                                 \
-    a.v = x, b.v = y;                                                                           \
-    for (int k = 0; k < (n); ++k) a.p[k] = min_op(a.p[k], b.p[k]);                              \
-    return a.v;                                                                                 \
-  }                                                                                             \
-  __attribute__((always_inline)) inline V8 max8_parts(V8 x, V8 y) noexcept {                    \
-    Parts a, b;                                                                                 \
-    a.v = x, b.v = y;                                                                           \
-    for (int k = 0; k < (n); ++k) a.p[k] = max_op(a.p[k], b.p[k]);                              \
-    return a.v;                                                                                 \
-  }                                                                                             \
+  CELLSCHED_PARTS_BINARY(min8_parts, V8, v, min_op, n)                                          \
+  CELLSCHED_PARTS_BINARY(max8_parts, V8, v, max_op, n)                                          \
+  CELLSCHED_PARTS_BINARY(gt8_parts, V8i, m, gt_op, n)                                           \
   __attribute__((always_inline)) inline V8 splat8_parts(double x) noexcept {                    \
     Parts a;                                                                                    \
     for (int k = 0; k < (n); ++k) a.p[k] = set1_op(x);                                          \
     return a.v;                                                                                 \
-  }                                                                                             \
-  __attribute__((always_inline)) inline V8i gt8_parts(V8 x, V8 y) noexcept {                    \
-    Parts a, b;                                                                                 \
-    a.v = x, b.v = y;                                                                           \
-    for (int k = 0; k < (n); ++k) a.p[k] = gt_op(a.p[k], b.p[k]);                               \
-    return a.m;                                                                                 \
   }
 #define CELLSCHED_SQRT8(v) sqrt8(v)
 #define CELLSCHED_MASK8(m) mask8(m)
@@ -476,6 +469,7 @@ CELLSCHED_PARTS_OPS(__m128d, 4, _mm_sqrt_pd, _mm_min_pd, _mm_max_pd, _mm_cmpgt_p
 #undef CELLSCHED_GT8
 #undef CELLSCHED_SPLAT8
 #undef CELLSCHED_PARTS_OPS
+#undef CELLSCHED_PARTS_BINARY
 // NOLINTEND(cppcoreguidelines-pro-type-union-access)
 #else   // not x86-64: one portable build of the kernels
 namespace isa_base {

@@ -5,6 +5,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -495,6 +496,36 @@ TEST(Files, WriteIntoAnUnwritableDirectoryFailsCleanly) {
   fs::permissions(dir.path(), fs::perms::owner_all);
   EXPECT_EQ(slurp(target), "old") << "the old file is left untouched";
   EXPECT_EQ(dir.entries(), std::set<std::string>{"out.json"});
+}
+
+TEST(Files, CheckingAnOutputPathRemovesOnlyStaleTemporaryFilesOfThatPath) {
+  // A writer killed mid-write (kill -9) leaves ".<name>.tmp.<pid>.<n>" beside the target.
+  long pid_max = 4194304;
+  std::ifstream("/proc/sys/kernel/pid_max") >> pid_max;
+  const std::string dead = std::to_string(pid_max + 1);  // no process can have it
+  const std::string own = std::to_string(::getpid());
+  TempDir dir;
+  const auto make = [&](const std::string& name, bool old) {
+    const fs::path p = dir.path() / name;
+    std::ofstream(p) << "{\"partial\": ";
+    if (old) fs::last_write_time(p, fs::file_time_type::clock::now() - std::chrono::hours(1));
+  };
+  make("out.json", true);
+  make(".out.json.tmp." + dead + ".0", true);    // stale: removed
+  make(".out.json.tmp." + dead + ".7", true);    // stale: removed
+  make(".out.json.tmp." + dead + ".1", false);   // too recent: kept
+  make(".out.json.tmp." + own + ".5", true);     // this process: kept
+  make(".out.json.tmp.1.0", true);               // pid 1 runs: kept
+  make(".other.json.tmp." + dead + ".0", true);  // another target: kept
+  make(".out.json.tmp.x" + dead + ".0", true);   // not our pattern: kept
+  make(".out.json.tmp." + dead, true);           // not our pattern: kept
+  io::check_output_path((dir.path() / "out.json").string());
+  EXPECT_EQ(dir.entries(), (std::set<std::string>{"out.json", ".out.json.tmp." + dead + ".1",
+                                                  ".out.json.tmp." + own + ".5", ".out.json.tmp.1.0",
+                                                  ".other.json.tmp." + dead + ".0",
+                                                  ".out.json.tmp.x" + dead + ".0",
+                                                  ".out.json.tmp." + dead}));
+  EXPECT_EQ(slurp(dir.path() / "out.json"), "{\"partial\": ") << "the target itself is untouched";
 }
 
 std::string read_error(const std::string& path) {

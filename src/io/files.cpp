@@ -3,9 +3,11 @@
 #include "cellsched/io/files.hpp"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <unistd.h>
 
 #include <atomic>
+#include <chrono>
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
@@ -282,6 +284,43 @@ int create_temp_beside(const std::string& path, const fs::path& dir, std::string
   return fd;
 }
 
+/// A temporary file is stale when the process that made it no longer runs and it has not been
+/// touched for this long (a write takes milliseconds; the age also spares the files of a writer on
+/// another host that shares the directory, whose process ids mean nothing here).
+constexpr auto kStaleTempAge = std::chrono::minutes(10);
+
+/// Removes the temporary files that writers of `path` killed mid-write (kill -9, power loss) left
+/// beside it: ".<name>.tmp.<pid>.<n>" with <pid> not a running process and older than
+/// kStaleTempAge. Best effort: whatever cannot be read or removed is left.
+void remove_stale_temps(const std::string& path, const fs::path& dir) noexcept try {
+  std::string prefix = ".";  // (appended piecewise: GCC 12 warns falsely on "." + string)
+  prefix += fs::path(path).filename().string();
+  prefix += ".tmp.";
+  std::error_code ec;
+  const auto now = fs::file_time_type::clock::now();
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.rfind(prefix, 0) != 0) continue;
+    const std::string rest = name.substr(prefix.size());  // "<pid>.<n>"
+    const std::size_t dot = rest.find('.');
+    if (dot == 0 || dot == std::string::npos || dot + 1 == rest.size()) continue;
+    long pid = 0;
+    bool digits = dot <= 9;
+    for (std::size_t i = 0; i < rest.size() && digits; ++i)
+      digits = i == dot || (rest[i] >= '0' && rest[i] <= '9');
+    if (!digits) continue;
+    pid = std::stol(rest.substr(0, dot));
+    if (pid <= 0 || pid == ::getpid()) continue;
+    if (::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;  // alive, or not ours to ask
+    std::error_code stat_ec;
+    if (!it->is_regular_file(stat_ec) || stat_ec) continue;
+    const auto modified = it->last_write_time(stat_ec);
+    if (stat_ec || now - modified < kStaleTempAge) continue;
+    fs::remove(it->path(), stat_ec);
+  }
+} catch (...) {  // out of memory listing a directory: leave the files
+}
+
 }  // namespace
 
 void check_output_path(const std::string& path) {
@@ -290,6 +329,7 @@ void check_output_path(const std::string& path) {
   const int fd = create_temp_beside(path, dir, temp);
   ::close(fd);
   ::unlink(temp.c_str());
+  remove_stale_temps(path, dir);
 }
 
 void write_json_atomically(const std::string& path, const nlohmann::json& j) {

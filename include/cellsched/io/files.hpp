@@ -49,7 +49,9 @@ void write_text_atomically(const std::string& path, const std::string& text);
 /// Throws the InputError write_json_atomically (or write_text_atomically) would throw for `path` before it writes anything:
 /// an empty or directory path, a missing directory, or one in which no file can be created (tried
 /// with a temporary file that is removed again). Commands call it before their work, so that an
-/// unwritable --out fails at once and leaves nothing behind.
+/// unwritable --out fails at once and leaves nothing behind. It also removes the temporary files
+/// that earlier writers of `path` left when they were killed mid-write: those of processes that no
+/// longer run, untouched for ten minutes.
 void check_output_path(const std::string& path);
 
 }  // namespace cellsched::io

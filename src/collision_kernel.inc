@@ -2,8 +2,12 @@
 // broad/narrow phase of one interval pair. Included by collision.cpp once per instruction-set
 // level, inside a namespace and a `#pragma GCC target` region, with CELLSCHED_SQRT8 defined as
 // that level's square root of eight doubles and CELLSCHED_MASK8 as its lane mask (bit j set
-// when lane j of a comparison is true). Everything here is written so that GCC vectorises
-// it: eight-lane vector types, branch-free selects, no library calls.
+// when lane j of a comparison is true), and optionally CELLSCHED_MIN8 / CELLSCHED_MAX8 (minpd,
+// maxpd), CELLSCHED_GT8 (compare into a lane mask), CELLSCHED_SPLAT8 (broadcast) and
+// CELLSCHED_NATIVE_SELECT (blend by a mask natively) where the level does those better than GCC's
+// generic lowering. Everything here is written so that GCC vectorises it: eight-lane vector
+// types, branch-free selects through select8, no library calls (docs/architecture.md, "The
+// collision kernels").
 // NOLINTBEGIN (not a standalone header)
 
 inline double min2(double a, double b) noexcept { return b < a ? b : a; }

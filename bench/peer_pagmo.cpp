@@ -254,9 +254,9 @@ RunRecord timed_run(const BatchEvaluator& evaluator, const ga::ArchipelagoOption
   return r;
 }
 
-RunRecord run_cellsched(const BatchEvaluator& evaluator, const Settings& s, std::uint64_t seed) {
+/// The paper-preset archipelago the settings describe (seed 0).
+ga::ArchipelagoOptions paper_options(const Settings& s) {
   ga::ArchipelagoOptions o;
-  o.seed = seed;
   o.islands = s.islands;
   o.ga.population = s.population;
   o.ga.crossover_rate = s.ga_crossover_rate;
@@ -266,6 +266,12 @@ RunRecord run_cellsched(const BatchEvaluator& evaluator, const Settings& s, std:
   o.topology = s.islands > 1 ? ga::Topology::ring : ga::Topology::none;
   o.threads = s.threads;
   o.stopping.generations = s.generations;
+  return o;
+}
+
+RunRecord run_cellsched(const BatchEvaluator& evaluator, const Settings& s, std::uint64_t seed) {
+  ga::ArchipelagoOptions o = paper_options(s);
+  o.seed = seed;
   return timed_run(evaluator, o, "cellsched");
 }
 
@@ -495,16 +501,8 @@ int run(int argc, char** argv) {
                          std::to_string(problem.n_tasks()));
   const BatchEvaluator evaluator(problem);
   {
-    ga::ArchipelagoOptions o;  // the same checks the solver makes, before any run
-    o.islands = s.islands;
-    o.ga.population = s.population;
-    o.ga.crossover_rate = s.ga_crossover_rate;
-    o.ga.mutation_rate = s.ga_mutation_rate;
-    o.migration_interval = s.migration_interval;
-    o.migrants = s.migrants;
-    o.stopping.generations = s.generations;
-    try {
-      ga::validate(o);
+    try {  // the same checks the solver makes, before any run
+      ga::validate(paper_options(s));
     } catch (const std::invalid_argument& e) {
       throw io::InputError(e.what());
     }

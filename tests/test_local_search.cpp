@@ -152,6 +152,16 @@ std::vector<Schedule> brute_neighbours(const Problem& problem, const Schedule& s
   return out;
 }
 
+/// A random chromosome into c, and the evaluation of its decoded schedule with the best
+/// configurations: what the local search must not end above.
+Evaluation random_start(const Problem& problem, const BatchEvaluator& evaluator,
+                        const ga::LocalSearch& search, ga::Rng& rng, Chromosome& c) {
+  ga::randomise(c, problem.n_tasks(), rng);
+  Schedule start = decode(problem, c);
+  search.choose_all_configs(start);
+  return evaluator.evaluate(start);
+}
+
 TEST(LocalSearch, ExactEvaluationNeverWorseAndLocallyOptimal) {
   for (std::uint64_t seed : {4, 5}) {
     Cell cell = generate_cell(9, seed, "facing");
@@ -162,11 +172,7 @@ TEST(LocalSearch, ExactEvaluationNeverWorseAndLocallyOptimal) {
     ga::Rng rng(seed);
     for (int trial = 0; trial < 8; ++trial) {
       Chromosome c;
-      ga::randomise(c, problem.n_tasks(), rng);
-      // The decoded input with its best configurations: the local search must not end above it.
-      Schedule start = decode(problem, c);
-      search.choose_all_configs(start);
-      const Evaluation before = evaluator.evaluate(start);
+      const Evaluation before = random_start(problem, evaluator, search, rng, c);
       ga::LocalSearchStats stats;
       const Evaluation e = search.improve(c, 100000, &stats);
       ASSERT_TRUE(ga::is_valid(c, problem.n_tasks()));
@@ -200,10 +206,7 @@ TEST(LocalSearch, AddsNoCollisionsAndRespectsTheBudget) {
   ga::Rng rng(3);
   for (int trial = 0; trial < 20; ++trial) {
     Chromosome c;
-    ga::randomise(c, problem.n_tasks(), rng);
-    Schedule start = decode(problem, c);
-    search.choose_all_configs(start);
-    const Evaluation before = evaluator.evaluate(start);
+    const Evaluation before = random_start(problem, evaluator, search, rng, c);
     ga::LocalSearchStats stats;
     const Evaluation e = search.improve(c, 12, &stats);
     EXPECT_LE(stats.checked, 12);

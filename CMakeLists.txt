@@ -90,6 +90,15 @@ if(CELLSCHED_BUILD_TESTS)
     endif()
     gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
   endforeach()
+  # The structural rules of docs/architecture.md (layers, include cycles, file and function sizes).
+  find_package(Python3 COMPONENTS Interpreter QUIET)
+  if(Python3_Interpreter_FOUND)
+    add_test(NAME Structure.LayersCyclesAndSizes
+             COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/tests/structure/check_structure.py
+                     ${PROJECT_SOURCE_DIR})
+  else()
+    message(STATUS "python3 not found: the structure test is skipped")
+  endif()
 endif()
 
 if(CELLSCHED_BUILD_BENCH)

@@ -37,7 +37,7 @@ void set_counters(benchmark::State& state, std::int64_t evaluations, std::int64_
 /// (few cache hits: this measures evaluation throughput), ring migration every 10.
 void BM_ArchipelagoThroughput(benchmark::State& state) {
   const BatchEvaluator evaluator(cell_of(12));
-  ga::ArchipelagoOptions o;
+  ga::SearchSettings o;
   o.islands = static_cast<int>(state.range(0));
   o.threads = static_cast<int>(state.range(1));
   o.stopping.generations = 20;
@@ -63,7 +63,7 @@ BENCHMARK(BM_ArchipelagoThroughput)
 /// facing cell, one thread: wall time of the whole run and its rates, cache included.
 void BM_PaperPresetN18OneThread(benchmark::State& state) {
   const BatchEvaluator evaluator(cell_of(18));
-  ga::ArchipelagoOptions o;  // the paper's values
+  ga::SearchSettings o;  // the paper's values
   o.threads = 1;
   std::int64_t evaluations = 0, hits = 0;
   double best = 0;

@@ -207,7 +207,7 @@ struct SgaSetting {
 SgaSetting sga_setting(const std::string& name) {
   if (name == "paper") return {"paper", 0.75, 0.004, 1.0, 2, "single", "uniform"};
   if (name == "default") return {"default", 0.9, 0.02, 1.0, 2, "exponential", "polynomial"};
-  throw io::InputError("--sga: unknown setting \"" + name + "\" (known: paper, default, both, none)");
+  throw InputError("--sga: unknown setting \"" + name + "\" (known: paper, default, both, none)");
 }
 
 // --- runs --------------------------------------------------------------------------------------
@@ -237,7 +237,7 @@ struct RunRecord {
 
 /// One timed run of our archipelago (wall and process CPU time; evaluator calls include the
 /// memetic local search's full evaluations).
-RunRecord timed_run(const BatchEvaluator& evaluator, const ga::ArchipelagoOptions& o,
+RunRecord timed_run(const BatchEvaluator& evaluator, const ga::SearchSettings& o,
                     const std::string& solver) {
   RunRecord r;
   r.solver = solver;
@@ -255,8 +255,8 @@ RunRecord timed_run(const BatchEvaluator& evaluator, const ga::ArchipelagoOption
 }
 
 /// The paper-preset archipelago the settings describe (seed 0).
-ga::ArchipelagoOptions paper_options(const Settings& s) {
-  ga::ArchipelagoOptions o;
+ga::SearchSettings paper_options(const Settings& s) {
+  ga::SearchSettings o;
   o.islands = s.islands;
   o.ga.population = s.population;
   o.ga.crossover_rate = s.ga_crossover_rate;
@@ -270,7 +270,7 @@ ga::ArchipelagoOptions paper_options(const Settings& s) {
 }
 
 RunRecord run_cellsched(const BatchEvaluator& evaluator, const Settings& s, std::uint64_t seed) {
-  ga::ArchipelagoOptions o = paper_options(s);
+  ga::SearchSettings o = paper_options(s);
   o.seed = seed;
   return timed_run(evaluator, o, "cellsched");
 }
@@ -281,10 +281,8 @@ RunRecord run_cellsched(const BatchEvaluator& evaluator, const Settings& s, std:
 /// is the time another solver took.
 RunRecord run_memetic(const BatchEvaluator& evaluator, const Settings& s, std::uint64_t seed,
                       double budget_s) {
-  SearchOptions search;
-  search.preset = "memetic";
-  ga::apply_preset(search);
-  ga::ArchipelagoOptions o = ga::archipelago_options(search);
+  ga::SearchSettings o;
+  ga::apply_preset(o, ga::Preset::memetic);
   o.seed = seed;
   o.islands = s.islands;
   o.migration_interval = s.migration_interval;
@@ -478,11 +476,11 @@ int run(int argc, char** argv) {
     return code == 0 ? 0 : kExitInputError;
   }
   if (s.generations % s.migration_interval != 0)
-    throw io::InputError("--generations: " + std::to_string(s.generations) +
+    throw InputError("--generations: " + std::to_string(s.generations) +
                          " is not a multiple of --migration-interval " +
                          std::to_string(s.migration_interval));
   if (s.migrants > s.population)
-    throw io::InputError("--migrants: " + std::to_string(s.migrants) + " exceeds --population " +
+    throw InputError("--migrants: " + std::to_string(s.migrants) + " exceeds --population " +
                          std::to_string(s.population));
   std::vector<SgaSetting> settings;
   if (sga == "both") {
@@ -495,17 +493,15 @@ int run(int argc, char** argv) {
   const Cell cell = config.empty() ? generate_cell(points, cell_seed, layout) : io::load_cell(config);
   const Problem problem(cell);
   if (problem.n_robots() != 2 || problem.n_tasks() < 2)
-    throw io::InputError((config.empty() ? std::string("generated cell") : config) +
+    throw InputError((config.empty() ? std::string("generated cell") : config) +
                          ": the peer needs two robots and at least 2 tasks, got " +
                          std::to_string(problem.n_robots()) + " and " +
                          std::to_string(problem.n_tasks()));
   const BatchEvaluator evaluator(problem);
   {
-    try {  // the same checks the solver makes, before any run
-      ga::validate(paper_options(s));
-    } catch (const std::invalid_argument& e) {
-      throw io::InputError(e.what());
-    }
+    // the same checks the solver makes, before any run
+    if (const auto bad = ga::validate(paper_options(s), problem.n_tasks()))
+      throw InputError("search." + bad->field + ": " + bad->message);
   }
 
   const std::string cell_name = config.empty() ? "generate --points " + std::to_string(points) +
@@ -604,7 +600,7 @@ int run(int argc, char** argv) {
 int main(int argc, char** argv) {
   try {
     return run(argc, argv);
-  } catch (const io::InputError& e) {
+  } catch (const InputError& e) {
     std::cerr << "peer_pagmo: error: " << e.what() << '\n';
     return kExitInputError;
   } catch (const std::exception& e) {

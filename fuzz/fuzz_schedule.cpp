@@ -1,6 +1,6 @@
 // libFuzzer target: bytes → io::parse_json_text → io::read_schedule against two shipped cells
 // (PUMA 560s with configuration labels; ABB + KUKA without labels, with a clearance). Bad input
-// must end in io::InputError and nothing else. A schedule that is accepted is evaluated (collision
+// must end in cellsched::InputError and nothing else. A schedule that is accepted is evaluated (collision
 // check included), written as a result and read back, which must give the same visits.
 #include <cstddef>
 #include <cstdint>
@@ -58,14 +58,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   nlohmann::json j;
   try {
     j = cellsched::io::parse_json_text(text, "fuzz.json");
-  } catch (const cellsched::io::InputError&) {
+  } catch (const cellsched::InputError&) {
     return 0;
   }
   for (const auto& t : all) {
     cellsched::Schedule schedule;
     try {
       schedule = cellsched::io::read_schedule(t->problem, j, "fuzz.json");
-    } catch (const cellsched::io::InputError&) {
+    } catch (const cellsched::InputError&) {
       continue;
     }
     const cellsched::Evaluation e = t->evaluator.evaluate(schedule);

@@ -12,7 +12,7 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build_dir="${CELLSCHED_BUILD_DIR:-$root/build}"
 
 packages=(cmake ninja-build g++ libeigen3-dev libtbb-dev libspdlog-dev nlohmann-json3-dev
-          libcli11-dev libgtest-dev libbenchmark-dev libpagmo-dev)
+          libcli11-dev libgtest-dev libbenchmark-dev libpagmo-dev python3)
 build=1
 for arg in "$@"; do
   case "$arg" in

@@ -32,6 +32,14 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 PAPER_CASES = ["paper_case1", "paper_case2", "paper_case3"]
+# What the paper's Table 1 reports next to our paper_case cells (docs/studies.md, Table 1).
+PAPER_TABLE1_NOTE = (
+    "`paper_case1…3` are the project's own layouts in the spirit of the paper's test cases I–III: "
+    "the paper publishes no coordinates, so their times cannot be compared with the paper's. The "
+    "paper's Table 1 reports for its cases I, II, III: integrated GA 13.7, 16.1 and 15.4 s; "
+    "two-phase 9.4 + 5.8, 12.9 + 7.2 and 11.6 + 6.2 s, i.e. 15.2, 20.1 and 17.8 s. Those two-phase "
+    "totals are the *sum* of the two robots' times, not the max of its Eq. 5 that every cycle time "
+    "here is.")
 
 
 # ----------------------------------------------------------------------------- running the CLI
@@ -289,6 +297,8 @@ def study_compare(a: argparse.Namespace) -> None:
         "is (T − T*)/T*, with T* the relaxed optimum (collisions ignored: a lower bound). *Opt.* is "
         "the optimum under the collision model where `exact` certified it within the budget.",
         "",
+        PAPER_TABLE1_NOTE,
+        "",
         "| Cell | N | Two-phase T | GA best T | GA median T | GA runs coll.-free | Impr. best | "
         "Impr. median | T* | Opt. | Gap 2p | Gap GA best | Gap GA median | Gap opt. |",
         "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
@@ -318,7 +328,8 @@ def study_compare(a: argparse.Namespace) -> None:
             f"collision-free: best run median {100 * statistics.median(ib):.1f} % (range "
             f"{100 * min(ib):.1f} … {100 * max(ib):.1f} %); median run median "
             f"{100 * statistics.median(im):.1f} % over {len(im)} cells (range {100 * min(im):.1f} … "
-            f"{100 * max(im):.1f} %). The paper reports 10–25 %.")
+            f"{100 * max(im):.1f} %). With this formula the paper's Table 1 gives 9.9, 19.9 and "
+            "13.5 % (its own 10–25 % divides by the GA's time instead).")
     lines.append(
         f"Two-phase schedules with collisions: {tp_coll} of {len(rows)}; GA best runs with "
         f"collisions: {sum(1 for r in rows if r['ga_best_collisions'])}. Certified optima: "

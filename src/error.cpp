@@ -4,6 +4,10 @@
 
 namespace cellsched {
 
+InputLocation at(std::string file, std::string pointer) {
+  return {std::move(file), std::move(pointer), std::nullopt};
+}
+
 std::string format_input_error(const InputLocation& where, const std::string& message) {
   std::string text;
   const auto add = [&](const std::string& part) {

@@ -9,13 +9,12 @@
 #include <random>
 #include <stdexcept>
 
-#include "cellsched/io/config.hpp"
+#include "cellsched/error.hpp"
 
 namespace cellsched {
 
 namespace {
 
-constexpr double kDegToRad = std::numbers::pi / 180.0;
 /// Grid of sampled positions: 0.1 mm (positions are integers in these units).
 constexpr double kPositionsPerMetre = 1e4;
 /// Grid of sampled angles: 0.01° (angles are integers in these units).
@@ -112,7 +111,7 @@ const Layout& find_layout(const std::string& name) {
     if (name == l.name) return l;
   std::string known;
   for (const Layout& l : kLayouts) known += std::string(known.empty() ? "" : ", ") + l.name;
-  throw io::InputError("generate: unknown layout \"" + name + "\" (known: " + known + ")");
+  throw InputError("generate: unknown layout \"" + name + "\" (known: " + known + ")");
 }
 
 }  // namespace
@@ -126,7 +125,7 @@ std::vector<std::string> generate_layouts() {
 
 Cell generate_cell(int n_points, std::uint64_t seed, const std::string& layout_name) {
   if (n_points < kGenerateMinPoints || n_points > kGenerateMaxPoints)
-    throw io::InputError("generate: the number of points must be in [" +
+    throw InputError("generate: the number of points must be in [" +
                          std::to_string(kGenerateMinPoints) + ", " +
                          std::to_string(kGenerateMaxPoints) + "], got " + std::to_string(n_points));
   const Layout& layout = find_layout(layout_name);

@@ -25,8 +25,8 @@ const Problem& small_problem() {
   return problem;
 }
 
-ArchipelagoOptions small_options() {
-  ArchipelagoOptions o;
+SearchSettings small_options() {
+  SearchSettings o;
   o.seed = 5;
   o.ga.population = 24;
   o.islands = 3;
@@ -36,7 +36,7 @@ ArchipelagoOptions small_options() {
   return o;
 }
 
-SearchResult run(const ArchipelagoOptions& o, const RunControl& control = {},
+SearchResult run(const SearchSettings& o, const RunControl& control = {},
                  std::optional<Chromosome> seed = std::nullopt) {
   static const BatchEvaluator evaluator(small_problem());
   Archipelago a(evaluator, o, std::move(seed));
@@ -68,7 +68,7 @@ void expect_same_search(const SearchResult& a, const SearchResult& b) {
 
 TEST(Archipelago, SameSeedSameResultForAnyThreadCount) {
   for (Topology t : {Topology::ring, Topology::fully_connected}) {
-    ArchipelagoOptions o = small_options();
+    SearchSettings o = small_options();
     o.topology = t;
     o.threads = 1;
     const SearchResult one = run(o);
@@ -84,7 +84,7 @@ TEST(Archipelago, SameSeedSameResultForAnyThreadCount) {
 }
 
 TEST(Archipelago, OneIslandParallelBatchesAreDeterministic) {
-  ArchipelagoOptions o = small_options();
+  SearchSettings o = small_options();
   o.islands = 1;
   o.threads = 1;
   const SearchResult serial = run(o);
@@ -93,7 +93,7 @@ TEST(Archipelago, OneIslandParallelBatchesAreDeterministic) {
 }
 
 TEST(Archipelago, OtherSeedOtherRun) {
-  ArchipelagoOptions o = small_options();
+  SearchSettings o = small_options();
   const SearchResult a = run(o);
   o.seed = 6;
   const SearchResult b = run(o);
@@ -101,7 +101,7 @@ TEST(Archipelago, OtherSeedOtherRun) {
 }
 
 TEST(Archipelago, BestEverIsReportedAndReEvaluates) {
-  ArchipelagoOptions o = small_options();
+  SearchSettings o = small_options();
   const SearchResult r = run(o);
   EXPECT_EQ(r.status, Status::completed);
   EXPECT_EQ(r.generations, 20);
@@ -127,7 +127,7 @@ TEST(Archipelago, BestEverIsReportedAndReEvaluates) {
 }
 
 TEST(Archipelago, CacheAvoidsReEvaluatingConvergedPopulations) {
-  ArchipelagoOptions o = small_options();
+  SearchSettings o = small_options();
   o.islands = 1;
   o.ga.population = 40;
   o.stopping.generations = 60;
@@ -138,7 +138,7 @@ TEST(Archipelago, CacheAvoidsReEvaluatingConvergedPopulations) {
 }
 
 TEST(Archipelago, IndependentIslandsReproduceThePlainGa) {
-  ArchipelagoOptions o = small_options();
+  SearchSettings o = small_options();
   o.islands = 1;
   const SearchResult plain = run(o);
   o.islands = 3;
@@ -152,7 +152,7 @@ TEST(Archipelago, IndependentIslandsReproduceThePlainGa) {
 }
 
 TEST(Archipelago, MigrationChangesTheRunOnlyWhereItHappens) {
-  ArchipelagoOptions o = small_options();
+  SearchSettings o = small_options();
   o.topology = Topology::none;
   const SearchResult none = run(o);
   o.topology = Topology::ring;
@@ -167,7 +167,7 @@ TEST(Archipelago, MigrationChangesTheRunOnlyWhereItHappens) {
 }
 
 TEST(Archipelago, TargetStopsAtTheFirstGenerationReachingIt) {
-  ArchipelagoOptions o = small_options();
+  SearchSettings o = small_options();
   o.stopping.target = 1e300;
   const SearchResult r = run(o);
   EXPECT_EQ(r.status, Status::target_reached);
@@ -176,7 +176,7 @@ TEST(Archipelago, TargetStopsAtTheFirstGenerationReachingIt) {
 }
 
 TEST(Archipelago, StallStopsInsideAnEpochExactlyLikeAShorterRun) {
-  ArchipelagoOptions o = small_options();
+  SearchSettings o = small_options();
   o.islands = 2;
   o.ga.population = 12;
   o.migration_interval = 7;
@@ -196,7 +196,7 @@ TEST(Archipelago, StallStopsInsideAnEpochExactlyLikeAShorterRun) {
 }
 
 TEST(Archipelago, TimeLimitStopsALongRun) {
-  ArchipelagoOptions o = small_options();
+  SearchSettings o = small_options();
   o.stopping.generations = 100000000;
   o.stopping.time_limit_s = 0.2;
   const SearchResult r = run(o);
@@ -207,7 +207,7 @@ TEST(Archipelago, TimeLimitStopsALongRun) {
 }
 
 TEST(Archipelago, InterruptStopsAtAGenerationBoundaryWithTheBestSoFar) {
-  ArchipelagoOptions o = small_options();
+  SearchSettings o = small_options();
   o.stopping.generations = 100000000;
   std::atomic<bool> stop{false};
   RunControl control;
@@ -226,7 +226,7 @@ TEST(Archipelago, InterruptStopsAtAGenerationBoundaryWithTheBestSoFar) {
 }
 
 TEST(Archipelago, SeedingCopiesThePreviousResultIntoEveryIsland) {
-  ArchipelagoOptions o = small_options();
+  SearchSettings o = small_options();
   o.stopping.generations = 0;
   o.ga.population = 30;
   o.ga.seeding_fraction = 0.1;
@@ -290,7 +290,7 @@ TEST(Archipelago, SmallestCells) {
   for (int n : {2, 3}) {
     const Problem problem(generate_cell(n, 1, "facing"));
     const BatchEvaluator evaluator(problem);
-    ArchipelagoOptions o = small_options();
+    SearchSettings o = small_options();
     o.stopping.generations = 6;
     const SearchResult r = Archipelago(evaluator, o).run();
     EXPECT_TRUE(is_valid(r.best, n));
@@ -299,70 +299,26 @@ TEST(Archipelago, SmallestCells) {
   }
 }
 
-TEST(Archipelago, BadOptionsThrowNamingTheField) {
+TEST(Archipelago, SettingsThatFailValidationAreACallersBug) {
+  // The one validation is ga::validate (tests/test_settings.cpp); the archipelago refuses what it
+  // refuses, as a precondition.
   const BatchEvaluator evaluator(small_problem());
-  const auto throws_with = [&](ArchipelagoOptions o, const std::string& field) {
-    try {
-      Archipelago a(evaluator, o);
-      ADD_FAILURE() << "no error for " << field;
-    } catch (const std::invalid_argument& e) {
-      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
-    }
-  };
-  ArchipelagoOptions o = small_options();
+  SearchSettings o = small_options();
   o.ga.population = 1;
-  throws_with(o, "search.population");
+  try {
+    Archipelago a(evaluator, o);
+    ADD_FAILURE() << "no error for a population of 1";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("search.population"), std::string::npos) << e.what();
+  }
   o = small_options();
   o.migrants = 25;  // more than an island's 24 members, with migration on
-  throws_with(o, "search.migrants");
+  EXPECT_THROW(Archipelago(evaluator, o), std::invalid_argument);
   o.topology = Topology::none;
   EXPECT_NO_THROW(Archipelago(evaluator, o));  // no migration, no limit
-  o = small_options();
-  o.islands = 0;
-  throws_with(o, "search.islands");
-  o = small_options();
-  o.preset = "memetic-someday";
-  throws_with(o, "search.preset");
-  o = small_options();
-  o.ga.mutation_rate = 1.5;
-  throws_with(o, "search.mutation_rate");
-  o = small_options();
-  o.migration_interval = 0;
-  throws_with(o, "search.migration_interval");
-  SearchOptions s;
-  s.topology = "star";
-  EXPECT_THROW(archipelago_options(s), std::invalid_argument);
   Chromosome wrong{{0, 1, 2}, {0, 0, 0}, {0}};
   EXPECT_THROW(Archipelago(evaluator, small_options(), wrong), std::invalid_argument);
-}
-
-TEST(Archipelago, OptionsFromTheSearchBlock) {
-  SearchOptions s;
-  s.seed = 77;
-  s.population = 40;
-  s.islands = 4;
-  s.topology = "fully_connected";
-  s.stall_generations = 12;
-  const ArchipelagoOptions o = archipelago_options(s);
-  EXPECT_EQ(o.seed, 77u);
-  EXPECT_EQ(o.ga.population, 40);
-  EXPECT_EQ(o.islands, 4);
-  EXPECT_EQ(o.topology, Topology::fully_connected);
-  EXPECT_EQ(o.stopping.stall_generations, 12);
-  EXPECT_EQ(o.stopping.generations, 400);
   EXPECT_EQ(resolve_threads(3), 3);
-  SearchOptions paper;
-  paper.population = 10;
-  paper.generations = 5;
-  paper.mutation_rate = 0.5;
-  apply_preset(paper);
-  EXPECT_EQ(paper.population, 150);
-  EXPECT_EQ(paper.generations, 400);
-  EXPECT_EQ(paper.crossover_rate, 0.75);
-  EXPECT_EQ(paper.mutation_rate, 0.004);
-  EXPECT_EQ(paper.seeding_fraction, 0.1);
-  paper.preset = "nope";
-  EXPECT_THROW(apply_preset(paper), std::invalid_argument);
   EXPECT_GE(resolve_threads(0), 1);
 }
 

@@ -54,8 +54,8 @@ const BatchEvaluator& small_evaluator() {
   return evaluator;
 }
 
-ga::ArchipelagoOptions small_options(int threads) {
-  ga::ArchipelagoOptions o;
+ga::SearchSettings small_options(int threads) {
+  ga::SearchSettings o;
   o.seed = 11;
   o.ga.population = 20;
   o.islands = 3;
@@ -95,7 +95,7 @@ void expect_same_search(const ga::SearchResult& a, const ga::SearchResult& b, co
 /// A state through its text form, as a checkpoint file carries it.
 json through_text(const json& state) { return json::parse(state.dump()); }
 
-ga::SearchResult resume(const ga::ArchipelagoOptions& o, const json& state) {
+ga::SearchResult resume(const ga::SearchSettings& o, const json& state) {
   ga::Archipelago a(small_evaluator(), o);
   a.restore(through_text(state));
   return a.run();
@@ -128,9 +128,10 @@ TEST(Checkpoint, ResumingAtEveryEpochBoundaryGivesTheUninterruptedRun) {
 TEST(Checkpoint, MemeticAndMixedPresetsResumeExactly) {
   // The memetic preset's island state (restart clock, restarts, local search counters) goes
   // through the checkpoint too, alone and next to paper islands.
-  for (const std::vector<std::string>& presets :
-       {std::vector<std::string>{"memetic"}, std::vector<std::string>{"memetic", "paper"}}) {
-    ga::ArchipelagoOptions o = small_options(1);
+  for (const std::vector<ga::Preset>& presets :
+       {std::vector<ga::Preset>{ga::Preset::memetic},
+        std::vector<ga::Preset>{ga::Preset::memetic, ga::Preset::paper}}) {
+    ga::SearchSettings o = small_options(1);
     o.island_presets = presets;
     const ga::SearchResult reference = ga::Archipelago(small_evaluator(), o).run();
     EXPECT_GT(reference.local_search.screened, 0);
@@ -144,7 +145,7 @@ TEST(Checkpoint, MemeticAndMixedPresetsResumeExactly) {
     ASSERT_EQ(states.size(), 6u);
     for (std::size_t i : {std::size_t{1}, std::size_t{4}}) {
       const ga::SearchResult resumed = resume(o, states[i]);
-      const std::string at = presets.front() + " ×" + std::to_string(presets.size()) +
+      const std::string at = std::string(ga::to_string(presets.front())) + " ×" + std::to_string(presets.size()) +
                              ", resumed after generation " + states[i]["done"].dump();
       expect_same_search(reference, resumed, at);
       EXPECT_EQ(resumed.restarts, reference.restarts) << at;
@@ -152,7 +153,7 @@ TEST(Checkpoint, MemeticAndMixedPresetsResumeExactly) {
       EXPECT_EQ(resumed.local_search.screened, reference.local_search.screened) << at;
     }
     // Resuming a memetic state as a paper run is refused, naming the setting.
-    ga::ArchipelagoOptions paper = small_options(1);
+    ga::SearchSettings paper = small_options(1);
     EXPECT_NE(ga::Archipelago(small_evaluator(), paper).settings(),
               ga::Archipelago(small_evaluator(), o).settings());
   }
@@ -161,7 +162,7 @@ TEST(Checkpoint, MemeticAndMixedPresetsResumeExactly) {
 TEST(Checkpoint, ResumingAfterAnInterruptAnywhereGivesTheUninterruptedRun) {
   // A longer run stopped by the interrupt flag at moments spread over it: the islands then stand
   // at different generations inside an epoch, migration still to come.
-  ga::ArchipelagoOptions o = small_options(1);
+  ga::SearchSettings o = small_options(1);
   o.stopping.generations = 400;
   const ga::SearchResult reference = ga::Archipelago(small_evaluator(), o).run();
   ASSERT_GT(reference.wall_time_s, 0.0);
@@ -226,7 +227,7 @@ TEST(Checkpoint, ElapsedTimeCarriesOverIntoTheTimeLimit) {
   ASSERT_TRUE(state);
   // As if the first part had run for 1000 s: a limit of 500 s is already spent, one of 2000 s not.
   (*state)["elapsed_s"] = ga::state::real(1000.0);
-  ga::ArchipelagoOptions o = small_options(1);
+  ga::SearchSettings o = small_options(1);
   o.stopping.time_limit_s = 500;
   ga::Archipelago spent(small_evaluator(), o);
   spent.restore(*state);
@@ -267,7 +268,7 @@ TEST(Checkpoint, IslandStateRoundTripsExactly) {
   try {
     other.restore_state(ga::state::Reader(saved));
     ADD_FAILURE() << "restored a state of 12 members into an island of 13";
-  } catch (const ga::state::StateError& e) {
+  } catch (const InputError& e) {
     EXPECT_CONTAINS(e.what(), "/members: expected 13 elements, got 12");
   }
 }
@@ -285,9 +286,9 @@ TEST(Checkpoint, DoublesAndWordsRoundTripExactly) {
   for (std::uint64_t w : {std::uint64_t{0}, std::uint64_t{1}, ~std::uint64_t{0}})
     EXPECT_EQ(ga::state::Reader(ga::state::word(w)).word(), w);
   for (const char* bad : {"1.5", "0x", "0x1.8p+1x", "x1p0", ""})
-    EXPECT_THROW(ga::state::Reader(json(bad)).real(), ga::state::StateError) << bad;
-  EXPECT_THROW(ga::state::Reader(json(1.5)).real(), ga::state::StateError);
-  EXPECT_THROW(ga::state::Reader(json("0x12")).word(), ga::state::StateError);
+    EXPECT_THROW(ga::state::Reader(json(bad)).real(), InputError) << bad;
+  EXPECT_THROW(ga::state::Reader(json(1.5)).real(), InputError);
+  EXPECT_THROW(ga::state::Reader(json("0x12")).word(), InputError);
 }
 
 // ---------------------------------------------------------------------------------------------

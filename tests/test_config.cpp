@@ -42,7 +42,7 @@ class ConfigTest : public ::testing::Test {
     const std::string path = write(name, text);
     try {
       load_cell_checked(path);
-    } catch (const io::InputError& e) {
+    } catch (const InputError& e) {
       const std::string msg = e.what();
       EXPECT_NE(msg.find(path), std::string::npos) << "message does not name the file: " << msg;
       return msg;
@@ -106,16 +106,16 @@ TEST_F(ConfigTest, DefaultsAreApplied) {
   EXPECT_EQ(cell.collision.enabled, c.enabled);
   EXPECT_EQ(cell.collision.penalty, 5.0);
   EXPECT_EQ(cell.collision.clearance, 0.0);
-  const SearchOptions s = cell.search;
+  const ga::SearchSettings s = io::load_config(path).search;
   EXPECT_EQ(s.seed, 1u);
-  EXPECT_EQ(s.preset, "paper");
-  EXPECT_EQ(s.population, 150);
-  EXPECT_EQ(s.generations, 400);
-  EXPECT_EQ(s.crossover_rate, 0.75);
-  EXPECT_EQ(s.mutation_rate, 0.004);
-  EXPECT_EQ(s.seeding_fraction, 0.1);
+  EXPECT_EQ(s.preset, ga::Preset::paper);
+  EXPECT_EQ(s.ga.population, 150);
+  EXPECT_EQ(s.stopping.generations, 400);
+  EXPECT_EQ(s.ga.crossover_rate, 0.75);
+  EXPECT_EQ(s.ga.mutation_rate, 0.004);
+  EXPECT_EQ(s.ga.seeding_fraction, 0.1);
   EXPECT_EQ(s.islands, 1);
-  EXPECT_EQ(s.topology, "ring");
+  EXPECT_EQ(s.topology, ga::Topology::ring);
   EXPECT_EQ(s.threads, 0);
 }
 
@@ -134,8 +134,9 @@ TEST_F(ConfigTest, OverridesAreConvertedToRadiansAndMetres) {
                  {"mutation_rate", 0.01}, {"seeding_fraction", 0.2}, {"islands", 4},
                  {"migration_interval", 5}, {"migrants", 3}, {"topology", "fully_connected"},
                  {"threads", 2}, {"time_limit_s", 1.5}, {"target", 3.0},
-                 {"stall_generations", 50}, {"preset", "fast"}};
-  const Cell cell = io::parse_cell(j, "inline.json");
+                 {"stall_generations", 50}, {"preset", "paper"}};
+  const io::Config config = io::parse_config(j, "inline.json");
+  const Cell& cell = config.cell;
   EXPECT_EQ(cell.name, "test-cell");
   const Robot& r = cell.robots[1];
   EXPECT_NEAR(r.model.joint_speed[0], 90 * kDeg, kTol);
@@ -154,17 +155,22 @@ TEST_F(ConfigTest, OverridesAreConvertedToRadiansAndMetres) {
   EXPECT_FALSE(cell.collision.enabled);
   EXPECT_EQ(cell.collision.penalty, 2.5);
   EXPECT_EQ(cell.collision.clearance, 0.02);
-  EXPECT_EQ(cell.search.seed, 42u);
-  EXPECT_EQ(cell.search.population, 60);
-  EXPECT_EQ(cell.search.generations, 10);
-  EXPECT_EQ(cell.search.islands, 4);
-  EXPECT_EQ(cell.search.migrants, 3);
-  EXPECT_EQ(cell.search.topology, "fully_connected");
-  EXPECT_EQ(cell.search.threads, 2);
-  EXPECT_EQ(cell.search.time_limit_s, 1.5);
-  EXPECT_EQ(cell.search.target, 3.0);
-  EXPECT_EQ(cell.search.stall_generations, 50);
-  EXPECT_EQ(cell.search.preset, "fast");
+  const ga::SearchSettings& s = config.search;
+  EXPECT_EQ(s.seed, 42u);
+  EXPECT_EQ(s.ga.population, 60);
+  EXPECT_EQ(s.stopping.generations, 10);
+  EXPECT_EQ(s.ga.crossover_rate, 0.9);
+  EXPECT_EQ(s.ga.mutation_rate, 0.01);
+  EXPECT_EQ(s.ga.seeding_fraction, 0.2);
+  EXPECT_EQ(s.islands, 4);
+  EXPECT_EQ(s.migration_interval, 5);
+  EXPECT_EQ(s.migrants, 3);
+  EXPECT_EQ(s.topology, ga::Topology::fully_connected);
+  EXPECT_EQ(s.threads, 2);
+  EXPECT_EQ(s.stopping.time_limit_s, 1.5);
+  EXPECT_EQ(s.stopping.target, 3.0);
+  EXPECT_EQ(s.stopping.stall_generations, 50);
+  EXPECT_EQ(s.preset, ga::Preset::paper);
 }
 
 TEST_F(ConfigTest, OpwRobotMatchesTheBuiltInPuma) {
@@ -228,7 +234,7 @@ TEST_F(ConfigTest, MissingFile) {
   try {
     (void)io::load_cell(path);
     FAIL() << "no error";
-  } catch (const io::InputError& e) {
+  } catch (const InputError& e) {
     EXPECT_HAS(std::string(e.what()), path);
     EXPECT_HAS(std::string(e.what()), "cannot read");
   }
@@ -240,7 +246,7 @@ TEST_F(ConfigTest, DirectoryInsteadOfFile) {
   try {
     (void)io::load_cell(path);
     FAIL() << "no error";
-  } catch (const io::InputError& e) {
+  } catch (const InputError& e) {
     EXPECT_HAS(std::string(e.what()), path);
     EXPECT_HAS(std::string(e.what()), "directory");
   }
@@ -345,7 +351,7 @@ TEST_F(ConfigTest, NonFiniteNumbers) {
   try {
     (void)io::parse_cell(j, "nan.json");
     FAIL() << "no error";
-  } catch (const io::InputError& e) {
+  } catch (const InputError& e) {
     const std::string msg = e.what();
     EXPECT_HAS(msg, "nan.json: /tasks/1/xyz/2: task id 2: expected a finite number");
   }
@@ -354,7 +360,7 @@ TEST_F(ConfigTest, NonFiniteNumbers) {
   try {
     (void)io::parse_cell(j, "inf.json");
     FAIL() << "no error";
-  } catch (const io::InputError& e) {
+  } catch (const InputError& e) {
     EXPECT_HAS(std::string(e.what()), "inf.json: /robots/0/joint_speed_deg_s/2: expected a finite");
   }
 }
@@ -406,7 +412,7 @@ TEST_F(ConfigTest, TooManyTasksRejectedEarly) {
   try {
     (void)io::parse_cell(j, "huge.json");
     FAIL() << "no error";
-  } catch (const io::InputError& e) {
+  } catch (const InputError& e) {
     // The count is checked before any task is read, so the bogus keys are not what it reports.
     EXPECT_HAS(std::string(e.what()), "huge.json: /tasks: too many tasks: 5000 (at most 1024: the move-time tables");
   }
@@ -498,8 +504,22 @@ TEST_F(ConfigTest, CollisionAndSearchRanges) {
   EXPECT_HAS(error_of([](json& j) { j["search"] = {{"islands", 0}}; }), "/search/islands");
   EXPECT_HAS(error_of([](json& j) { j["search"] = {{"migration_interval", 0}}; }),
              "/search/migration_interval");
-  EXPECT_HAS(error_of([](json& j) { j["search"] = {{"population", 10}, {"migrants", 11}}; }),
-             "/search/migrants: migrants (11) exceed the population (10)");
+  EXPECT_HAS(error_of([](json& j) {
+               j["search"] = {{"population", 10}, {"migrants", 11}, {"islands", 2}};
+             }),
+             "/search/migrants: 11 exceed the population of an island (10)");
+  // Without migration the migrants count is not bounded by the population.
+  EXPECT_NO_THROW(io::parse_config(
+      [] {
+        json j = good_config();
+        j["search"] = {{"population", 10}, {"migrants", 11}, {"topology", "none"}, {"islands", 2}};
+        return j;
+      }(),
+      "no-migration.json"));
+  EXPECT_HAS(error_of([](json& j) { j["search"] = {{"preset", "fast"}}; }),
+             "/search/preset: unknown preset \"fast\" (known: paper, memetic)");
+  EXPECT_HAS(error_of([](json& j) { j["search"] = {{"island_presets", {"paper", "greedy"}}}; }),
+             "/search/island_presets/1: unknown preset \"greedy\"");
   EXPECT_HAS(error_of([](json& j) { j["search"] = {{"topology", "star"}}; }),
              "/search/topology: unknown topology \"star\"");
   EXPECT_HAS(error_of([](json& j) { j["search"] = {{"threads", -1}}; }), "/search/threads");
@@ -518,12 +538,12 @@ TEST_F(ConfigTest, CollisionAndSearchRanges) {
 TEST_F(ConfigTest, MemeticPresetSetsItsDefaultsAndGivenFieldsWin) {
   json j = good_config();
   j["search"] = {{"population", 40}, {"preset", "memetic"}, {"island_presets", {"paper", "memetic"}}};
-  const Cell cell = io::parse_cell(j, "memetic.json");
-  EXPECT_EQ(cell.search.preset, "memetic");
-  EXPECT_EQ(cell.search.population, 40) << "given in the config";
-  EXPECT_EQ(cell.search.generations, 150) << "the memetic default";
-  EXPECT_EQ(cell.search.crossover_rate, 1.0);
-  EXPECT_EQ(cell.search.island_presets, (std::vector<std::string>{"paper", "memetic"}));
+  const ga::SearchSettings s = io::parse_config(j, "memetic.json").search;
+  EXPECT_EQ(s.preset, ga::Preset::memetic);
+  EXPECT_EQ(s.ga.population, 40) << "given in the config";
+  EXPECT_EQ(s.stopping.generations, 150) << "the memetic default";
+  EXPECT_EQ(s.ga.crossover_rate, 1.0);
+  EXPECT_EQ(s.island_presets, (std::vector<ga::Preset>{ga::Preset::paper, ga::Preset::memetic}));
 }
 
 TEST_F(ConfigTest, TaskNoRobotCanReach) {

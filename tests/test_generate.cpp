@@ -140,8 +140,6 @@ TEST(Generate, FacingLayout) {
     EXPECT_LE(t.xyz.z(), 0.7);
   }
   const Cell defaults;
-  EXPECT_EQ(c.search.population, defaults.search.population);
-  EXPECT_EQ(c.search.generations, defaults.search.generations);
   EXPECT_EQ(c.collision.penalty, defaults.collision.penalty);
   EXPECT_TRUE(c.collision.enabled);
 }
@@ -170,7 +168,7 @@ TEST(Generate, BadArgumentsAreInputErrors) {
   const auto message = [](auto&& f) {
     try {
       f();
-    } catch (const io::InputError& e) {
+    } catch (const InputError& e) {
       return std::string(e.what());
     }
     return std::string("no InputError");

@@ -144,7 +144,7 @@ TEST_F(HostileInput, TruncatedJson) {
     try {
       (void)io::parse_cell_text(text.substr(0, n), "prefix.json");
       ADD_FAILURE() << "a prefix of " << n << " bytes loaded";
-    } catch (const io::InputError& e) {
+    } catch (const InputError& e) {
       EXPECT_NE(std::string(e.what()).find("prefix.json"), std::string::npos) << e.what();
     }
   }
@@ -191,7 +191,7 @@ TEST_F(HostileInput, NlohmannHandlesDeepDocumentsWithoutRecursion) {
       std::string(io::kMaxJsonDepth, '[') + std::string(io::kMaxJsonDepth, ']');
   EXPECT_NO_THROW((void)io::parse_json_text(at_limit, "limit.json"));
   const std::string over = "[" + at_limit + "]";
-  EXPECT_THROW((void)io::parse_json_text(over, "over.json"), io::InputError);
+  EXPECT_THROW((void)io::parse_json_text(over, "over.json"), InputError);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -313,7 +313,7 @@ TEST_F(HostileInput, TaskCountsAtAndOverTheLimit) {
   try {
     (void)io::parse_cell(config_with_tasks(5000), "built.json");
     ADD_FAILURE() << "5000 tasks accepted";
-  } catch (const io::InputError& e) {
+  } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("too many tasks: 5000 (at most 1024: the move-time tables"),
               std::string::npos)
         << e.what();
@@ -622,7 +622,7 @@ TEST(FuzzInputs, ConfigsAreLoadedOrRefusedWithInputError) {
       ++n;
       try {
         (void)io::parse_cell_text(test::read_file(p), p.string());
-      } catch (const io::InputError&) {
+      } catch (const InputError&) {
       }  // any other exception fails the test
     }
   }
@@ -642,7 +642,7 @@ TEST(FuzzInputs, SchedulesAreReadOrRefusedWithInputError) {
       json j;
       try {
         j = io::parse_json_text(test::read_file(p), p.string());
-      } catch (const io::InputError&) {
+      } catch (const InputError&) {
         continue;
       }
       for (const auto& problem : problems) {
@@ -650,7 +650,7 @@ TEST(FuzzInputs, SchedulesAreReadOrRefusedWithInputError) {
           const Schedule s = io::read_schedule(*problem, j, p.string());
           (void)BatchEvaluator(*problem).evaluate(s);
           ++accepted;
-        } catch (const io::InputError&) {
+        } catch (const InputError&) {
         }
       }
     }

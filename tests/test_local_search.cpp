@@ -271,39 +271,30 @@ TEST(BrokenPairs, MatchesTheEdgeSetOracle) {
 
 TEST(MemeticPreset, ReachesTheCertifiedOptimumOfPaperCase1) {
   // cellsched exact: certified optimum 1.2508 s (the paper GA ends at 1.688 s).
-  Cell cell = io::load_cell(std::string(CELLSCHED_SOURCE_DIR) + "/configs/paper_case1.json");
-  cell.search.preset = "memetic";
-  ga::apply_preset(cell.search);
-  cell.search.generations = 40;
-  const Problem problem(cell);
+  io::Config config =
+      io::load_config(std::string(CELLSCHED_SOURCE_DIR) + "/configs/paper_case1.json");
+  ga::apply_preset(config.search, ga::Preset::memetic);
+  config.search.stopping.generations = 40;
+  const Problem problem(config.cell);
   const BatchEvaluator evaluator(problem);
-  ga::Archipelago archipelago(evaluator, ga::archipelago_options(cell.search));
+  ga::Archipelago archipelago(evaluator, config.search);
   const ga::SearchResult r = archipelago.run();
   EXPECT_NEAR(r.best_evaluation.cycle_time, 1.2508, 5e-4);
   EXPECT_EQ(r.best_evaluation.collisions, 0);
   EXPECT_GT(r.local_search.accepted, 0);
 }
 
-TEST(MemeticPreset, PresetDefaultsAndUnknownNames) {
-  SearchOptions s;
-  s.preset = "memetic";
-  ga::apply_preset(s);
-  EXPECT_EQ(s.population, 25);
-  EXPECT_EQ(s.generations, 150);
-  ga::ArchipelagoOptions o = ga::archipelago_options(s);
-  EXPECT_EQ(ga::island_preset(o, 0), ga::IslandPreset::memetic);
-  o.island_presets = {"paper", "memetic"};
+TEST(MemeticPreset, PresetDefaultsAndIslandPresets) {
+  ga::SearchSettings o;
+  ga::apply_preset(o, ga::Preset::memetic);
+  EXPECT_EQ(o.ga.population, 25);
+  EXPECT_EQ(o.stopping.generations, 150);
+  EXPECT_EQ(ga::island_preset(o, 0), ga::Preset::memetic);
+  o.island_presets = {ga::Preset::paper, ga::Preset::memetic};
   o.islands = 3;
-  EXPECT_EQ(ga::island_preset(o, 0), ga::IslandPreset::paper);
-  EXPECT_EQ(ga::island_preset(o, 1), ga::IslandPreset::memetic);
-  EXPECT_EQ(ga::island_preset(o, 2), ga::IslandPreset::paper);
-  o.island_presets = {"paper", "greedy"};
-  try {
-    ga::validate(o);
-    FAIL() << "an unknown island preset passed";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("search.island_presets: entry 1"), std::string::npos);
-  }
+  EXPECT_EQ(ga::island_preset(o, 0), ga::Preset::paper);
+  EXPECT_EQ(ga::island_preset(o, 1), ga::Preset::memetic);
+  EXPECT_EQ(ga::island_preset(o, 2), ga::Preset::paper);
 }
 
 }  // namespace

@@ -80,7 +80,7 @@ class ResultTest : public ::testing::Test {
   std::string error_of(const json& j) const {
     try {
       io::read_schedule(problem_, j, kSource);
-    } catch (const io::InputError& e) {
+    } catch (const InputError& e) {
       return e.what();
     }
     return "no InputError";
@@ -155,7 +155,7 @@ TEST_F(ResultTest, LabelIsNullForModelsWithoutLabels) {
   // And a label given for such a robot is an error.
   json bad = j;
   bad["robots"][0]["tour"][0]["label"] = "run";
-  EXPECT_THROW(io::read_schedule(mixed, bad, kSource), io::InputError);
+  EXPECT_THROW(io::read_schedule(mixed, bad, kSource), InputError);
   EXPECT_NO_THROW(io::read_schedule(mixed, j, kSource));
 }
 
@@ -430,7 +430,7 @@ std::string slurp(const fs::path& p) {
 std::string write_error(const std::string& path) {
   try {
     io::write_json_atomically(path, json{{"a", 1}});
-  } catch (const io::InputError& e) {
+  } catch (const InputError& e) {
     return e.what();
   }
   return "no InputError";
@@ -531,7 +531,7 @@ TEST(Files, CheckingAnOutputPathRemovesOnlyStaleTemporaryFilesOfThatPath) {
 std::string read_error(const std::string& path) {
   try {
     io::read_json_file(path);
-  } catch (const io::InputError& e) {
+  } catch (const InputError& e) {
     return e.what();
   }
   return "no InputError";
@@ -610,7 +610,8 @@ TEST(CellJson, BuiltinRobotsCarryOnlyTheirOverrides) {
   EXPECT_TRUE(j["tasks"][0].contains("rpy_deg"));
   EXPECT_TRUE(j["tasks"][0].contains("dwell_s"));
   EXPECT_TRUE(j["collision"].contains("clearance_m"));
-  EXPECT_EQ(j["search"]["population"], 150);
+  EXPECT_FALSE(j.contains("search")) << "a cell has no search settings";
+  EXPECT_EQ(io::config_to_json(generate_cell(3, 1, "facing"), {})["search"]["population"], 150);
 }
 
 TEST(CellJson, OverridesAndOptionsRoundTrip) {
@@ -628,19 +629,22 @@ TEST(CellJson, OverridesAndOptionsRoundTrip) {
   c.tasks[1].dwell = 0.75;
   c.tasks[2].id = 42;
   c.collision = {false, 3.5, 0.01};
-  c.search.seed = 123456789012345ULL;
-  c.search.islands = 4;
-  c.search.topology = "fully_connected";
-  c.search.time_limit_s = 2.5;
-  c.search.stall_generations = 30;
-  const json j = io::cell_to_json(c);
+  ga::SearchSettings search;
+  search.seed = 123456789012345ULL;
+  search.islands = 4;
+  search.topology = ga::Topology::fully_connected;
+  search.stopping.time_limit_s = 2.5;
+  search.stopping.stall_generations = 30;
+  search.island_presets = {ga::Preset::memetic, ga::Preset::paper};
+  const json j = io::config_to_json(c, search);
   EXPECT_TRUE(j["robots"][0].contains("opw"));
   EXPECT_FALSE(j["robots"][0].contains("model"));
   EXPECT_TRUE(j["robots"][0].contains("joint_limits_deg"));
   EXPECT_EQ(j["robots"][1]["joint_speed_deg_s"][2], 100.0);
   EXPECT_EQ(j["robots"][1]["home_deg"], json::array({0, 10, -20, 0, 0, 0}));
 
-  const Cell back = reload(c);
+  const io::Config config = io::parse_config(json::parse(j.dump(2)), "generated.json");
+  const Cell& back = config.cell;
   for (int b = 0; b < 2; ++b) {
     const RobotModel& m = c.robots[b].model;
     const RobotModel& mb = back.robots[b].model;
@@ -660,11 +664,12 @@ TEST(CellJson, OverridesAndOptionsRoundTrip) {
   EXPECT_EQ(back.collision.enabled, false);
   EXPECT_EQ(back.collision.penalty, 3.5);
   EXPECT_EQ(back.collision.clearance, 0.01);
-  EXPECT_EQ(back.search.seed, 123456789012345ULL);
-  EXPECT_EQ(back.search.islands, 4);
-  EXPECT_EQ(back.search.topology, "fully_connected");
-  EXPECT_EQ(back.search.time_limit_s, 2.5);
-  EXPECT_EQ(back.search.stall_generations, 30);
+  EXPECT_EQ(config.search.seed, 123456789012345ULL);
+  EXPECT_EQ(config.search.islands, 4);
+  EXPECT_EQ(config.search.topology, ga::Topology::fully_connected);
+  EXPECT_EQ(config.search.stopping.time_limit_s, 2.5);
+  EXPECT_EQ(config.search.stopping.stall_generations, 30);
+  EXPECT_EQ(config.search.island_presets, search.island_presets);
 }
 
 TEST(CellJson, ExactDegreesInvertsTheReadersConversion) {

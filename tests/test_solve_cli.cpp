@@ -288,8 +288,14 @@ TEST_F(SolveCli, BadInputExitsWithCodeTwoAndNothingOnStdout) {
   };
   const std::vector<Case> cases = {
       {"solve '" + file("missing.json").string() + "'", "missing.json"},
-      {"solve " + config + " --population 1", "--population: must be at least 2, got 1"},
-      {"solve " + config + " --islands 0", "--islands: must be at least 1"},
+      {"solve " + config + " --population 1",
+       "--population: expected an integer in [2, 1000000], got 1"},
+      {"solve " + config + " --islands 0", "--islands: expected an integer in [1, 4096], got 0"},
+      {"solve " + config + " --crossover-rate 2",
+       "--crossover-rate: expected a number in [0, 1], got 2"},
+      // A value the command line makes wrong, of a key it did not give, names the config's key.
+      {"solve " + config + " --islands 2 --population 10",
+       config + ": /search/migrants: 15 exceed the population of an island (10)"},
       {"solve " + config + " --islands 2 --migrants 500 --population 20", "--migrants: 500 exceed"},
       {"solve " + config + " --topology star", "--topology"},
       {"solve " + config + " --preset fancy", "--preset"},

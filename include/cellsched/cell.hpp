@@ -1,8 +1,7 @@
-// A work cell: robots with their bases and tools, tasks, and the options of the objective and of
-// the search (MODEL.md §2, §4, §8).
+// A work cell: robots with their bases and tools, tasks, and the options of the objective
+// (docs/model.md §2, §4, §8).
 #pragma once
 
-#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -34,33 +33,12 @@ struct CollisionOptions {
   double clearance = 0.0;           ///< metres
 };
 
-/// Search options (the `search` block); CLI options override them.
-struct SearchOptions {
-  std::uint64_t seed = 1;
-  std::string preset = "paper";     ///< paper | memetic; sets the defaults of the fields below
-  std::vector<std::string> island_presets;  ///< island i runs [i mod size]; empty: `preset`
-  int population = 150;
-  int generations = 400;
-  double crossover_rate = 0.75;
-  double mutation_rate = 0.004;
-  double seeding_fraction = 0.1;
-  int islands = 1;
-  int migration_interval = 10;
-  int migrants = 15;
-  std::string topology = "ring";    ///< ring | fully_connected | none
-  int threads = 0;                  ///< 0 = all cores
-  double time_limit_s = 0;          ///< 0 = none
-  double target = 0;                ///< stop when best E ≤ target; 0 = none
-  int stall_generations = 0;        ///< 0 = none
-};
-
 /// A validated cell.
 struct Cell {
   std::string name;
   std::vector<Robot> robots;        ///< exactly two for the paper's chromosome
   std::vector<Task> tasks;          ///< N ≥ 2, unique ids
   CollisionOptions collision;
-  SearchOptions search;
 
   /// Index of the task with this id, or −1.
   int task_index(int id) const noexcept;

@@ -15,6 +15,9 @@ struct InputLocation {
   std::optional<int> task_id;  ///< the task the value belongs to
 };
 
+/// A place in a file (or on a command-line option, named as the file), optionally at a pointer.
+InputLocation at(std::string file, std::string pointer = {});
+
 /// "FILE: /pointer: task id N: message", the parts that are empty left out.
 std::string format_input_error(const InputLocation& where, const std::string& message);
 

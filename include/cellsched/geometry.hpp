@@ -1,9 +1,14 @@
 // Poses, capsules and the segment–segment distance used by the collision model (MODEL.md §1, §3).
 #pragma once
 
+#include <numbers>
+
 #include <Eigen/Geometry>
 
 namespace cellsched {
+
+inline constexpr double kDegToRad = std::numbers::pi / 180.0;
+inline constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 
 using Vec3 = Eigen::Vector3d;
 using Mat3 = Eigen::Matrix3d;

@@ -40,13 +40,13 @@ namespace {
 void require_finite(const std::vector<double>& v, std::string_view option) {
   for (std::size_t i = 0; i < v.size(); ++i)
     if (!std::isfinite(v[i]))
-      throw io::InputError(std::string(option) + ": value " + std::to_string(i + 1) +
+      throw InputError(std::string(option) + ": value " + std::to_string(i + 1) +
                            " is not a finite number");
 }
 
 void require_count(const std::vector<double>& v, std::size_t n, std::string_view option) {
   if (v.size() != n)
-    throw io::InputError(std::string(option) + ": expected " + std::to_string(n) + " numbers, got " +
+    throw InputError(std::string(option) + ": expected " + std::to_string(n) + " numbers, got " +
                          std::to_string(v.size()));
 }
 
@@ -70,7 +70,7 @@ RobotModel builtin_model_or_throw(const std::string& name, std::string_view opti
   if (auto m = builtin_model(name)) return *m;
   std::string known;
   for (const std::string& n : builtin_model_names()) known += (known.empty() ? "" : ", ") + n;
-  throw io::InputError(std::string(option) + ": unknown model \"" + name + "\" (known: " + known +
+  throw InputError(std::string(option) + ": unknown model \"" + name + "\" (known: " + known +
                        ")");
 }
 
@@ -91,6 +91,8 @@ void ToolOptions::apply(RobotModel& m) const {
 }
 
 Cell read_cell(const std::string& path) { return io::load_cell(path); }
+
+io::Config read_config(const std::string& path) { return io::load_config(path); }
 
 void print_json(const Json& j) {
   std::cout << j.dump(2, ' ', false, Json::error_handler_t::replace) << '\n' << std::flush;

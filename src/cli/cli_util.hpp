@@ -1,5 +1,5 @@
 // Helpers shared by the CLI subcommands: JSON of poses and joints (degrees), argument checks and
-// config reading that report bad input as io::InputError.
+// config reading that report bad input as InputError.
 #pragma once
 
 #include <iostream>
@@ -23,8 +23,6 @@ namespace cellsched::cli {
 /// JSON that keeps keys in insertion order, so output reads in a sensible order.
 using Json = nlohmann::ordered_json;
 
-inline constexpr double kRadToDeg = 180.0 / std::numbers::pi;
-inline constexpr double kDegToRad = std::numbers::pi / 180.0;
 
 /// [x, y, z].
 Json vec3_json(const Vec3& v);
@@ -53,8 +51,10 @@ struct ToolOptions {
   void apply(RobotModel& m) const;
 };
 
-/// Loads and validates a cell config (io::load_cell); errors are io::InputError.
+/// Loads and validates a cell config (io::load_cell); errors are InputError.
 Cell read_cell(const std::string& path);
+/// Loads and validates a config with its search settings (io::load_config).
+io::Config read_config(const std::string& path);
 
 /// Prints JSON with a two-space indent and a final newline on stdout; bytes of strings that are
 /// not UTF-8 are printed as U+FFFD instead of failing.

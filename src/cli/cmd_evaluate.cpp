@@ -37,7 +37,7 @@ void run_evaluate(const EvaluateOptions& o) {
 
 }  // namespace
 
-void register_evaluate(CLI::App& app) {
+void register_evaluate(CLI::App& app, Outcome& outcome) {
   auto opts = std::make_shared<EvaluateOptions>();
   CLI::App* sub = app.add_subcommand(
       "evaluate",
@@ -46,7 +46,10 @@ void register_evaluate(CLI::App& app) {
   sub->add_option("CONFIG", opts->config, "Cell config (JSON)")->required();
   sub->add_option("SCHEDULE", opts->schedule, "Schedule or result file (JSON)")->required();
   sub->add_option("--out", opts->out, "Write the result to this file instead of stdout");
-  sub->callback([opts] { run_evaluate(*opts); });
+  sub->callback([opts, &outcome] {
+    run_evaluate(*opts);
+    outcome = Outcome::done;
+  });
 }
 
 }  // namespace cellsched::cli

@@ -32,7 +32,7 @@ struct ExactOptions {
 /// "8G", "512M", "1.5GiB", "1048576": bytes (K, M, G, T are powers of 1024).
 std::size_t parse_bytes(const std::string& text) {
   auto fail = [&](const std::string& why) -> std::size_t {
-    throw io::InputError("--max-memory: \"" + text + "\" " + why +
+    throw InputError("--max-memory: \"" + text + "\" " + why +
                          " (give bytes, or a number with K, M, G or T, e.g. 8G)");
   };
   std::size_t used = 0;
@@ -65,20 +65,21 @@ nlohmann::json finite_or_null(double v) {
 void run_exact(const ExactOptions& o) {
   const auto start = std::chrono::steady_clock::now();
   if (!(o.budget_s >= 0) || !std::isfinite(o.budget_s))
-    throw io::InputError("--budget: must be a number of seconds ≥ 0 (0 = no limit)");
-  if (o.threads < -1) throw io::InputError("--threads: must be ≥ 0 (0 = all cores)");
+    throw InputError("--budget: must be a number of seconds ≥ 0 (0 = no limit)");
+  if (o.threads < -1) throw InputError("--threads: must be ≥ 0 (0 = all cores)");
   exact::Options opts;
   opts.budget_s = o.budget_s;
   opts.max_memory = parse_bytes(o.max_memory);
 
-  const Cell cell = read_cell(o.config);
+  const io::Config config = read_config(o.config);
+  const Cell& cell = config.cell;
   if (!o.out.empty()) io::check_output_path(o.out);
-  opts.threads = o.threads >= 0 ? o.threads : cell.search.threads;
+  opts.threads = o.threads >= 0 ? o.threads : config.search.threads;
   const Problem problem(cell);
   try {
     exact::check_solvable(problem, opts.max_memory);  // before any table is allocated
-  } catch (const io::InputError& e) {
-    throw io::InputError(o.config + ": " + e.what());
+  } catch (const InputError& e) {
+    throw InputError(o.config + ": " + e.what());
   }
 
   const exact::Result r =
@@ -116,7 +117,7 @@ void run_exact(const ExactOptions& o) {
 
 }  // namespace
 
-void register_exact(CLI::App& app) {
+void register_exact(CLI::App& app, Outcome& outcome) {
   auto opts = std::make_shared<ExactOptions>();
   CLI::App* sub = app.add_subcommand(
       "exact", "Relaxed optimum T* (Held-Karp, collisions ignored) and the exact optimum under the "
@@ -131,7 +132,10 @@ void register_exact(CLI::App& app) {
   sub->add_option("--threads", opts->threads, "Worker threads (default: the config's; 0 = all cores)");
   sub->add_flag("--relaxed-only", opts->relaxed_only,
                 "Stop at T*: write the relaxed optimum schedule with its real collision count");
-  sub->callback([opts] { run_exact(*opts); });
+  sub->callback([opts, &outcome] {
+    run_exact(*opts);
+    outcome = Outcome::done;
+  });
 }
 
 }  // namespace cellsched::cli

@@ -40,7 +40,7 @@ void run_fk(const FkOptions& o) {
 
 }  // namespace
 
-void register_fk(CLI::App& app) {
+void register_fk(CLI::App& app, Outcome& outcome) {
   auto opts = std::make_shared<FkOptions>();
   CLI::App* sub = app.add_subcommand(
       "fk", "Forward kinematics: flange and TCP pose and the link points P0…P5 in the base frame");
@@ -50,7 +50,10 @@ void register_fk(CLI::App& app) {
       ->expected(kJoints)
       ->required();
   opts->tool.add_to(*sub);
-  sub->callback([opts] { run_fk(*opts); });
+  sub->callback([opts, &outcome] {
+    run_fk(*opts);
+    outcome = Outcome::done;
+  });
 }
 
 }  // namespace cellsched::cli

@@ -30,20 +30,21 @@ std::uint64_t parse_seed(const std::string& text) {
   const char* end = text.data() + text.size();
   const auto [ptr, ec] = std::from_chars(text.data(), end, seed);
   if (text.empty() || ec != std::errc() || ptr != end)
-    throw io::InputError("--seed: expected an integer in [0, 2^64 - 1], got \"" + text + "\"");
+    throw InputError("--seed: expected an integer in [0, 2^64 - 1], got \"" + text + "\"");
   return seed;
 }
 
 void run_generate(const GenerateOptions& o) {
   const std::uint64_t seed = parse_seed(o.seed);
   if (!o.out.empty()) io::check_output_path(o.out);
-  const nlohmann::json config = io::cell_to_json(generate_cell(o.points, seed, o.layout));
+  const nlohmann::json config =
+      io::config_to_json(generate_cell(o.points, seed, o.layout), ga::SearchSettings{});
   emit_json(config, o.out);
 }
 
 }  // namespace
 
-void register_generate(CLI::App& app) {
+void register_generate(CLI::App& app, Outcome& outcome) {
   auto opts = std::make_shared<GenerateOptions>();
   CLI::App* sub = app.add_subcommand(
       "generate", "Write a reproducible random cell config whose tasks both robots can reach");
@@ -58,7 +59,10 @@ void register_generate(CLI::App& app) {
                   "facing +x) or mixed (ABB IRB 2400 and KUKA KR 6 R700)")
       ->capture_default_str();
   sub->add_option("--out", opts->out, "Write the config to this file instead of stdout");
-  sub->callback([opts] { run_generate(*opts); });
+  sub->callback([opts, &outcome] {
+    run_generate(*opts);
+    outcome = Outcome::done;
+  });
 }
 
 }  // namespace cellsched::cli

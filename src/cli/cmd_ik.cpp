@@ -39,7 +39,7 @@ void run_ik(const IkOptions& o) {
 
 }  // namespace
 
-void register_ik(CLI::App& app) {
+void register_ik(CLI::App& app, Outcome& outcome) {
   auto opts = std::make_shared<IkOptions>();
   CLI::App* sub = app.add_subcommand(
       "ik", "Inverse kinematics: the eight solutions for a TCP pose in the base frame, in the "
@@ -52,7 +52,10 @@ void register_ik(CLI::App& app) {
       ->expected(3)
       ->required();
   opts->tool.add_to(*sub);
-  sub->callback([opts] { run_ik(*opts); });
+  sub->callback([opts, &outcome] {
+    run_ik(*opts);
+    outcome = Outcome::done;
+  });
 }
 
 }  // namespace cellsched::cli

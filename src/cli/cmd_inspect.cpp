@@ -74,94 +74,142 @@ std::string why_unreachable(const Reach& r) {
   return r.any_real ? "none (every solution violates the joint limits)" : "none (out of reach)";
 }
 
-void run_inspect(const InspectOptions& o) {
-  const Cell cell = read_cell(o.config);
-  const std::size_t n_robots = cell.robots.size();
-  const std::size_t n_tasks = cell.tasks.size();
-
-  std::vector<std::vector<Reach>> reach(n_tasks, std::vector<Reach>(n_robots));
-  std::vector<RobotSummary> summary(n_robots);
+/// Every task's IK per robot, each robot's summary and the warnings.
+struct ReachTable {
+  std::vector<std::vector<Reach>> reach;  ///< [task][robot]
+  std::vector<RobotSummary> summary;      ///< [robot]
   std::vector<std::string> warnings;
+};
+
+ReachTable reach_table(const Cell& cell) {
+  const std::size_t n_robots = cell.robots.size(), n_tasks = cell.tasks.size();
+  ReachTable t{std::vector<std::vector<Reach>>(n_tasks, std::vector<Reach>(n_robots)),
+               std::vector<RobotSummary>(n_robots), {}};
   for (std::size_t p = 0; p < n_tasks; ++p) {
     std::vector<std::string> reached_by;
     for (std::size_t b = 0; b < n_robots; ++b) {
-      Reach& r = reach[p][b];
+      Reach& r = t.reach[p][b];
       r.ik = ik(cell.robots[b].model, task_in_base(cell.robots[b], cell.tasks[p]));
       for (int k = 0; k < kConfigs; ++k) {
         r.n_valid += r.ik.valid[k] ? 1 : 0;
         r.any_real = r.any_real || r.ik.reachable[k];
       }
-      RobotSummary& s = summary[b];
-      if (r.n_valid > 0) {
-        ++s.tasks_reachable;
-        s.configurations += r.n_valid;
-        s.min_per_task = std::min(s.min_per_task, r.n_valid);
-        s.max_per_task = std::max(s.max_per_task, r.n_valid);
-        reached_by.push_back(cell.robots[b].name);
-      }
+      if (r.n_valid == 0) continue;
+      RobotSummary& s = t.summary[b];
+      ++s.tasks_reachable;
+      s.configurations += r.n_valid;
+      s.min_per_task = std::min(s.min_per_task, r.n_valid);
+      s.max_per_task = std::max(s.max_per_task, r.n_valid);
+      reached_by.push_back(cell.robots[b].name);
     }
     if (reached_by.size() == 1 && n_robots > 1)
-      warnings.push_back("task " + std::to_string(cell.tasks[p].id) + " is reachable by robot " +
-                         reached_by.front() + " only");
+      t.warnings.push_back("task " + std::to_string(cell.tasks[p].id) + " is reachable by robot " +
+                           reached_by.front() + " only");
   }
-  for (RobotSummary& s : summary)
+  for (RobotSummary& s : t.summary)
     if (s.tasks_reachable == 0) s.min_per_task = 0;
+  return t;
+}
 
-  if (o.json) {
-    Json robots = Json::array();
-    for (std::size_t b = 0; b < n_robots; ++b) {
-      const Robot& r = cell.robots[b];
-      robots.push_back({{"name", r.name},
-                        {"model", r.model.name},
-                        {"base", pose_json(r.base)},
-                        {"tool", pose_json(r.model.tool)},
-                        {"tasks_reachable", summary[b].tasks_reachable},
-                        {"configurations", summary[b].configurations},
-                        {"min_configurations_per_task", summary[b].min_per_task},
-                        {"max_configurations_per_task", summary[b].max_per_task}});
-    }
-    Json tasks = Json::array();
-    for (std::size_t p = 0; p < n_tasks; ++p) {
-      const Task& t = cell.tasks[p];
-      Json per_robot = Json::array();
-      Json reached_by = Json::array();
-      for (std::size_t b = 0; b < n_robots; ++b) {
-        const Robot& r = cell.robots[b];
-        const Reach& re = reach[p][b];
-        Json configs = Json::array();
-        for (int k = 0; k < kConfigs; ++k) {
-          if (!re.ik.valid[k]) continue;
-          configs.push_back({{"config", k},
-                             {"label", config_label_json(r.model, k)},
-                             {"joints_deg", joints_deg_json(re.ik.joints[k])}});
-        }
-        if (re.n_valid > 0) reached_by.push_back(r.name);
-        per_robot.push_back({{"robot", r.name},
-                             {"in_reach", re.any_real},
-                             {"valid_configs", configs}});
-      }
-      tasks.push_back({{"id", t.id},
-                       {"xyz", vec3_json(t.xyz)},
-                       {"rpy_deg", vec3_json(t.rpy * kRadToDeg)},
-                       {"dwell_s", t.dwell},
-                       {"reachable_by", reached_by},
-                       {"robots", per_robot}});
-    }
-    print_json({{"cell", cell.name},
-                {"source", o.config},
-                {"robots", robots},
-                {"tasks", tasks},
-                {"warnings", warnings}});
-    return;
+Json robots_json(const Cell& cell, const ReachTable& t) {
+  Json robots = Json::array();
+  for (std::size_t b = 0; b < cell.robots.size(); ++b) {
+    const Robot& r = cell.robots[b];
+    robots.push_back({{"name", r.name},
+                      {"model", r.model.name},
+                      {"base", pose_json(r.base)},
+                      {"tool", pose_json(r.model.tool)},
+                      {"tasks_reachable", t.summary[b].tasks_reachable},
+                      {"configurations", t.summary[b].configurations},
+                      {"min_configurations_per_task", t.summary[b].min_per_task},
+                      {"max_configurations_per_task", t.summary[b].max_per_task}});
   }
+  return robots;
+}
 
+Json task_json(const Cell& cell, const ReachTable& t, std::size_t p) {
+  Json per_robot = Json::array(), reached_by = Json::array();
+  for (std::size_t b = 0; b < cell.robots.size(); ++b) {
+    const Robot& r = cell.robots[b];
+    const Reach& re = t.reach[p][b];
+    Json configs = Json::array();
+    for (int k = 0; k < kConfigs; ++k) {
+      if (!re.ik.valid[k]) continue;
+      configs.push_back({{"config", k},
+                         {"label", config_label_json(r.model, k)},
+                         {"joints_deg", joints_deg_json(re.ik.joints[k])}});
+    }
+    if (re.n_valid > 0) reached_by.push_back(r.name);
+    per_robot.push_back({{"robot", r.name}, {"in_reach", re.any_real}, {"valid_configs", configs}});
+  }
+  const Task& task = cell.tasks[p];
+  return {{"id", task.id},
+          {"xyz", vec3_json(task.xyz)},
+          {"rpy_deg", vec3_json(task.rpy * kRadToDeg)},
+          {"dwell_s", task.dwell},
+          {"reachable_by", reached_by},
+          {"robots", per_robot}};
+}
+
+Json inspect_json(const Cell& cell, const ReachTable& t, const std::string& source) {
+  Json tasks = Json::array();
+  for (std::size_t p = 0; p < cell.tasks.size(); ++p) tasks.push_back(task_json(cell, t, p));
+  return {{"cell", cell.name},
+          {"source", source},
+          {"robots", robots_json(cell, t)},
+          {"tasks", tasks},
+          {"warnings", t.warnings}};
+}
+
+/// The valid configurations of task p per robot, one line each.
+void task_text(std::ostream& out, const Cell& cell, const ReachTable& t, std::size_t p,
+               std::size_t name_w) {
+  const Task& task = cell.tasks[p];
+  out << "task " << task.id << "  xyz " << vec_text(task.xyz) << "  rpy_deg "
+      << vec_text(task.rpy * kRadToDeg);
+  if (task.dwell > 0) out << "  dwell " << fmt("%g", task.dwell) << " s";
+  out << '\n';
+  for (std::size_t b = 0; b < cell.robots.size(); ++b) {
+    const Robot& r = cell.robots[b];
+    const Reach& re = t.reach[p][b];
+    if (re.n_valid == 0) {
+      out << "  " << pad(r.name, name_w) << why_unreachable(re) << '\n';
+      continue;
+    }
+    bool first = true;
+    for (int k = 0; k < kConfigs; ++k) {
+      if (!re.ik.valid[k]) continue;
+      out << "  " << pad(first ? r.name : "", name_w) << k << ' ' << pad(config_label(r.model, k), 4);
+      for (double x : re.ik.joints[k]) out << angle_text(x * kRadToDeg);
+      out << '\n';
+      first = false;
+    }
+  }
+}
+
+void summary_text(std::ostream& out, const Cell& cell, const ReachTable& t, std::size_t name_w) {
+  out << "\nsummary\n";
+  out << "  " << pad("robot", name_w) << pad("tasks reached", 16) << pad("configurations", 17)
+      << "per task (min-max)\n";
+  for (std::size_t b = 0; b < cell.robots.size(); ++b) {
+    const RobotSummary& s = t.summary[b];
+    out << "  " << pad(cell.robots[b].name, name_w)
+        << pad(std::to_string(s.tasks_reachable) + "/" + std::to_string(cell.tasks.size()), 16)
+        << pad(std::to_string(s.configurations), 17) << s.min_per_task << '-' << s.max_per_task
+        << '\n';
+  }
+  out << "\nwarnings\n";
+  if (t.warnings.empty()) out << "  none: every task is reachable by every robot\n";
+  for (const std::string& w : t.warnings) out << "  " << w << '\n';
+}
+
+std::string inspect_text(const Cell& cell, const ReachTable& t, const std::string& source) {
   std::size_t name_w = 5;
   for (const Robot& r : cell.robots) name_w = std::max(name_w, r.name.size());
   name_w += 2;
-
   std::ostringstream out;
-  out << "cell \"" << cell.name << "\" (" << o.config << "): " << n_robots << " robots, " << n_tasks
-      << " tasks\n\n";
+  out << "cell \"" << cell.name << "\" (" << source << "): " << cell.robots.size() << " robots, "
+      << cell.tasks.size() << " tasks\n\n";
   out << "robots\n";
   out << "  " << pad("name", name_w) << pad("model", 16) << pad("base xyz (m)", 22)
       << "base rpy (deg)\n";
@@ -170,58 +218,34 @@ void run_inspect(const InspectOptions& o) {
         << pad(vec_text(r.base.translation()), 22)
         << vec_text(rpy_from_rotation(r.base.linear()) * kRadToDeg) << '\n';
   }
-
   out << "\ntasks: valid configurations k per robot, joints q1…q6 in degrees\n";
-  for (std::size_t p = 0; p < n_tasks; ++p) {
-    const Task& t = cell.tasks[p];
-    out << "task " << t.id << "  xyz " << vec_text(t.xyz) << "  rpy_deg "
-        << vec_text(t.rpy * kRadToDeg);
-    if (t.dwell > 0) out << "  dwell " << fmt("%g", t.dwell) << " s";
-    out << '\n';
-    for (std::size_t b = 0; b < n_robots; ++b) {
-      const Robot& r = cell.robots[b];
-      const Reach& re = reach[p][b];
-      if (re.n_valid == 0) {
-        out << "  " << pad(r.name, name_w) << why_unreachable(re) << '\n';
-        continue;
-      }
-      bool first = true;
-      for (int k = 0; k < kConfigs; ++k) {
-        if (!re.ik.valid[k]) continue;
-        out << "  " << pad(first ? r.name : "", name_w) << k << ' '
-            << pad(config_label(r.model, k), 4);
-        for (double x : re.ik.joints[k]) out << angle_text(x * kRadToDeg);
-        out << '\n';
-        first = false;
-      }
-    }
-  }
+  for (std::size_t p = 0; p < cell.tasks.size(); ++p) task_text(out, cell, t, p, name_w);
+  summary_text(out, cell, t, name_w);
+  return out.str();
+}
 
-  out << "\nsummary\n";
-  out << "  " << pad("robot", name_w) << pad("tasks reached", 16) << pad("configurations", 17)
-      << "per task (min-max)\n";
-  for (std::size_t b = 0; b < n_robots; ++b) {
-    const RobotSummary& s = summary[b];
-    out << "  " << pad(cell.robots[b].name, name_w)
-        << pad(std::to_string(s.tasks_reachable) + "/" + std::to_string(n_tasks), 16)
-        << pad(std::to_string(s.configurations), 17) << s.min_per_task << '-' << s.max_per_task
-        << '\n';
+void run_inspect(const InspectOptions& o) {
+  const Cell cell = read_cell(o.config);
+  const ReachTable table = reach_table(cell);
+  if (o.json) {
+    print_json(inspect_json(cell, table, o.config));
+    return;
   }
-  out << "\nwarnings\n";
-  if (warnings.empty()) out << "  none: every task is reachable by every robot\n";
-  for (const std::string& w : warnings) out << "  " << w << '\n';
-  std::cout << out.str() << std::flush;
+  std::cout << inspect_text(cell, table, o.config) << std::flush;
 }
 
 }  // namespace
 
-void register_inspect(CLI::App& app) {
+void register_inspect(CLI::App& app, Outcome& outcome) {
   auto opts = std::make_shared<InspectOptions>();
   CLI::App* sub = app.add_subcommand(
       "inspect", "Per task and robot the valid IK configurations, a reach summary and warnings");
   sub->add_option("config", opts->config, "Cell config (JSON)")->required();
   sub->add_flag("--json", opts->json, "Write JSON instead of a table");
-  sub->callback([opts] { run_inspect(*opts); });
+  sub->callback([opts, &outcome] {
+    run_inspect(*opts);
+    outcome = Outcome::done;
+  });
 }
 
 }  // namespace cellsched::cli

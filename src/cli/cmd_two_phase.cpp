@@ -26,7 +26,7 @@ void run_two_phase(const TwoPhaseOptions& o) {
   if (!o.out.empty()) io::check_output_path(o.out);
   const Problem problem(cell);
   if (problem.n_robots() != 2)
-    throw io::InputError(o.config + ": /robots: the two-phase method needs exactly two robots, got " +
+    throw InputError(o.config + ": /robots: the two-phase method needs exactly two robots, got " +
                          std::to_string(problem.n_robots()));
   const two_phase::Result r = two_phase::solve(problem);
   io::ResultInfo info;
@@ -40,14 +40,17 @@ void run_two_phase(const TwoPhaseOptions& o) {
 
 }  // namespace
 
-void register_two_phase(CLI::App& app) {
+void register_two_phase(CLI::App& app, Outcome& outcome) {
   auto opts = std::make_shared<TwoPhaseOptions>();
   CLI::App* sub = app.add_subcommand(
       "two-phase", "The two-phase baseline: Cartesian split and tours first (exact for N <= 12), "
                    "then the best configurations for those tours; E evaluated with collisions");
   sub->add_option("CONFIG", opts->config, "Cell config (JSON)")->required();
   sub->add_option("--out", opts->out, "Write the result to this file instead of stdout");
-  sub->callback([opts] { run_two_phase(*opts); });
+  sub->callback([opts, &outcome] {
+    run_two_phase(*opts);
+    outcome = Outcome::done;
+  });
 }
 
 }  // namespace cellsched::cli

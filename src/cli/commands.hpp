@@ -1,6 +1,6 @@
 // Subcommands of the cellsched CLI. Each lives in its own cmd_<name>.cpp and adds itself to the
-// application here; main.cpp calls every register_* function and maps errors to exit codes
-// (io::InputError and parse errors → 2, other exceptions → 1).
+// application here; its callback leaves how it ended in an Outcome, which main turns into the exit
+// code (with errors: InputError and parse errors → 2, anything else → 1).
 //
 // A command computes its whole output before printing any of it, so that an error leaves stdout
 // empty.
@@ -12,25 +12,27 @@ class App;
 
 namespace cellsched::cli {
 
+/// How a command that threw nothing ended.
+enum class Outcome {
+  done,         ///< its work is done (exit code 0)
+  interrupted,  ///< stopped by SIGINT/SIGTERM, its best-so-far output written (exit code 130)
+};
+
 /// `fk --model M --joints-deg q1…q6 [--tool-xyz X Y Z]`: flange, TCP and link points.
-void register_fk(CLI::App& app);
+void register_fk(CLI::App& app, Outcome& outcome);
 /// `ik --model M --xyz X Y Z --rpy-deg R P Y [--tool-xyz X Y Z]`: all eight IK solutions.
-void register_ik(CLI::App& app);
+void register_ik(CLI::App& app, Outcome& outcome);
 /// `inspect CONFIG [--json]`: per task and robot the valid configurations, summary and warnings.
-void register_inspect(CLI::App& app);
-
-/// `generate --points N --seed S [--layout facing|side-by-side|mixed] [--out CONFIG]`: a
-/// reproducible random cell config.
-void register_generate(CLI::App& app);
+void register_inspect(CLI::App& app, Outcome& outcome);
+/// `generate --points N --seed S [--layout facing|side-by-side|mixed] [--out CONFIG]`.
+void register_generate(CLI::App& app, Outcome& outcome);
 /// `evaluate CONFIG SCHEDULE.json [--out RESULT.json]`: a schedule checked and re-evaluated.
-void register_evaluate(CLI::App& app);
-/// `exact CONFIG [--out RESULT.json] [--budget S] [--max-memory 8G] [--threads N]`: T* and the
-/// exact optimum under the collision model.
-void register_exact(CLI::App& app);
+void register_evaluate(CLI::App& app, Outcome& outcome);
+/// `exact CONFIG [--out RESULT.json] [--budget S] [--max-memory 8G] [--threads N]`.
+void register_exact(CLI::App& app, Outcome& outcome);
 /// `two-phase CONFIG [--out RESULT.json]`: the paper's two-phase baseline.
-void register_two_phase(CLI::App& app);
-
-/// `solve CONFIG [--out RESULT.json] [search options]`: the paper's GA on the island model.
-void register_solve(CLI::App& app);
+void register_two_phase(CLI::App& app, Outcome& outcome);
+/// `solve CONFIG [--out RESULT.json] [search options]`: the GA on the island model.
+void register_solve(CLI::App& app, Outcome& outcome);
 
 }  // namespace cellsched::cli

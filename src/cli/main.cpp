@@ -1,45 +1,51 @@
-// cellsched command line: subcommands register themselves (commands.hpp); errors map to exit codes
-// 2 (bad input or arguments: message on stderr, nothing on stdout) and 1 (anything else).
+// cellsched command line: subcommands register themselves (commands.hpp); main turns a command's
+// outcome into the exit code, and errors into 2 (bad input or arguments: message on stderr,
+// nothing on stdout) or 1 (anything else: a bug or the environment failing).
 #include <exception>
 #include <iostream>
 
 #include <CLI/CLI.hpp>
 
-#include "cellsched/io/config.hpp"
+#include "cellsched/error.hpp"
 #include "commands.hpp"
 
 namespace {
 
 constexpr int kExitInputError = 2;
 constexpr int kExitInternalError = 1;
+/// 128 + SIGINT, the shell's convention for a run stopped by a signal.
+constexpr int kExitInterrupted = 130;
+
+int exit_code(cellsched::cli::Outcome outcome) {
+  return outcome == cellsched::cli::Outcome::interrupted ? kExitInterrupted : 0;
+}
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"cellsched: time-optimal task scheduling for two robot arms (MODEL.md)", "cellsched"};
+  using namespace cellsched::cli;
+  CLI::App app{"cellsched: time-optimal task scheduling for two robot arms (docs/model.md)",
+               "cellsched"};
   app.set_version_flag("--version", std::string("cellsched ") + CELLSCHED_VERSION);
   app.require_subcommand(1);
 
-  cellsched::cli::register_fk(app);
-  cellsched::cli::register_ik(app);
-  cellsched::cli::register_inspect(app);
-  cellsched::cli::register_generate(app);
-  cellsched::cli::register_evaluate(app);
-  cellsched::cli::register_solve(app);
-  cellsched::cli::register_exact(app);
-  cellsched::cli::register_two_phase(app);
+  Outcome outcome = Outcome::done;
+  for (auto* register_command : {register_fk, register_ik, register_inspect, register_generate,
+                                 register_evaluate, register_solve, register_exact,
+                                 register_two_phase})
+    register_command(app, outcome);
 
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     const int code = app.exit(e);  // help and version: printed on stdout, code 0
     return code == 0 ? 0 : kExitInputError;
-  } catch (const cellsched::io::InputError& e) {
+  } catch (const cellsched::InputError& e) {
     std::cerr << "cellsched: error: " << e.what() << '\n';
     return kExitInputError;
   } catch (const std::exception& e) {
     std::cerr << "cellsched: internal error: " << e.what() << '\n';
     return kExitInternalError;
   }
-  return 0;
+  return exit_code(outcome);
 }

@@ -91,7 +91,7 @@ std::string hash_text(std::string_view bytes) {
 }
 
 void Reader::fail(const std::string& what) const {
-  throw StateError((pointer_.empty() ? std::string("/") : pointer_) + ": " + what);
+  throw InputError(cellsched::at("", pointer_.empty() ? std::string("/") : pointer_), what);
 }
 
 Reader Reader::at(std::string_view key) const {

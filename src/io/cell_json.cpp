@@ -12,7 +12,6 @@ namespace {
 using nlohmann::json;
 
 /// The factor io::parse_cell multiplies degrees by; exact_degrees inverts this very product.
-constexpr double kDegToRad = std::numbers::pi / 180.0;
 /// Most decimal places tried for a short degree value (180° · 10^13 still fits a double's
 /// mantissa).
 constexpr int kMaxDecimalPlaces = 12;
@@ -105,26 +104,6 @@ json task_json(const Task& t) {
           {"dwell_s", t.dwell}};
 }
 
-json search_json(const SearchOptions& s) {
-  json out = {{"seed", s.seed},
-          {"preset", s.preset},
-          {"population", s.population},
-          {"generations", s.generations},
-          {"crossover_rate", s.crossover_rate},
-          {"mutation_rate", s.mutation_rate},
-          {"seeding_fraction", s.seeding_fraction},
-          {"islands", s.islands},
-          {"migration_interval", s.migration_interval},
-          {"migrants", s.migrants},
-          {"topology", s.topology},
-          {"threads", s.threads},
-          {"time_limit_s", s.time_limit_s},
-          {"target", s.target},
-          {"stall_generations", s.stall_generations}};
-  if (!s.island_presets.empty()) out["island_presets"] = s.island_presets;
-  return out;
-}
-
 }  // namespace
 
 double exact_degrees(double rad) noexcept {
@@ -164,8 +143,13 @@ nlohmann::json cell_to_json(const Cell& cell) {
           {"collision",
            {{"enabled", cell.collision.enabled},
             {"penalty", cell.collision.penalty},
-            {"clearance_m", cell.collision.clearance}}},
-          {"search", search_json(cell.search)}};
+            {"clearance_m", cell.collision.clearance}}}};
+}
+
+nlohmann::json config_to_json(const Cell& cell, const ga::SearchSettings& search) {
+  json j = cell_to_json(cell);
+  j["search"] = ga::settings_json(search, ga::SettingsView::config);
+  return j;
 }
 
 }  // namespace cellsched::io

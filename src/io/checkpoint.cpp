@@ -2,7 +2,6 @@
 
 #include "cellsched/ga/state.hpp"
 #include "cellsched/io/cell_json.hpp"
-#include "cellsched/io/config.hpp"
 #include "cellsched/io/files.hpp"
 
 namespace cellsched::io {
@@ -54,7 +53,7 @@ json checkpoint_to_json(const Cell& cell, const json& settings, const std::strin
 
 Checkpoint load_checkpoint(const std::string& path, const Cell& cell, const json& settings) {
   const json doc = read_json_file(path);
-  const auto bad = [&](const std::string& what) { return InputError(path + ": " + what); };
+  const auto bad = [&](const std::string& what) { return InputError(at(path), what); };
   try {
     const state::Reader r(doc);
     if (!doc.is_object()) r.fail("expected a checkpoint object");
@@ -99,8 +98,9 @@ Checkpoint load_checkpoint(const std::string& path, const Cell& cell, const json
     if (!st.json().is_object()) st.fail("expected an object");
     c.state = st.json();
     return c;
-  } catch (const state::StateError& e) {
-    throw bad(e.what());
+  } catch (const InputError& e) {
+    if (!e.where().file.empty()) throw;
+    throw e.in_file(path);
   }
 }
 

@@ -20,7 +20,6 @@
 #include <system_error>
 #include <vector>
 
-#include "cellsched/io/config.hpp"
 
 namespace cellsched::io {
 
@@ -207,7 +206,29 @@ bool write_all(int fd, const std::string& text) {
 
 }  // namespace
 
-nlohmann::json read_json_file(const std::string& path) {
+std::string describe_type(const nlohmann::json& v) {
+  using nlohmann::json;
+  switch (v.type()) {
+    case json::value_t::null: return "null";
+    case json::value_t::boolean: return "a boolean";
+    case json::value_t::string: return "a string";
+    case json::value_t::array: return "an array";
+    case json::value_t::object: return "an object";
+    case json::value_t::number_integer:
+    case json::value_t::number_unsigned:
+    case json::value_t::number_float: return "a number";
+    default: return "an unsupported value";
+  }
+}
+
+std::string number_text(double x) {
+  std::ostringstream s;
+  s.precision(12);
+  s << x;
+  return s.str();
+}
+
+nlohmann::json read_json_file(const std::string& path, const JsonFileLimits& limits) {
   std::error_code ec;
   const fs::file_status st = fs::status(path, ec);
   if (ec || !fs::exists(st))
@@ -217,16 +238,18 @@ nlohmann::json read_json_file(const std::string& path) {
   if (!fs::is_regular_file(st))
     throw InputError(path + ": cannot read the file: not a regular file");
   const std::uintmax_t size = fs::file_size(path, ec);
-  if (!ec && size > kMaxJsonFileBytes)
-    throw InputError(path + ": the file is too large (" + std::to_string(size) +
-                     " bytes, at most " + std::to_string(kMaxJsonFileBytes) + ")");
+  if (!ec && size > limits.max_bytes)
+    throw InputError(path + ": the file is too large" +
+                     (limits.kind.empty() ? std::string() : " for " + std::string(limits.kind)) +
+                     " (" + std::to_string(size) + " bytes, at most " +
+                     std::to_string(limits.max_bytes) + ")");
 
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot read the file: permission denied or unreadable");
   std::ostringstream buffer;
   buffer << in.rdbuf();
   if (in.bad()) throw InputError(path + ": cannot read the file: read error");
-  return parse_json_text(buffer.str(), path);
+  return parse_json_text(buffer.str(), path, limits.array);
 }
 
 nlohmann::json parse_json_text(const std::string& text, const std::string& source,

@@ -10,7 +10,7 @@
 #include <string_view>
 #include <vector>
 
-#include "cellsched/io/config.hpp"
+#include "cellsched/error.hpp"
 #include "cellsched/io/files.hpp"
 
 namespace cellsched::io {
@@ -19,32 +19,10 @@ namespace {
 
 using nlohmann::json;
 
-constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 constexpr std::array<std::string_view, 6> kStatuses = {
     "completed", "time_limit", "target_reached", "stalled", "interrupted", "running"};
 /// Missing tasks named in one message before "…".
 constexpr std::size_t kMaxMissingListed = 10;
-
-std::string num(double x) {
-  std::ostringstream s;
-  s.precision(12);
-  s << x;
-  return s.str();
-}
-
-std::string describe_type(const json& v) {
-  switch (v.type()) {
-    case json::value_t::null: return "null";
-    case json::value_t::boolean: return "a boolean";
-    case json::value_t::string: return "a string";
-    case json::value_t::array: return "an array";
-    case json::value_t::object: return "an object";
-    case json::value_t::number_integer:
-    case json::value_t::number_unsigned:
-    case json::value_t::number_float: return "a number";
-    default: return "an unsupported value";
-  }
-}
 
 std::string quoted(const std::string& name) { return "'" + name + "'"; }
 
@@ -110,7 +88,7 @@ long long integer(const json& v, const Where& w) {
   if (v.is_number_float()) {
     const double x = v.get<double>();
     if (!std::isfinite(x) || x != std::floor(x) || x < lo || x > hi)
-      w.fail("expected an integer, got " + num(x));
+      w.fail("expected an integer, got " + number_text(x));
     return static_cast<long long>(x);
   }
   w.fail("expected an integer, got " + describe_type(v));
@@ -119,7 +97,7 @@ long long integer(const json& v, const Where& w) {
 double number(const json& v, const Where& w) {
   if (!v.is_number()) w.fail("expected a number, got " + describe_type(v));
   const double x = v.get<double>();
-  if (!std::isfinite(x)) w.fail("expected a finite number, got " + num(x));
+  if (!std::isfinite(x)) w.fail("expected a finite number, got " + number_text(x));
   return x;
 }
 
@@ -203,9 +181,9 @@ Visit read_visit(const Problem& problem, int robot, const json& v, const Where& 
       const double given = number(q[j], wq.at(j));
       const double want = expected[j] * kRadToDeg;
       if (!(std::abs(given - want) <= kJointsMatchToleranceDeg))
-        wq.at(j).fail("joint " + std::to_string(j + 1) + " is " + num(given) + " deg but config " +
+        wq.at(j).fail("joint " + std::to_string(j + 1) + " is " + number_text(given) + " deg but config " +
                       std::to_string(k) + " of robot " + quoted(r.name) + " at task " +
-                      std::to_string(id) + " has " + num(want) + " deg");
+                      std::to_string(id) + " has " + number_text(want) + " deg");
     }
   }
   if (v.contains("arrive_s")) number(v["arrive_s"], w.at("arrive_s"));

@@ -14,7 +14,7 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
-#include "cellsched/io/config.hpp"
+#include "cellsched/error.hpp"
 #include "cellsched/solvers/two_phase.hpp"
 #include "cellsched/parallel.hpp"
 
@@ -108,22 +108,22 @@ void check_solvable(const Problem& problem, std::size_t max_memory) {
   const std::string& name = problem.cell().name;
   const std::string where = "exact" + (name.empty() ? std::string() : " (cell \"" + name + "\")");
   if (problem.n_robots() != 2)
-    throw io::InputError(where + ": the solver splits tasks between exactly two robots, the cell has " +
+    throw InputError(where + ": the solver splits tasks between exactly two robots, the cell has " +
                          std::to_string(problem.n_robots()));
   if (problem.n_tasks() > kMaxTasks)
-    throw io::InputError(where + ": " + std::to_string(problem.n_tasks()) +
+    throw InputError(where + ": " + std::to_string(problem.n_tasks()) +
                          " tasks is more than the exact solver handles (at most " +
                          std::to_string(kMaxTasks) + ")");
   for (int b = 0; b < 2; ++b) {
     bool any = false;
     for (int p = 0; p < problem.n_tasks(); ++p) any = any || problem.robot(b).reachable(p);
     if (!any)
-      throw io::InputError(where + ": robot \"" + problem.cell().robots[b].name +
+      throw InputError(where + ": robot \"" + problem.cell().robots[b].name +
                            "\" reaches no task, so every schedule assigns it an unreachable one");
   }
   const std::size_t need = dp_memory_bytes(problem);
   if (need > max_memory)
-    throw io::InputError(where + ": the Held-Karp tables for " + std::to_string(problem.n_tasks()) +
+    throw InputError(where + ": the Held-Karp tables for " + std::to_string(problem.n_tasks()) +
                          " tasks need " + gib(need) + ", more than --max-memory " + gib(max_memory) +
                          " (raise --max-memory or use fewer tasks)");
 }

@@ -12,44 +12,15 @@
 #include <string>
 #include <vector>
 
-#include "cellsched/cell.hpp"
 #include "cellsched/evaluator.hpp"
 #include "cellsched/ga/island.hpp"
+#include "cellsched/ga/settings.hpp"
 #include "cellsched/ga/state.hpp"
 #include "cellsched/ga/stopping.hpp"
 #include "cellsched/ga/topology.hpp"
 
 namespace cellsched::ga {
 
-/// Everything the island model needs besides the problem.
-struct ArchipelagoOptions {
-  std::string preset = "paper";  ///< the operator set: paper or memetic
-  /// Per-island presets, island i running island_presets[i mod size]; empty: `preset` everywhere.
-  std::vector<std::string> island_presets;
-  std::uint64_t seed = 1;
-  GaParameters ga;
-  int islands = 1;
-  int migration_interval = 10;  ///< generations between migrations (one epoch)
-  int migrants = 15;            ///< best distinct members each island sends; also the most it takes
-  Topology topology = Topology::ring;
-  int threads = 0;  ///< task arena size (at most the cores); 0 = all cores
-  StoppingRules stopping;
-};
-
-/// Names of the known presets ("paper", "memetic").
-std::vector<std::string> preset_names();
-/// Options from a config's `search` block, validated: std::invalid_argument "search.FIELD: what"
-/// otherwise.
-ArchipelagoOptions archipelago_options(const SearchOptions& s);
-/// Throws std::invalid_argument "search.FIELD: what" for the first bad field.
-void validate(const ArchipelagoOptions& o);
-/// Sets the parameters a preset fixes to its values: for `paper` (§5) population 150,
-/// 400 generations, crossover rate 0.75, mutation rate 0.004, seeding fraction 0.1; for `memetic`
-/// population 25, 150 generations, crossover rate 1, mutation rate 0.02, seeding fraction 0.1.
-/// Throws std::invalid_argument for an unknown preset.
-void apply_preset(SearchOptions& s);
-/// The preset island i runs.
-IslandPreset island_preset(const ArchipelagoOptions& o, int island);
 /// Threads a request stands for: itself, or all cores for 0.
 int resolve_threads(int requested) noexcept;
 
@@ -113,23 +84,23 @@ struct SearchResult {
 /// K islands of the paper's GA with migration.
 class Archipelago {
  public:
-  /// Validates the options (std::invalid_argument). `seed`, when given, seeds every island's
-  /// initial population (seeding_fraction of it).
-  Archipelago(const BatchEvaluator& evaluator, const ArchipelagoOptions& options,
+  /// `options` must pass ga::validate (std::invalid_argument otherwise: a caller's bug); `seed`,
+  /// when given, seeds every island's initial population (seeding_fraction of it).
+  Archipelago(const BatchEvaluator& evaluator, const SearchSettings& options,
               std::optional<Chromosome> seed = std::nullopt);
 
   /// Continues from a state that RunControl::on_checkpoint received from a run with the same
   /// problem and options (the caller checks that; `threads` may differ): the next run() makes
   /// exactly the draws the interrupted run would have made next, so its result is the one the
   /// uninterrupted run gives, except evaluator and cache counts (the cache starts empty) and wall
-  /// time. Elapsed time is carried over (it counts against time_limit_s). Throws state::StateError
+  /// time. Elapsed time is carried over (it counts against time_limit_s). Throws InputError
   /// "/json/pointer: what" for a state that does not fit these options, changing nothing.
   void restore(const state::Json& j);
 
   /// Runs the search to its first stopping rule (from the restored state, if any).
   SearchResult run(const RunControl& control = {});
 
-  const ArchipelagoOptions& options() const noexcept { return options_; }
+  const SearchSettings& options() const noexcept { return options_; }
   /// Everything that decides the result, exactly: the options except `threads`, and the seed
   /// chromosome (or null). Two runs with equal settings (and problem) give the same result.
   state::Json settings() const;
@@ -146,7 +117,7 @@ class Archipelago {
   };
 
   const BatchEvaluator& evaluator_;
-  ArchipelagoOptions options_;
+  SearchSettings options_;
   std::optional<Chromosome> seed_;
   std::unique_ptr<Restored> restored_;
 };

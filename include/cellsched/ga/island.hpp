@@ -13,23 +13,13 @@
 #include "cellsched/ga/local_search.hpp"
 #include "cellsched/ga/operators.hpp"
 #include "cellsched/ga/random.hpp"
+#include "cellsched/ga/settings.hpp"
 #include "cellsched/ga/state.hpp"
 
 namespace cellsched::ga {
 
-/// The GA's own parameters (the paper's values by default, §5).
-struct GaParameters {
-  int population = 150;           ///< members per island
-  double crossover_rate = 0.75;   ///< probability that a selected pair is crossed
-  double mutation_rate = 0.004;   ///< per gene; seq inverted with 1 − (1 − rate)^N
-  double seeding_fraction = 0.1;  ///< share of the initial population copied from a seed
-};
-
-/// Which search an island runs.
-enum class IslandPreset {
-  paper,    ///< the paper's GA (MODEL.md §6), unchanged
-  memetic,  ///< local search on every child, exact configurations, diversity-aware survivors
-};
+/// The preset an island runs (ga/settings.hpp).
+using IslandPreset = Preset;
 
 /// Fixed settings of the memetic preset (population, rates and budget come from GaParameters).
 struct MemeticSettings {
@@ -130,7 +120,7 @@ class Island {
   /// §9). The evaluation cache is left out: it only saves evaluator calls.
   state::Json save_state() const;
   /// Replaces this island's state by one save_state wrote for the same parameters and problem;
-  /// the cache starts empty. Throws state::StateError naming the JSON pointer of a bad value and
+  /// the cache starts empty. Throws InputError naming the JSON pointer of a bad value and
   /// leaves the island unchanged then.
   void restore_state(const state::Reader& r);
 

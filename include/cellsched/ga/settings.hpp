@@ -50,11 +50,12 @@ struct SearchSettings {
   int threads = 0;  ///< task arena size (at most the cores); 0 = all cores
   StoppingRules stopping;
 
-  /// The preset island i runs.
-  Preset island_preset(int island) const noexcept;
   /// Whether islands exchange migrants at all (K > 1 and a topology other than none).
   bool migrating() const noexcept { return islands > 1 && topology != Topology::none; }
 };
+
+/// The preset island i runs.
+Preset island_preset(const SearchSettings& s, int island) noexcept;
 
 /// Sets the values a preset fixes (population, generations, crossover and mutation rate, seeding
 /// fraction) and the preset itself; every other setting is kept.
@@ -105,6 +106,9 @@ struct SettingError {
 /// `n_tasks` is the cell's N (0: leave the size check out).
 std::optional<SettingError> validate(const SearchSettings& s, int n_tasks = 0);
 
+/// The range check of an integer row for any value (the reader calls it before narrowing to int).
+std::optional<std::string> check_integer(const Setting& row, long long v);
+
 /// The value of a setting as text ("150", "0.75", "ring", "paper,memetic").
 std::string setting_text(const Setting& row, const SearchSettings& s);
 /// Parses command-line text into the field of `row`; the message of what is wrong otherwise.
@@ -116,5 +120,18 @@ std::string setting_range_text(const Setting& row);
 std::string setting_default_text(const Setting& row);
 /// The docs' key table (Markdown) made from the settings table.
 std::string settings_markdown_table();
+
+/// The value of a setting as plain JSON (numbers, names, a list of names).
+state::Json setting_json(const Setting& row, const SearchSettings& s);
+/// Which keys a plain JSON of the settings uses.
+enum class SettingsView {
+  config,  ///< the config's `search` block: every row by key (island_presets only when set)
+  result,  ///< a result's `search` block: every row that decides the result, by result key
+};
+/// The settings as plain JSON in that view.
+state::Json settings_json(const SearchSettings& s, SettingsView view);
+/// The settings that decide the result, exactly (a checkpoint's `settings`, docs/model.md §9):
+/// every row but threads, island_presets spelled out for each island.
+state::Json settings_state(const SearchSettings& s);
 
 }  // namespace cellsched::ga

@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cellsched/error.hpp"
 #include "cellsched/evaluator.hpp"
 #include "cellsched/ga/random.hpp"
 #include "cellsched/schedule.hpp"
@@ -18,11 +19,6 @@ namespace cellsched::ga::state {
 
 using Json = nlohmann::json;
 
-/// A search state that cannot be restored; what() is "/json/pointer: what".
-class StateError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
 
 /// A double as C99 hex-float text ("0x1.8p+1", "-0x0p+0", "inf", "-inf", "nan"): exact.
 Json real(double v);
@@ -40,7 +36,7 @@ std::uint64_t fnv1a64(std::string_view bytes) noexcept;
 /// "fnv1a64:" and 16 hex digits of fnv1a64(bytes).
 std::string hash_text(std::string_view bytes);
 
-/// Read access to a state document that checks every type and range, and throws StateError
+/// Read access to a state document that checks every type and range, and throws InputError
 /// "/pointer: expected …" on the first mismatch. Holds a reference: the document must outlive it.
 class Reader {
  public:

@@ -39,7 +39,7 @@ class GenerationStop {
   std::optional<Status> after_generation(int g, double best) noexcept;
   /// Generation of the last strict improvement of the best objective.
   int last_improvement() const noexcept { return last_improvement_; }
-  /// The rule's progress (not the rules themselves), exactly; restore throws state::StateError.
+  /// The rule's progress (not the rules themselves), exactly; restore throws InputError.
   state::Json save_state() const;
   void restore_state(const state::Reader& r);
 

@@ -10,6 +10,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cellsched/error.hpp"
+
 namespace cellsched::io {
 
 /// `key` escaped as one token of a JSON pointer (RFC 6901: "~" → "~0", "/" → "~1").
@@ -21,10 +23,11 @@ inline constexpr std::uintmax_t kMaxJsonFileBytes = 256u << 20;
 /// recursive walk of a document (copy, comparison, dump) can exhaust the stack.
 inline constexpr std::size_t kMaxJsonDepth = 64;
 
-/// Reads and parses a JSON file. Throws InputError naming the path when it is missing, a
-/// directory, unreadable or too large, on a syntax error ("PATH: line L, column C: …") and on a key
-/// given twice in one object ("PATH: /json/pointer: duplicate key …").
-nlohmann::json read_json_file(const std::string& path);
+/// "a number", "a string", …: the type of a JSON value, for messages.
+std::string describe_type(const nlohmann::json& v);
+/// A number for messages, with up to 12 significant digits.
+std::string number_text(double x);
+
 /// A top-level array whose length is checked while parsing, so that a huge one is refused before
 /// it is held in memory.
 struct TopLevelArrayLimit {
@@ -33,6 +36,18 @@ struct TopLevelArrayLimit {
   std::string_view what;         ///< plural noun for the message, e.g. "tasks"
   std::string_view why = {};     ///< optional reason for the limit, appended to the message
 };
+
+/// What read_json_file accepts besides valid JSON.
+struct JsonFileLimits {
+  std::uintmax_t max_bytes = kMaxJsonFileBytes;     ///< larger files are refused unread
+  std::string_view kind = {};                       ///< "a cell config", named when too large
+  std::optional<TopLevelArrayLimit> array = std::nullopt;  ///< checked while parsing
+};
+
+/// Reads and parses a JSON file. Throws InputError naming the path when it is missing, a
+/// directory, unreadable or too large, on a syntax error ("PATH: line L, column C: …") and on a key
+/// given twice in one object ("PATH: /json/pointer: duplicate key …").
+nlohmann::json read_json_file(const std::string& path, const JsonFileLimits& limits = {});
 
 /// The parsing half of read_json_file: `text` parsed with the same checks and messages, `source`
 /// naming it; with `limit`, also "SOURCE: /KEY: too many WHAT: more than MAX".

@@ -15,7 +15,6 @@ namespace cellsched {
 
 namespace {
 
-constexpr double kDegToRad = std::numbers::pi / 180.0;
 /// Grid of sampled positions: 0.1 mm (positions are integers in these units).
 constexpr double kPositionsPerMetre = 1e4;
 /// Grid of sampled angles: 0.01° (angles are integers in these units).

@@ -8,10 +8,8 @@ namespace cellsched {
 namespace {
 /// Below this squared length a segment is treated as a point.
 constexpr double kDegenerateSq = 1e-24;
-/// Below this value of sin² of the angle between two segments the 2×2 closest-point system is
-/// too ill-conditioned to solve directly (its error grows like 1/sin²); such nearly parallel pairs
-/// take a separate, well-conditioned path.
-constexpr double kNearParallelSin2 = 1e-6;
+/// Below this sin² of the angle between two segments they take the well-conditioned parallel path.
+constexpr double kNearParallelSin2 = 1e-6;  // the 2×2 closest-point system's error grows as 1/sin²
 /// Below this value of cos(pitch) roll and yaw share one axis (gimbal lock); yaw is set to 0.
 constexpr double kGimbalLockCos = 1e-12;
 

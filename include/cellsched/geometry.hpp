@@ -1,9 +1,16 @@
 // Poses, capsules and the segment–segment distance used by the collision model (MODEL.md §1, §3).
 #pragma once
 
+#include <numbers>
+
 #include <Eigen/Geometry>
 
 namespace cellsched {
+
+/// Radians per degree (configs and the command line take degrees; everything inside is radians).
+inline constexpr double kDegToRad = std::numbers::pi / 180.0;
+/// Degrees per radian.
+inline constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 
 using Vec3 = Eigen::Vector3d;
 using Mat3 = Eigen::Matrix3d;
@@ -23,8 +30,7 @@ struct Capsule {
   double radius = 0.0;
 };
 
-/// Closest distance between segments [p0, p1] and [q0, q1]; robust for parallel and zero-length
-/// segments.
+/// Closest distance between segments [p0, p1] and [q0, q1]; robust for parallel and point segments.
 double segment_distance(const Vec3& p0, const Vec3& p1, const Vec3& q0, const Vec3& q1) noexcept;
 
 /// Surface distance between two capsules (negative when they overlap).

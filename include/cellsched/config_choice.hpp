@@ -17,8 +17,7 @@ struct ConfigPlan {
   double cycle_time = 0;     ///< t_β (s), dwell included
 };
 
-/// Least cycle time of robot `robot` over all configuration choices for the closed visiting order
-/// `order` of tasks it reaches (std::invalid_argument for a task it cannot reach). O(m·8·8·8).
+/// Configurations of least t_β for closed `order` (std::invalid_argument: unreachable); O(m·8³).
 ConfigPlan choose_configs(const Problem& problem, int robot, std::span<const int> order);
 
 }  // namespace cellsched

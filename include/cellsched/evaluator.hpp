@@ -18,13 +18,10 @@ struct Evaluation {
   int unreachable = 0;                     ///< n_unreach
 };
 
-/// Largest objective ever reported: E saturates here instead of overflowing to infinity (which a
-/// JSON file cannot hold). exp(ct·k)·T reaches it only for absurd penalty counts (k ≈ 137 at the
-/// paper's ct = 5 and T = 10 s); it leaves room for sums of a million of them (population means).
+/// Largest objective ever reported: E saturates here rather than overflow (MODEL.md §4).
 inline constexpr double kMaxObjective = 1e300;
 
-/// E = exp(ct·penalties)·T (Eq. 7), saturated at kMaxObjective (MODEL.md §4). Exactly T without
-/// penalties; never NaN or infinite for a finite T ≥ 0 and ct ≥ 0.
+/// E = exp(ct·penalties)·T (Eq. 7), saturated at kMaxObjective; exactly T without penalties.
 double penalised_objective(double penalty, int penalties, double cycle_time) noexcept;
 
 class CollisionChecker;
@@ -32,9 +29,9 @@ class CollisionChecker;
 /// Const, thread-safe evaluator over a shared Problem.
 class BatchEvaluator {
  public:
-  /// `check_collisions` false: cycle time and unreachable penalty only. Defaults to the cell's
-  /// collision.enabled.
+  /// Checks collisions when the cell's collision.enabled says so.
   explicit BatchEvaluator(const Problem& problem);
+  /// `check_collisions` false: cycle time and unreachable penalty only.
   BatchEvaluator(const Problem& problem, bool check_collisions);
   ~BatchEvaluator();
   BatchEvaluator(const BatchEvaluator&) = delete;
@@ -43,8 +40,7 @@ class BatchEvaluator {
   /// results[i] = evaluation of chromosomes[i]; the spans have equal length.
   void evaluate(std::span<const Chromosome> chromosomes, std::span<Evaluation> results) const;
   Evaluation evaluate(const Chromosome& c) const;
-  /// Evaluates a decoded schedule (times are recomputed from its visits into a copy). Agrees
-  /// exactly with evaluate(c) for the schedule decode(problem, c).
+  /// Evaluates a schedule, times recomputed from its visits (bit for bit evaluate(c) on decode(c)).
   Evaluation evaluate(const Schedule& s) const;
 
   const Problem& problem() const noexcept { return problem_; }

@@ -17,9 +17,7 @@ constexpr std::size_t move_table_bytes(int n_tasks) noexcept {
   return nodes * nodes * sizeof(double);
 }
 
-/// Most tasks a cell may have. The move-time tables of the two robots take 2·(8N)²·8 bytes, which
-/// is 1 GiB at N = 1024 and grows fourfold per doubling (8.6 GB per robot at N = 4096); configs and
-/// generated cells beyond it are refused before anything is built (MODEL.md §8).
+/// Most tasks a cell may have: the move-time tables take 2·(8N)²·8 bytes, 1 GiB at N = 1024.
 inline constexpr int kMaxTasks = 1024;
 /// Memory the move-time tables of a two-robot cell may take at most.
 inline constexpr std::size_t kMaxMoveTablesBytes = std::size_t{1} << 30;
@@ -49,8 +47,7 @@ struct RobotTables {
 /// The optimisation problem of a cell.
 class Problem {
  public:
-  /// Throws std::length_error for more than kMaxTasks tasks, before allocating any table (the
-  /// config loader refuses such cells with a located message first).
+  /// Throws std::length_error for more than kMaxTasks tasks, before allocating any table.
   explicit Problem(const Cell& cell);
 
   const Cell& cell() const noexcept { return cell_; }

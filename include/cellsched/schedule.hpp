@@ -9,14 +9,13 @@
 
 namespace cellsched {
 
-/// Paper encoding for two robots: a permutation of task indices, one 3-bit gene per sequence
-/// position, and N − 2 split bits; N1 = ones(split) + 1.
+/// Paper encoding for two robots: task permutation, a 3-bit gene per position, N − 2 split bits.
 struct Chromosome {
   std::vector<int> seq;                ///< task indices 0…N−1
   std::vector<std::uint8_t> cfg;       ///< genes 0…7, cfg[i] belongs to seq[i]
   std::vector<std::uint8_t> split;     ///< N − 2 bits (0/1)
 
-  int n1() const noexcept;             ///< tasks of robot 1
+  int n1() const noexcept;             ///< tasks of robot 1: N1 = ones(split) + 1
   bool operator==(const Chromosome&) const = default;
 };
 
@@ -44,8 +43,7 @@ struct Schedule {
 Schedule decode(const Problem& problem, const Chromosome& c);
 /// Recomputes arrival times and cycle times of every tour from its visits.
 void compute_times(const Problem& problem, Schedule& s);
-/// A chromosome that decodes to this schedule (unreachable tasks appended to their robot).
-/// Requires two robots, each with at least one task.
+/// A chromosome that decodes to this two-robot schedule (each with a task; unreachable appended).
 Chromosome encode(const Problem& problem, const Schedule& s);
 
 }  // namespace cellsched

@@ -17,6 +17,7 @@
 #include "cellsched/collision.hpp"
 #include "cellsched/evaluator.hpp"
 #include "cellsched/generate.hpp"
+#include "cellsched/timeline.hpp"
 
 namespace cellsched {
 namespace {

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "cellsched/collision.hpp"
+#include "cellsched/timeline.hpp"
 
 namespace cellsched {
 

@@ -20,6 +20,7 @@
 #include "cellsched/collision.hpp"
 #include "cellsched/evaluator.hpp"
 #include "cellsched/generate.hpp"
+#include "cellsched/timeline.hpp"
 
 /// Heap allocations made by this process (counted by the replaced operator new below).
 std::atomic<long> g_allocations{0};
@@ -115,7 +116,7 @@ Schedule make_schedule(const Problem& problem, const std::vector<std::vector<int
 /// Every SIMD level this CPU can run.
 std::vector<SimdLevel> supported_levels() {
   std::vector<SimdLevel> levels;
-  for (SimdLevel l : {SimdLevel::kBaseline, SimdLevel::kAvx2, SimdLevel::kAvx512})
+  for (SimdLevel l : {SimdLevel::baseline, SimdLevel::avx2, SimdLevel::avx512})
     if (static_cast<int>(l) <= static_cast<int>(best_simd_level())) levels.push_back(l);
   return levels;
 }

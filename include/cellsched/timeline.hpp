@@ -1,0 +1,36 @@
+// Per-robot timelines (MODEL.md §3): each robot's cycle [0, T] as a sequence of intervals (dwells,
+// moves, the final rest), built from its visit nodes and the move-time tables.
+#pragma once
+
+#include <span>
+#include <vector>
+
+#include "cellsched/schedule.hpp"
+
+namespace cellsched {
+
+/// One timeline interval: a dwell or rest at node `from` when from == to, else a move from → to.
+struct TimelineInterval {
+  double start = 0.0;  ///< seconds from the cycle start
+  double end = 0.0;    ///< seconds; end > start (zero-length intervals are left out)
+  int from = 0;        ///< node at `start` (RobotTables numbering: task·8 + config, home = N·8)
+  int to = 0;          ///< node at `end`
+
+  bool is_static() const noexcept { return from == to; }
+  bool operator==(const TimelineInterval&) const = default;
+};
+
+/// A robot's timeline: its positive-length intervals in time order, covering [0, T].
+using Timeline = std::vector<TimelineInterval>;
+
+/// Cycle time t_β of a tour of visit nodes (Eq. 4), bit for bit as compute_times() gives it.
+double tour_cycle_time(const Problem& problem, int robot, std::span<const int> nodes);
+
+/// Appends the closed tour `nodes` and a rest at its first node (or home) until T; returns t_β.
+double append_timeline(const Problem& problem, int robot, std::span<const int> nodes,
+                       double cycle_time, Timeline& out);
+
+/// Timelines of every robot of a schedule (visit nodes from the tours, times recomputed).
+std::vector<Timeline> build_timelines(const Problem& problem, const Schedule& s);
+
+}  // namespace cellsched

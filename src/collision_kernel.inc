@@ -42,11 +42,10 @@ __attribute__((always_inline)) inline V8i gt8(V8 a, V8 b) noexcept {
 #endif
 }
 __attribute__((always_inline)) inline V8i lt8(V8 a, V8 b) noexcept { return gt8(b, a); }
-/// x in every lane. (Below AVX-512, GCC builds a splat that it has to spill with eight scalar
-/// stores; the levels there define CELLSCHED_SPLAT8 as broadcasts into the native parts.)
+/// x in every lane.
 __attribute__((always_inline)) inline V8 splat8(double x) noexcept {
 #ifdef CELLSCHED_SPLAT8
-  return CELLSCHED_SPLAT8(x);
+  return CELLSCHED_SPLAT8(x);  // below AVX-512, broadcasts: GCC's own splat spills eight stores
 #else
   return V8{} + x;
 #endif
@@ -59,13 +58,12 @@ __attribute__((always_inline)) inline V8 select8(V8i m, V8 a, V8 b) noexcept {
   return (V8)(((V8i)a & m) | ((V8i)b & ~m));
 #endif
 }
-/// A mask for select8 from lanes that hold 0 or 1. (Integer comparisons are lowered lane by lane
-/// below AVX-512 too, so masks are made by arithmetic.)
+/// A mask for select8 from lanes that hold 0 or 1.
 __attribute__((always_inline)) inline V8i bit_mask(V8i bits) noexcept {
 #ifdef CELLSCHED_NATIVE_SELECT
   return bits;
 #else
-  return -bits;
+  return -bits;  // by arithmetic: integer comparisons are lowered lane by lane below AVX-512
 #endif
 }
 
@@ -74,9 +72,9 @@ __attribute__((always_inline)) inline V8 clamp01(V8 x) noexcept {
   return min8(max8(x, zero), one);
 }
 
-/// sin and cos of a vector of angles (|x| < 2^30), accurate to 2e-10. Reduction by π/2 in
-/// two parts (Cody–Waite), Taylor polynomials on [−π/4, π/4], quadrant by selects.
+/// sin and cos of a vector of angles (|x| < 2^30), accurate to 2e-10.
 __attribute__((always_inline)) inline void fast_sincos(V8 x, V8& s, V8& c) noexcept {
+  // Reduction by π/2 in two parts (Cody–Waite), Taylor polynomials on [−π/4, π/4], quadrant by selects.
   using V = V8;
   using Vi = V8i;
   constexpr double kTwoOverPi = 0.63661977236758134308;
@@ -104,11 +102,10 @@ __attribute__((always_inline)) inline void fast_sincos(V8 x, V8& s, V8& c) noexc
   c = (V)((Vi)c0 ^ (((q + 1) & 2) << 62));
 }
 
-/// The link segments of two arms at one instant, ready for the gap kernel: B's segments one per
-/// lane (lanes 5…7 hold zero-length copies of P5), A's as per-row scalars.
+/// The link segments of two arms at one instant, ready for the gap kernel.
 struct Segments {
-  V8 qx, qy, qz, ex, ey, ez, e, inv_e;
-  alignas(64) double px[kRowWidth], py[kRowWidth], pz[kRowWidth];
+  V8 qx, qy, qz, ex, ey, ez, e, inv_e;  // B's segments, one a lane (lanes 5…7: zero-length at P5)
+  alignas(64) double px[kRowWidth], py[kRowWidth], pz[kRowWidth];  // A's, one a row
   alignas(64) double dx[kRowWidth], dy[kRowWidth], dz[kRowWidth], aa[kRowWidth], inv_aa[kRowWidth];
 };
 
@@ -130,12 +127,12 @@ __attribute__((always_inline)) inline void prepare_segments(const ArmPoints& A, 
   store8(sg.inv_aa, 1.0 / max8(a, splat8(kDegenerateSq)));
 }
 
-/// Gap (surface distance minus clearance) of the link pairs in row i: lane j for segment i of A and
-/// segment j of B. Closest points of segments after Ericson, Real-Time Collision Detection
-/// §5.1.9, branch-free: s from the lines' closest points (0 when parallel or degenerate), t from s,
-/// then t clamped and s recomputed.
+/// Gaps (surface distance minus clearance) of segment i of A and, lane j, segment j of B.
 __attribute__((always_inline)) inline V8 row_gap(const Segments& sg, const double* reach,
                                                 int i) noexcept {
+  // Closest points of segments after Ericson, Real-Time Collision Detection §5.1.9, branch-free:
+  // s from the lines' closest points (0 when parallel or degenerate), t from s, then t clamped and
+  // s recomputed.
   const V8 px = splat8(sg.px[i]), py = splat8(sg.py[i]), pz = splat8(sg.pz[i]);
   const V8 dx1 = splat8(sg.dx[i]), dy1 = splat8(sg.dy[i]), dz1 = splat8(sg.dz[i]);
   const V8 a = splat8(sg.aa[i]), inv_a = splat8(sg.inv_aa[i]);
@@ -168,8 +165,7 @@ __attribute__((always_inline)) inline void link_gaps(const ArmPoints& A, const A
   }
 }
 
-/// Contact between two arms with static poses: some link pair closer than the clearance plus
-/// kContactTolerance (the threshold the moving case uses).
+/// Contact of two arms with static poses: some link-pair gap below kContactTolerance (as in motion).
 bool static_pair_contact(const ArmPoints& A, const ArmPoints& B, const double* reach) noexcept {
   alignas(64) double gap[kLanes];
   link_gaps(A, B, reach, kAllRows, gap);
@@ -187,9 +183,7 @@ void pair_distances(const ArmPoints& A, const ArmPoints& B, double* out) noexcep
     for (int j = 0; j < kLinks; ++j) out[i * kLinks + j] = gap[lane(i, j)];
 }
 
-/// Link points P2…P5 of an arm from the sines and cosines of its paper angles θ (the function
-/// kinematics' link_points computes, in the world frame); P0 and P1, which never move, are left
-/// as they are in `out`.
+/// World link points P2…P5 (as link_points) from sin and cos of the paper angles; P0, P1 stay.
 __attribute__((always_inline)) inline void place(const ArmModel& arm, const double* s,
                                                 const double* c, ArmPoints& out) noexcept {
   const double s23 = s[1] * c[2] + c[1] * s[2];
@@ -242,13 +236,12 @@ __attribute__((always_inline)) inline V8 angles_at(const ArmMotion& m, double t)
   return load8(m.theta0) + u * load8(m.dtheta);
 }
 
-/// Link points of the moving arms at the K instants t[k], into pa[k] and pb[k] (whose fixed
-/// points are already set). All the arms' angle vectors go through sin/cos side by side so that
-/// their polynomial chains overlap.
+/// Link points of the moving arms at instants t[k] into pa[k], pb[k] (fixed points already set).
 template <int K>
 __attribute__((always_inline)) inline void motions_at(const ArmMotion& A, const ArmMotion& B,
                                                      const double* t, ArmPoints* pa,
                                                      ArmPoints* pb) noexcept {
+  // All the arms' angle vectors go through sin/cos side by side so that their chains overlap.
   alignas(64) double s[2 * K][8], c[2 * K][8];
   if (A.moving && B.moving) {
     V8 x[2 * K], sv[2 * K], cv[2 * K];
@@ -281,29 +274,26 @@ void points_at(const ArmMotion& m, double t, ArmPoints& out) noexcept {
   place(*m.arm, s, c, out);
 }
 
-/// Row gaps of a sample, as window_step reads them: computed from the segments of an instant, or
-/// stored earlier.
+/// Row gaps of a sample for window_step, computed from the segments of an instant.
 struct SampledGaps {
   const Segments* sg;
   const double* reach;
   __attribute__((always_inline)) V8 operator()(int i) const noexcept { return row_gap(*sg, reach, i); }
 };
+/// Row gaps of a sample for window_step, stored earlier.
 struct StoredGaps {
   const double* gap;
   __attribute__((always_inline)) V8 operator()(int i) const noexcept { return load8(gap + lane(i, 0)); }
 };
 
-/// What one sample tells about its window: contact at the sample, the smallest certified radius
-/// of the window's lanes, and the lanes still uncertified left and right of the sample.
+/// What one sample tells about its window.
 struct WindowStep {
-  bool contact;
-  double r_min;
-  std::uint64_t left, right;
+  bool contact;               ///< contact at the sample
+  double r_min;               ///< smallest certified radius of the window's lanes
+  std::uint64_t left, right;  ///< lanes still uncertified left and right of the sample
 };
 
-/// One sample at time t of window w: per active row, the gaps (from `row`), the certified radius
-/// (g − slack)/V of each lane, the contact test, and the lanes whose radius does not reach the
-/// window's ends.
+/// One sample at t of window w: per active row the gaps, radii (g − slack)/V, contact, uncovered lanes.
 template <class RowGap>
 __attribute__((always_inline)) inline WindowStep window_step(const Window& w, double t, double slack,
                                                             std::uint32_t rows, const double* inv_speed,
@@ -328,14 +318,121 @@ __attribute__((always_inline)) inline WindowStep window_step(const Window& w, do
   return {contact != 0, r_min, left, right};
 }
 
-/// Pushes the parts of w that the sample at t leaves uncertified: right first, so that the left
-/// part is taken next.
+/// Pushes the parts of w that the sample at t leaves uncertified, right first (left is taken next).
 __attribute__((always_inline)) inline void push_children(const Window& w, double t,
                                                         const WindowStep& step, Window* stack,
                                                         int& top) noexcept {
   const double left_end = min2(t - step.r_min, w.b), right_start = max2(t + step.r_min, w.a);
   if (right_start < w.b && step.right) stack[top++] = {right_start, w.b, step.right};
   if (left_end > w.a && step.left) stack[top++] = {w.a, left_end, step.left};
+}
+
+/// Arm B's per-link speed bounds as a row of lanes (lanes j ≥ 5 repeat link 0).
+__attribute__((always_inline)) inline V8 row_speeds(const ArmMotion& B) noexcept {
+  alignas(64) double vb_lanes[kRowWidth];
+  for (int j = 0; j < kRowWidth; ++j) vb_lanes[j] = B.speed[j < kLinks ? j : 0];
+  return load8(vb_lanes);
+}
+
+/// Broad phase (one arm standing still): the lanes that may touch in [lo, hi]; fills all of `gap`.
+__attribute__((always_inline)) inline std::uint64_t broad_phase_lanes(const ArmMotion& A,
+                                                                     const ArmMotion& B,
+                                                                     const double* reach, double lo,
+                                                                     double hi, double slack, V8 vb,
+                                                                     double* gap) noexcept {
+  const double ha = max2(A.ref_time - lo, hi - A.ref_time);
+  const double hb = max2(B.ref_time - lo, hi - B.ref_time);
+  // One arm stands still, so the reference positions are those of a real instant: lane (i, j)
+  // cannot touch in [lo, hi] when its gap there exceeds V_A,i·h_A + V_B,j·h_B. (With both arms
+  // moving, the reference instants differ and such a test, grown by V·τ/2, hardly ever
+  // dismisses a lane in cells where the robots share a workspace; the first sample does better.)
+  link_gaps(A.ref, B.ref, reach, kAllRows, gap);
+  std::uint64_t active = 0;
+  for (int i = 0; i < kLinks; ++i) {
+    const V8 bound = load8(gap + lane(i, 0)) - splat8(slack) - splat8(A.speed[i] * ha) - vb * hb;
+    active |= static_cast<std::uint64_t>(CELLSCHED_MASK8(lt8(bound, V8{})) & 0x1Fu) << (i * kRowWidth);
+  }
+  return active;
+}
+
+/// 1 / (V_A,i + V_B,j) per lane, 1e300 where neither link moves.
+__attribute__((always_inline)) inline void inverse_speeds(const ArmMotion& A, V8 vb,
+                                                         double* inv_speed) noexcept {
+  for (int i = 0; i < kLinks; ++i) {
+    const V8 v = splat8(A.speed[i]) + vb;
+    const V8i moving = gt8(v, V8{});
+    store8(inv_speed + lane(i, 0), select8(moving, 1.0 / select8(moving, v, splat8(1.0)), splat8(1e300)));
+  }
+}
+
+/// The broad phase's gaps as the first sample of the window on the stack (one arm moving).
+__attribute__((always_inline)) inline bool first_sample(const ArmMotion& A, const ArmMotion& B,
+                                                       const double* gap, const double* inv_speed,
+                                                       double slack, Window* stack,
+                                                       int& top) noexcept {
+  // The gaps are those of a real instant: the moving arm's reference time, maybe outside [lo, hi].
+  const Window w = stack[--top];
+  const double t = A.moving ? A.ref_time : B.ref_time;
+  const WindowStep step = window_step(w, t, slack, active_rows(w.active), inv_speed,
+                                      StoredGaps{gap});
+  if (step.contact && t >= w.a && t <= w.b) {
+    CELLSCHED_STAT(contact++);
+    return true;
+  }
+  if (!(t >= w.a && t <= w.b) && !(step.r_min > 0.0)) {
+    stack[top++] = w;  // a reference instant outside the window that certifies nothing
+  } else {
+    push_children(w, t, step, stack, top);
+  }
+  return false;
+}
+
+/// Samples the two windows on top of the stack side by side (their chains overlap); true: contact.
+__attribute__((always_inline)) inline bool sample_two(const ArmMotion& A, const ArmMotion& B,
+                                                     const double* reach, const double* inv_speed,
+                                                     ArmPoints* pa, ArmPoints* pb, Window* stack,
+                                                     int& top) noexcept {
+  const Window w1 = stack[--top];  // the earlier window
+  const Window w2 = stack[--top];
+  CELLSCHED_STAT(samples += 2);
+  const double t[2] = {0.5 * (w1.a + w1.b), 0.5 * (w2.a + w2.b)};
+  motions_at<2>(A, B, t, pa, pb);
+  Segments sg1, sg2;
+  prepare_segments(pa[0], pb[0], sg1);
+  prepare_segments(pa[1], pb[1], sg2);
+  const std::uint32_t rows1 = active_rows(w1.active), rows2 = active_rows(w2.active);
+  const WindowStep s1 = window_step(w1, t[0], kDistanceSlack, rows1, inv_speed,
+                                    SampledGaps{&sg1, reach});
+  const WindowStep s2 = window_step(w2, t[1], kDistanceSlack, rows2, inv_speed,
+                                    SampledGaps{&sg2, reach});
+  if (s1.contact || s2.contact) {
+    CELLSCHED_STAT(contact++);
+    return true;
+  }
+  push_children(w2, t[1], s2, stack, top);  // the later window's children below
+  push_children(w1, t[0], s1, stack, top);
+  return false;
+}
+
+/// Samples the window on top of the stack at its midpoint; true: contact.
+__attribute__((always_inline)) inline bool sample_one(const ArmMotion& A, const ArmMotion& B,
+                                                     const double* reach, const double* inv_speed,
+                                                     ArmPoints* pa, ArmPoints* pb, Window* stack,
+                                                     int& top) noexcept {
+  const Window w = stack[--top];
+  CELLSCHED_STAT(samples++);
+  const double t = 0.5 * (w.a + w.b);
+  motions_at<1>(A, B, &t, pa, pb);
+  Segments sg;
+  prepare_segments(pa[0], pb[0], sg);
+  const WindowStep step = window_step(w, t, kDistanceSlack, active_rows(w.active), inv_speed,
+                                      SampledGaps{&sg, reach});
+  if (step.contact) {
+    CELLSCHED_STAT(contact++);
+    return true;
+  }
+  push_children(w, t, step, stack, top);
+  return false;
 }
 
 /// Is there contact between the two arms somewhere in [lo, hi]? (Broad then narrow phase.)
@@ -345,98 +442,31 @@ bool motions_in_contact(const ArmMotion& A, const ArmMotion& B, const double* re
   // `gap` before they are read, so neither array needs clearing.
   alignas(64) double gap[kLanes];
   alignas(64) double inv_speed[kLanes];
-  const double ha = max2(A.ref_time - lo, hi - A.ref_time);
-  const double hb = max2(B.ref_time - lo, hi - B.ref_time);
   const double slack = kDistanceSlack + A.ref_error + B.ref_error;
-
-  alignas(64) double vb_lanes[kRowWidth];
-  for (int j = 0; j < kRowWidth; ++j) vb_lanes[j] = B.speed[j < kLinks ? j : 0];
-  const V8 vb = load8(vb_lanes);
+  const V8 vb = row_speeds(B);
   CELLSCHED_STAT(pairs++);
-  std::uint64_t active = kValidLanes;
-  if (!(A.moving && B.moving)) {
-    // One arm stands still, so the reference positions are those of a real instant: lane (i, j)
-    // cannot touch in [lo, hi] when its gap there exceeds V_A,i·h_A + V_B,j·h_B. (With both arms
-    // moving, the reference instants differ and such a test, grown by V·τ/2, hardly ever
-    // dismisses a lane in cells where the robots share a workspace; the first sample does better.)
-    link_gaps(A.ref, B.ref, reach, kAllRows, gap);
-    active = 0;
-    for (int i = 0; i < kLinks; ++i) {
-      const V8 bound = load8(gap + lane(i, 0)) - splat8(slack) - splat8(A.speed[i] * ha) - vb * hb;
-      active |= static_cast<std::uint64_t>(CELLSCHED_MASK8(lt8(bound, V8{})) & 0x1Fu) << (i * kRowWidth);
-    }
-  }
+  const std::uint64_t active =
+      A.moving && B.moving ? kValidLanes : broad_phase_lanes(A, B, reach, lo, hi, slack, vb, gap);
   if (!active) {
     CELLSCHED_STAT(broad_out++);
     return false;
   }
-  for (int i = 0; i < kLinks; ++i) {
-    const V8 v = splat8(A.speed[i]) + vb;
-    const V8i moving = gt8(v, V8{});
-    store8(inv_speed + lane(i, 0), select8(moving, 1.0 / select8(moving, v, splat8(1.0)), splat8(1e300)));
-  }
+  inverse_speeds(A, vb, inv_speed);
   CELLSCHED_STAT(narrow++);
-
   // Narrow phase: conservative advancement around window midpoints, depth first, two windows at a
   // time where the stack holds two (their samples are independent, so their dependency chains
   // overlap; the answer, whether some sample finds contact inside its window, does not depend on
-  // the order). When only one arm moves, the broad phase's gaps are those of a real instant (its
-  // reference time, which may lie outside [lo, hi]) and serve as the first sample.
+  // the order).
   Window stack[kMaxWindows];
   int top = 0;
   stack[top++] = {lo, hi, active};
   ArmPoints pa[2] = {A.ref, A.ref}, pb[2] = {B.ref, B.ref};
-  if (A.moving != B.moving) {
-    const Window w = stack[--top];
-    const double t = A.moving ? A.ref_time : B.ref_time;
-    const WindowStep step = window_step(w, t, slack, active_rows(w.active), inv_speed,
-                                        StoredGaps{gap});
-    if (step.contact && t >= w.a && t <= w.b) {
-      CELLSCHED_STAT(contact++);
-      return true;
-    }
-    if (!(t >= w.a && t <= w.b) && !(step.r_min > 0.0)) {
-      stack[top++] = w;  // a reference instant outside the window that certifies nothing
-    } else {
-      push_children(w, t, step, stack, top);
-    }
-  }
+  if (A.moving != B.moving && first_sample(A, B, gap, inv_speed, slack, stack, top)) return true;
   while (top > 0) {
-    if (top >= 2 && top <= kBatchedDepth) {
-      const Window w1 = stack[--top];  // the earlier window
-      const Window w2 = stack[--top];
-      CELLSCHED_STAT(samples += 2);
-      const double t[2] = {0.5 * (w1.a + w1.b), 0.5 * (w2.a + w2.b)};
-      motions_at<2>(A, B, t, pa, pb);
-      Segments sg1, sg2;
-      prepare_segments(pa[0], pb[0], sg1);
-      prepare_segments(pa[1], pb[1], sg2);
-      const std::uint32_t rows1 = active_rows(w1.active), rows2 = active_rows(w2.active);
-      const WindowStep s1 = window_step(w1, t[0], kDistanceSlack, rows1, inv_speed,
-                                        SampledGaps{&sg1, reach});
-      const WindowStep s2 = window_step(w2, t[1], kDistanceSlack, rows2, inv_speed,
-                                        SampledGaps{&sg2, reach});
-      if (s1.contact || s2.contact) {
-        CELLSCHED_STAT(contact++);
-        return true;
-      }
-      push_children(w2, t[1], s2, stack, top);  // the later window's children below
-      push_children(w1, t[0], s1, stack, top);
-    } else {
-      const Window w = stack[--top];
-      CELLSCHED_STAT(samples++);
-      const double t = 0.5 * (w.a + w.b);
-      motions_at<1>(A, B, &t, pa, pb);
-      Segments sg;
-      prepare_segments(pa[0], pb[0], sg);
-      const WindowStep step = window_step(w, t, kDistanceSlack, active_rows(w.active), inv_speed,
-                                          SampledGaps{&sg, reach});
-      if (step.contact) {
-        CELLSCHED_STAT(contact++);
-        return true;
-      }
-      push_children(w, t, step, stack, top);
-    }
+    const bool contact = top >= 2 && top <= kBatchedDepth
+                             ? sample_two(A, B, reach, inv_speed, pa, pb, stack, top)
+                             : sample_one(A, B, reach, inv_speed, pa, pb, stack, top);
+    if (contact) return true;
     if (top > kMaxWindows - 4) return true;  // unreachable (see kMaxWindows); stay conservative
   }
   return false;

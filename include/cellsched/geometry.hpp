@@ -7,7 +7,9 @@
 
 namespace cellsched {
 
+/// Radians per degree (configs and the command line take degrees; everything inside is radians).
 inline constexpr double kDegToRad = std::numbers::pi / 180.0;
+/// Degrees per radian.
 inline constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 
 using Vec3 = Eigen::Vector3d;
@@ -28,8 +30,7 @@ struct Capsule {
   double radius = 0.0;
 };
 
-/// Closest distance between segments [p0, p1] and [q0, q1]; robust for parallel and zero-length
-/// segments.
+/// Closest distance between segments [p0, p1] and [q0, q1]; robust for parallel and point segments.
 double segment_distance(const Vec3& p0, const Vec3& p1, const Vec3& q0, const Vec3& q1) noexcept;
 
 /// Surface distance between two capsules (negative when they overlap).

@@ -9,7 +9,7 @@
 #include <random>
 #include <stdexcept>
 
-#include "cellsched/io/config.hpp"
+#include "cellsched/error.hpp"
 
 namespace cellsched {
 
@@ -43,15 +43,19 @@ struct Layout {
 };
 
 // Boxes chosen so that most samples are reachable by both robots (see tests/test_generate.cpp).
+// Tools point down within kGenerateMaxTiltDeg, yaw random; collision and search options default.
 constexpr std::array<Layout, 3> kLayouts = {{
+    // Two PUMA 560s 1.2 m apart facing each other, tasks in their shared workspace.
     {"facing",
      {{{"left", "puma560", {0.0, 0.0, 0.0}, 0.0}, {"right", "puma560", {1.2, 0.0, 0.0}, 180.0}}},
      {3500, -5000, 2000},
      {8500, 5000, 7000}},
+    // Two PUMA 560s 1.0 m apart along y, both facing +x, tasks in front of them.
     {"side-by-side",
      {{{"left", "puma560", {0.0, 0.5, 0.0}, 0.0}, {"right", "puma560", {0.0, -0.5, 0.0}, 0.0}}},
      {3000, -3000, 2000},
      {6500, 3000, 7000}},
+    // An ABB IRB 2400 and a KUKA KR 6 R700 facing each other over a shared workspace.
     {"mixed",
      {{{"irb2400", "abb_irb2400", {0.0, 0.0, 0.0}, 0.0},
        {"kr6", "kuka_kr6_r700", {1.4, 0.0, 0.0}, 180.0}}},
@@ -112,7 +116,7 @@ const Layout& find_layout(const std::string& name) {
     if (name == l.name) return l;
   std::string known;
   for (const Layout& l : kLayouts) known += std::string(known.empty() ? "" : ", ") + l.name;
-  throw io::InputError("generate: unknown layout \"" + name + "\" (known: " + known + ")");
+  throw InputError("generate: unknown layout \"" + name + "\" (known: " + known + ")");
 }
 
 }  // namespace
@@ -126,9 +130,9 @@ std::vector<std::string> generate_layouts() {
 
 Cell generate_cell(int n_points, std::uint64_t seed, const std::string& layout_name) {
   if (n_points < kGenerateMinPoints || n_points > kGenerateMaxPoints)
-    throw io::InputError("generate: the number of points must be in [" +
-                         std::to_string(kGenerateMinPoints) + ", " +
-                         std::to_string(kGenerateMaxPoints) + "], got " + std::to_string(n_points));
+    throw InputError("generate: the number of points must be in [" +
+                     std::to_string(kGenerateMinPoints) + ", " + std::to_string(kGenerateMaxPoints) +
+                     "], got " + std::to_string(n_points));
   const Layout& layout = find_layout(layout_name);
 
   Cell cell;

@@ -25,9 +25,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cellsched/error.hpp"
 #include "cellsched/evaluator.hpp"
 #include "cellsched/generate.hpp"
-#include "cellsched/io/config.hpp"
 #include "cellsched/problem.hpp"
 #include "cellsched/solvers/exact.hpp"
 
@@ -479,12 +479,12 @@ TEST(Limits, MemoryEstimateCoversTheTablesAndRefusesBeforeAllocating) {
   try {
     exact::check_solvable(problem, estimate - 1);
     FAIL() << "expected an InputError";
-  } catch (const io::InputError& e) {
+  } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("--max-memory"), std::string::npos) << e.what();
   }
   exact::Options o;
   o.max_memory = 1024;
-  EXPECT_THROW(exact::solve(problem, o), io::InputError);
+  EXPECT_THROW(exact::solve(problem, o), InputError);
   EXPECT_NO_THROW(exact::check_solvable(problem, estimate));
 }
 
@@ -495,11 +495,11 @@ TEST(Limits, EstimateGrowsWithNAndLargeCellsAreRefused) {
   EXPECT_LT(n16, std::size_t{64} << 20);
   const Problem big(facing(24, 93));
   EXPECT_GT(exact::dp_memory_bytes(big), std::size_t{1} << 30);
-  EXPECT_THROW(exact::check_solvable(big, std::size_t{1} << 30), io::InputError);
+  EXPECT_THROW(exact::check_solvable(big, std::size_t{1} << 30), InputError);
   try {
     exact::check_solvable(Problem(facing(25, 94)), std::size_t{1} << 50);
     FAIL() << "expected an InputError";
-  } catch (const io::InputError& e) {
+  } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("at most 24"), std::string::npos) << e.what();
   }
 }

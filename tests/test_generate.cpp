@@ -8,8 +8,8 @@
 #include <set>
 #include <string>
 
+#include "cellsched/error.hpp"
 #include "cellsched/generate.hpp"
-#include "cellsched/io/config.hpp"
 
 namespace cellsched {
 namespace {
@@ -170,7 +170,7 @@ TEST(Generate, BadArgumentsAreInputErrors) {
   const auto message = [](auto&& f) {
     try {
       f();
-    } catch (const io::InputError& e) {
+    } catch (const InputError& e) {
       return std::string(e.what());
     }
     return std::string("no InputError");

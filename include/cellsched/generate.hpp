@@ -14,8 +14,9 @@
 
 namespace cellsched {
 
-/// Fewest and most task points generate_cell accepts.
+/// Fewest task points generate_cell accepts.
 inline constexpr int kGenerateMinPoints = 2;
+/// Most task points generate_cell accepts.
 inline constexpr int kGenerateMaxPoints = kMaxTasks;
 /// Largest angle between a generated tool axis and straight down (degrees).
 inline constexpr double kGenerateMaxTiltDeg = 30.0;
@@ -23,13 +24,7 @@ inline constexpr double kGenerateMaxTiltDeg = 30.0;
 /// Layout names generate_cell accepts: "facing", "side-by-side", "mixed".
 std::vector<std::string> generate_layouts();
 
-/// A cell of two robots and `n_points` tasks, each reachable by both robots in at least one valid
-/// configuration (rejection sampling with ik()). Layouts:
-/// `facing`: two PUMA 560s 1.2 m apart facing each other, tasks in their shared workspace;
-/// `side-by-side`: two PUMA 560s 1.0 m apart along y, both facing +x, tasks in front of them;
-/// `mixed`: an ABB IRB 2400 and a KUKA KR 6 R700 facing each other over a shared workspace.
-/// Tools point down within kGenerateMaxTiltDeg; yaw is random. Collision and search options are
-/// the defaults. Throws io::InputError for n_points outside [2, kMaxTasks] or an unknown layout.
+/// A cell of two robots and `n_points` tasks both reach; InputError for a bad count or layout.
 Cell generate_cell(int n_points, std::uint64_t seed, const std::string& layout);
 
 }  // namespace cellsched

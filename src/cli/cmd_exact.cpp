@@ -9,6 +9,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "cellsched/error.hpp"
 #include "cellsched/io/files.hpp"
 #include "cellsched/io/result.hpp"
 #include "cellsched/problem.hpp"
@@ -77,12 +78,16 @@ void run_exact(const ExactOptions& o) {
   const Problem problem(cell);
   try {
     exact::check_solvable(problem, opts.max_memory);  // before any table is allocated
-  } catch (const io::InputError& e) {
+  } catch (const cellsched::InputError& e) {
     throw io::InputError(o.config + ": " + e.what());
   }
 
-  const exact::Result r =
-      o.relaxed_only ? exact::relaxed_optimum(problem, opts) : exact::solve(problem, opts);
+  exact::Result r;
+  try {  // until io::InputError is cellsched::InputError
+    r = o.relaxed_only ? exact::relaxed_optimum(problem, opts) : exact::solve(problem, opts);
+  } catch (const cellsched::InputError& e) {
+    throw io::InputError(e.what());
+  }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
   io::ResultInfo info;

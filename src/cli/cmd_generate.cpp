@@ -6,6 +6,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "cellsched/error.hpp"
 #include "cellsched/generate.hpp"
 #include "cellsched/io/cell_json.hpp"
 #include "cellsched/io/config.hpp"
@@ -37,7 +38,13 @@ std::uint64_t parse_seed(const std::string& text) {
 void run_generate(const GenerateOptions& o) {
   const std::uint64_t seed = parse_seed(o.seed);
   if (!o.out.empty()) io::check_output_path(o.out);
-  const nlohmann::json config = io::cell_to_json(generate_cell(o.points, seed, o.layout));
+  Cell cell;
+  try {  // until io::InputError is cellsched::InputError
+    cell = generate_cell(o.points, seed, o.layout);
+  } catch (const cellsched::InputError& e) {
+    throw io::InputError(e.what());
+  }
+  const nlohmann::json config = io::cell_to_json(cell);
   emit_json(config, o.out);
 }
 

@@ -170,6 +170,162 @@ void require_two_robots(const Problem& problem) {
     throw std::invalid_argument("two-phase: the method splits tasks between exactly two robots");
 }
 
+// ---- Phase 1 by Held–Karp ------------------------------------------------------------------
+
+/// Number of tasks of a task set that robot b cannot reach.
+int count_unreachable_in_set(const Problem& problem, int b, std::uint32_t set) {
+  int u = 0;
+  for (int p = 0; p < problem.n_tasks(); ++p) u += (set >> p & 1) && !problem.robot(b).reachable(p) ? 1 : 0;
+  return u;
+}
+
+/// g[S·n + j]: the shortest Euclidean path from min(S) through the task set S ending at j.
+class PathTable {
+ public:
+  PathTable(const std::vector<double>& d, int n)
+      : d_(d), n_(n), g_(static_cast<std::size_t>(std::size_t{1} << n) * n, kInf) {
+    const std::uint32_t full = (std::uint32_t{1} << n) - 1;
+    for (int s = 0; s < n; ++s) g_[(std::size_t{1} << s) * n + s] = 0.0;
+    for (std::uint32_t set = 1; set <= full; ++set) {
+      if (std::popcount(set) < 2) continue;
+      const int s = std::countr_zero(set);
+      for (int j = s + 1; j < n; ++j) {
+        if (!(set >> j & 1)) continue;
+        const std::uint32_t prev = set & ~(std::uint32_t{1} << j);
+        double best = kInf;
+        for (int i = s; i < n; ++i)
+          if (prev >> i & 1) best = std::min(best, g(prev, i) + d_[i * n + j]);
+        g_[std::size_t{set} * n + j] = best;
+      }
+    }
+  }
+
+  /// The shortest closed tour over the set (0 for fewer than two tasks).
+  double length(std::uint32_t set) const {
+    if (std::popcount(set) < 2) return 0.0;
+    const int s = std::countr_zero(set);
+    double best = kInf;
+    for (int j = s + 1; j < n_; ++j)
+      if (set >> j & 1) best = std::min(best, g(set, j) + d_[j * n_ + s]);
+    return best;
+  }
+
+  /// One shortest closed tour over the set, from min(S) (the first least at every step).
+  std::vector<int> tour(std::uint32_t set) const {
+    std::vector<int> order;
+    const int s = std::countr_zero(set);
+    if (std::popcount(set) < 2) return std::vector<int>{s};
+    const double total = length(set);
+    int j = -1;
+    for (int k = s + 1; k < n_ && j < 0; ++k)
+      if ((set >> k & 1) && g(set, k) + d_[k * n_ + s] == total) j = k;
+    while (set != (std::uint32_t{1} << s)) {
+      order.push_back(j);
+      const std::uint32_t prev = set & ~(std::uint32_t{1} << j);
+      const double here = g(set, j);
+      int i = -1;
+      for (int k = s; k < n_ && i < 0; ++k)
+        if ((prev >> k & 1) && g(prev, k) + d_[k * n_ + j] == here) i = k;
+      set = prev;
+      j = i;
+    }
+    order.push_back(s);
+    std::reverse(order.begin(), order.end());
+    return order;
+  }
+
+ private:
+  double g(std::uint32_t set, int j) const { return g_[std::size_t{set} * n_ + j]; }
+
+  const std::vector<double>& d_;
+  int n_;
+  std::vector<double> g_;
+};
+
+// ---- Phase 1 heuristic ---------------------------------------------------------------------
+
+/// The tasks sorted along the base-to-base axis (in the floor plane); every cut is one start.
+std::vector<int> tasks_along_bases(const Problem& problem) {
+  const Vec3 b0 = problem.cell().robots[0].base.translation();
+  const Vec3 b1 = problem.cell().robots[1].base.translation();
+  Vec3 axis = b1 - b0;
+  axis.z() = 0;
+  if (axis.norm() < 1e-9) axis = Vec3::UnitX();
+  axis.normalize();
+  std::vector<int> along(problem.n_tasks());
+  std::iota(along.begin(), along.end(), 0);
+  std::stable_sort(along.begin(), along.end(), [&](int p, int q) {
+    return (problem.cell().tasks[p].xyz - b0).dot(axis) < (problem.cell().tasks[q].xyz - b0).dot(axis);
+  });
+  return along;
+}
+
+/// The first `cut` tasks along the axis to robot 0, the rest to robot 1; a task the assigned robot
+/// cannot reach goes to the other one where that keeps both busy.
+std::array<std::vector<int>, 2> split_at(const Problem& problem, const std::vector<int>& along,
+                                         int cut) {
+  std::array<std::vector<int>, 2> sets;
+  for (int i = 0; i < problem.n_tasks(); ++i) sets[i < cut ? 0 : 1].push_back(along[i]);
+  for (int b = 0; b < 2; ++b) {
+    for (std::size_t i = 0; i < sets[b].size();) {
+      const int p = sets[b][i];
+      if (!problem.robot(b).reachable(p) && problem.robot(1 - b).reachable(p) && sets[b].size() > 1) {
+        sets[1 - b].push_back(p);
+        sets[b].erase(sets[b].begin() + static_cast<std::ptrdiff_t>(i));
+      } else {
+        ++i;
+      }
+    }
+  }
+  return sets;
+}
+
+/// Takes the changed tours as the plan when they rank better; returns whether they did.
+bool take_if_better(const Problem& problem, const std::vector<double>& d, int n,
+                    const std::array<std::vector<int>, 2>& tours, CartesianPlan& plan, SplitKey& key) {
+  CartesianPlan cand = make_plan(d, n, tours, false);
+  const SplitKey cand_key = split_key(problem, cand);
+  if (!better(cand_key, key)) return false;
+  plan = std::move(cand);
+  key = cand_key;
+  return true;
+}
+
+/// The first relocation of one task to the other robot that ranks better, taken.
+bool relocate_one(const Problem& problem, const std::vector<double>& d, int n, CartesianPlan& plan,
+                  SplitKey& key) {
+  for (int from = 0; from < 2; ++from) {
+    const int to = 1 - from;
+    if (plan.tours[from].size() < 2) continue;
+    for (std::size_t i = 0; i < plan.tours[from].size(); ++i) {
+      std::array<std::vector<int>, 2> tours = plan.tours;
+      const int p = tours[from][i];
+      tours[from].erase(tours[from].begin() + static_cast<std::ptrdiff_t>(i));
+      insert_cheapest(d, n, tours[to], p);
+      improve(d, n, tours[from]);
+      improve(d, n, tours[to]);
+      if (take_if_better(problem, d, n, tours, plan, key)) return true;
+    }
+  }
+  return false;
+}
+
+/// The first swap of a task of robot 0 with one of robot 1 that ranks better, taken.
+bool swap_two(const Problem& problem, const std::vector<double>& d, int n, CartesianPlan& plan,
+              SplitKey& key) {
+  for (std::size_t i = 0; i < plan.tours[0].size(); ++i) {
+    for (std::size_t j = 0; j < plan.tours[1].size(); ++j) {
+      std::array<std::vector<int>, 2> tours = plan.tours;
+      std::swap(tours[0][i], tours[1][j]);
+      improve(d, n, tours[0]);
+      improve(d, n, tours[1]);
+      if (take_if_better(problem, d, n, tours, plan, key)) return true;
+    }
+  }
+  return false;
+}
+
+
 }  // namespace
 
 double tour_length(const Problem& problem, std::span<const int> order) {
@@ -182,153 +338,37 @@ CartesianPlan plan_cartesian_exact(const Problem& problem) {
   if (n > kHeldKarpMaxTasks)
     throw std::invalid_argument("two-phase: exact phase 1 supports at most 16 tasks");
   const std::vector<double> d = distance_table(problem);
+  const PathTable paths(d, n);
   const std::uint32_t full = (std::uint32_t{1} << n) - 1;
-
-  // g[S·n + j]: shortest path from min(S) through S ending at j.
-  std::vector<double> g(static_cast<std::size_t>(full + 1) * n, kInf);
-  for (int s = 0; s < n; ++s) g[(std::size_t{1} << s) * n + s] = 0.0;
-  for (std::uint32_t set = 1; set <= full; ++set) {
-    if (std::popcount(set) < 2) continue;
-    const int s = std::countr_zero(set);
-    for (int j = s + 1; j < n; ++j) {
-      if (!(set >> j & 1)) continue;
-      const std::uint32_t prev = set & ~(std::uint32_t{1} << j);
-      double best = kInf;
-      for (int i = s; i < n; ++i)
-        if (prev >> i & 1) best = std::min(best, g[std::size_t{prev} * n + i] + d[i * n + j]);
-      g[std::size_t{set} * n + j] = best;
-    }
-  }
-  auto length = [&](std::uint32_t set) {
-    if (std::popcount(set) < 2) return 0.0;
-    const int s = std::countr_zero(set);
-    double best = kInf;
-    for (int j = s + 1; j < n; ++j)
-      if (set >> j & 1) best = std::min(best, g[std::size_t{set} * n + j] + d[j * n + s]);
-    return best;
-  };
-  auto unreachable = [&](std::uint32_t set, int b) {
-    int u = 0;
-    for (int p = 0; p < n; ++p) u += (set >> p & 1) && !problem.robot(b).reachable(p) ? 1 : 0;
-    return u;
-  };
-
   std::uint32_t best_set = 0;
   SplitKey best_key{std::numeric_limits<int>::max(), kInf, kInf};
   for (std::uint32_t s0 = 1; s0 < full; ++s0) {
     const std::uint32_t s1 = full ^ s0;
-    const double l0 = length(s0), l1 = length(s1);
-    const SplitKey key{unreachable(s0, 0) + unreachable(s1, 1), std::max(l0, l1), l0 + l1};
+    const double l0 = paths.length(s0), l1 = paths.length(s1);
+    const int unreachable =
+        count_unreachable_in_set(problem, 0, s0) + count_unreachable_in_set(problem, 1, s1);
+    const SplitKey key{unreachable, std::max(l0, l1), l0 + l1};
     if (better(key, best_key)) {
       best_key = key;
       best_set = s0;
     }
   }
-
-  auto reconstruct = [&](std::uint32_t set) {
-    std::vector<int> order;
-    const int s = std::countr_zero(set);
-    if (std::popcount(set) < 2) return std::vector<int>{s};
-    const double total = length(set);
-    int j = -1;
-    for (int k = s + 1; k < n && j < 0; ++k)
-      if ((set >> k & 1) && g[std::size_t{set} * n + k] + d[k * n + s] == total) j = k;
-    while (set != (std::uint32_t{1} << s)) {
-      order.push_back(j);
-      const std::uint32_t prev = set & ~(std::uint32_t{1} << j);
-      const double here = g[std::size_t{set} * n + j];
-      int i = -1;
-      for (int k = s; k < n && i < 0; ++k)
-        if ((prev >> k & 1) && g[std::size_t{prev} * n + k] + d[k * n + j] == here) i = k;
-      set = prev;
-      j = i;
-    }
-    order.push_back(s);
-    std::reverse(order.begin(), order.end());
-    return order;
-  };
-  return make_plan(d, n, {reconstruct(best_set), reconstruct(full ^ best_set)}, true);
+  return make_plan(d, n, {paths.tour(best_set), paths.tour(full ^ best_set)}, true);
 }
 
 CartesianPlan plan_cartesian_heuristic(const Problem& problem) {
   require_two_robots(problem);
   const int n = problem.n_tasks();
   const std::vector<double> d = distance_table(problem);
-  const Vec3 b0 = problem.cell().robots[0].base.translation();
-  const Vec3 b1 = problem.cell().robots[1].base.translation();
-  Vec3 axis = b1 - b0;
-  axis.z() = 0;
-  if (axis.norm() < 1e-9) axis = Vec3::UnitX();
-  axis.normalize();
-
-  // Tasks sorted along the base-to-base axis; every cut of that order is one start.
-  std::vector<int> along(n);
-  std::iota(along.begin(), along.end(), 0);
-  std::stable_sort(along.begin(), along.end(), [&](int p, int q) {
-    return (problem.cell().tasks[p].xyz - b0).dot(axis) < (problem.cell().tasks[q].xyz - b0).dot(axis);
-  });
-
-  auto plan_of = [&](const std::array<std::vector<int>, 2>& sets) {
-    return make_plan(d, n, {build_tour(d, n, sets[0]), build_tour(d, n, sets[1])}, false);
-  };
-
+  const std::vector<int> along = tasks_along_bases(problem);
   CartesianPlan best;
   SplitKey best_key{std::numeric_limits<int>::max(), kInf, kInf};
   for (int cut = 1; cut < n; ++cut) {
-    std::array<std::vector<int>, 2> sets;
-    for (int i = 0; i < n; ++i) sets[i < cut ? 0 : 1].push_back(along[i]);
-    // A task the assigned robot cannot reach goes to the other one where that keeps both busy.
-    for (int b = 0; b < 2; ++b) {
-      for (std::size_t i = 0; i < sets[b].size();) {
-        const int p = sets[b][i];
-        if (!problem.robot(b).reachable(p) && problem.robot(1 - b).reachable(p) && sets[b].size() > 1) {
-          sets[1 - b].push_back(p);
-          sets[b].erase(sets[b].begin() + static_cast<std::ptrdiff_t>(i));
-        } else {
-          ++i;
-        }
-      }
-    }
-    CartesianPlan plan = plan_of(sets);
+    const std::array<std::vector<int>, 2> sets = split_at(problem, along, cut);
+    CartesianPlan plan = make_plan(d, n, {build_tour(d, n, sets[0]), build_tour(d, n, sets[1])}, false);
     SplitKey key = split_key(problem, plan);
     // Split moves: relocate one task, or swap two, while the ranking improves.
-    bool changed = true;
-    while (changed) {
-      changed = false;
-      for (int from = 0; from < 2 && !changed; ++from) {
-        const int to = 1 - from;
-        if (plan.tours[from].size() < 2) continue;
-        for (std::size_t i = 0; i < plan.tours[from].size() && !changed; ++i) {
-          std::array<std::vector<int>, 2> tours = plan.tours;
-          const int p = tours[from][i];
-          tours[from].erase(tours[from].begin() + static_cast<std::ptrdiff_t>(i));
-          insert_cheapest(d, n, tours[to], p);
-          improve(d, n, tours[from]);
-          improve(d, n, tours[to]);
-          CartesianPlan cand = make_plan(d, n, tours, false);
-          const SplitKey cand_key = split_key(problem, cand);
-          if (better(cand_key, key)) {
-            plan = std::move(cand);
-            key = cand_key;
-            changed = true;
-          }
-        }
-      }
-      for (std::size_t i = 0; i < plan.tours[0].size() && !changed; ++i) {
-        for (std::size_t j = 0; j < plan.tours[1].size() && !changed; ++j) {
-          std::array<std::vector<int>, 2> tours = plan.tours;
-          std::swap(tours[0][i], tours[1][j]);
-          improve(d, n, tours[0]);
-          improve(d, n, tours[1]);
-          CartesianPlan cand = make_plan(d, n, tours, false);
-          const SplitKey cand_key = split_key(problem, cand);
-          if (better(cand_key, key)) {
-            plan = std::move(cand);
-            key = cand_key;
-            changed = true;
-          }
-        }
-      }
+    while (relocate_one(problem, d, n, plan, key) || swap_two(problem, d, n, plan, key)) {
     }
     if (better(key, best_key)) {
       best = std::move(plan);

@@ -28,9 +28,7 @@ double tour_move_time(const RobotTables& t, std::span<const int> nodes) noexcept
 
 /// Change of Σ τ when nodes[i…j] (0 ≤ i < j < m) are reversed in the closed tour. O(1).
 double two_opt_delta(const RobotTables& t, std::span<const int> nodes, int i, int j) noexcept;
-/// Change of Σ τ when the segment nodes[i…i+len−1] (i + len ≤ m, len < m − 1) is cut out and put
-/// back, reversed when `reversed`, between r_q and r_{q+1} of the remaining tour
-/// r = nodes[i+len], nodes[i+len+1], … (cyclic), 0 ≤ q < m − len − 1. O(1).
+/// Change of Σ τ when nodes[i…i+len−1] moves (reversed if asked) between r_q and r_{q+1}. O(1).
 double or_opt_delta(const RobotTables& t, std::span<const int> nodes, int i, int len, int q,
                     bool reversed) noexcept;
 /// Applies that or-opt move; returns the new tour.
@@ -63,11 +61,7 @@ class LocalSearch {
   /// The evaluator must check collisions as the result will be judged (normally the cell's).
   explicit LocalSearch(const BatchEvaluator& evaluator);
 
-  /// Improves `c` in place to a local optimum and returns its evaluation: unreachable tasks are
-  /// first handed to the other robot where it reaches them (keeping one task per robot), each
-  /// tour gets its best configurations, then moves are taken until none improves or
-  /// `max_checks` full evaluations have been spent. The result is never worse than the decoded
-  /// input with optimal configurations.
+  /// Improves `c` in place (at most `max_checks` evaluations) and returns its evaluation.
   Evaluation improve(Chromosome& c, int max_checks, LocalSearchStats* stats = nullptr);
 
   /// Best configurations for both tours of s (times recomputed).
@@ -83,7 +77,32 @@ class LocalSearch {
     int i = 0, j = 0, len = 0;
   };
 
+  /// The current schedule's robot times and its (T, t_1 + t_2).
+  struct Times {
+    double robot[2];
+    double max, sum;
+  };
+
+  /// Screens every move of s and leaves the improving ones in candidates_, best first.
   void screen(const Schedule& s, const Evaluation& e);
+  /// Counts a screened move; keeps it when its (T, t_1 + t_2) beats `now`.
+  void offer(double t0, double t1, const Candidate& c, const Times& now);
+  /// 2-opt and or-opt within robot b's tour.
+  void screen_within(int b, Times now);
+  /// Relocations of a visit of robot a to the other robot.
+  void screen_relocations(const Schedule& s, int a, Times now);
+  /// Swaps of a visit of robot 0 with one of robot 1.
+  void screen_swaps(const Schedule& s, Times now);
+  /// Collision repairs (rotations, reversals, one visit's configuration) into candidates_.
+  void screen_repairs(const Evaluation& e);
+  /// Orders candidates_ by (T, t_1 + t_2), stably.
+  void sort_candidates();
+  /// Evaluates candidates_ in order and takes the first that `accept(new, current)` allows.
+  template <class Accept>
+  bool take_first(Schedule& s, Evaluation& e, int max_checks, LocalSearchStats& st,
+                  const Accept& accept);
+  /// Best configurations for the tours of s after a move, taken when they gain and add nothing.
+  void reoptimise_configs(Schedule& s, Evaluation& e, int max_checks, LocalSearchStats& st);
   Schedule apply(const Schedule& s, const Candidate& c) const;
   Evaluation evaluate(const Schedule& s) const;
 

@@ -1,10 +1,5 @@
-// Reference solvers of MODEL.md §7: the relaxed optimum T* (collisions ignored) by Held–Karp
-// dynamic programming, and the exact optimum under the collision model by enumerating schedules in
-// increasing cycle time from T* upward.
-//
-// Relaxed problem: a robot may only take tasks it can reach (assigning it an unreachable task costs
-// e^ct and is never part of T*). The exact search enumerates these "reachable" schedules; schedules
-// that assign an unreachable task are covered by the bound E ≥ e^ct·T_drop (see Result).
+// Reference solvers of MODEL.md §7: the relaxed optimum T* (collisions ignored) by Held–Karp, and
+// the exact optimum under the collision model by enumerating schedules in increasing cycle time.
 #pragma once
 
 #include <cstddef>
@@ -12,6 +7,7 @@
 #include <functional>
 #include <limits>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "cellsched/evaluator.hpp"
@@ -24,8 +20,7 @@ namespace cellsched::exact {
 inline constexpr int kMaxTasks = 24;
 /// Default --max-memory: 8 GiB.
 inline constexpr std::size_t kDefaultMaxMemory = std::size_t{8} << 30;
-/// Relative slack applied to single-precision DP values used as lower bounds (float round-off of
-/// sums of ≤ 24 terms is below 3·10⁻⁶).
+/// Relative slack on single-precision DP values used as lower bounds (round-off is below 3·10⁻⁶).
 inline constexpr double kBoundSlack = 1e-5;
 
 /// Counts collisions of a complete schedule. Must be thread-safe (called from several threads).
@@ -36,26 +31,17 @@ struct Options {
   double budget_s = 60.0;                      ///< wall-time budget (s), tables included; 0 = none
   std::size_t max_memory = kDefaultMaxMemory;  ///< DP tables + search state (bytes)
   int threads = 0;                             ///< 0 = all cores
-  /// Collision counter; empty = the cell's BatchEvaluator (honours collision.enabled).
-  CollisionCount collisions;
-  /// Schedules found elsewhere (e.g. by the GA), kept when no better one is found; a
-  /// collision-free one lets the search stop as soon as it reaches that cycle time. Incomplete
-  /// ones (a task missing or twice, an invalid configuration) are ignored.
-  std::vector<Schedule> incumbents;
+  CollisionCount collisions;                   ///< empty = the cell's BatchEvaluator
+  std::vector<Schedule> incumbents;            ///< known schedules (e.g. the GA's); incomplete ones ignored
   bool use_two_phase_incumbent = true;         ///< add the two-phase schedule to the incumbents
 };
 
 /// Bytes the Held–Karp tables of both robots need for this problem (computed before allocating).
 std::size_t dp_memory_bytes(const Problem& problem) noexcept;
-/// Throws io::InputError when the problem is outside what exact can solve: not two robots, more
-/// than kMaxTasks tasks, or dp_memory_bytes above `max_memory`. Allocates nothing.
+/// Throws InputError unless two robots, at most kMaxTasks tasks and tables within `max_memory`.
 void check_solvable(const Problem& problem, std::size_t max_memory);
 
-/// Held–Karp tables of one robot: D[S][j][l][c] = least move time of a path that starts at task
-/// min(S) in configuration c, visits every task of S once and ends at task j in configuration l
-/// (single precision), and f(S), the least closed-tour cycle time over S (dwell included).
-/// Only tasks the robot can reach and their valid configurations take part, so a set S with start
-/// s holds Σ_{j ∈ S∖s} |V(j)| · |V(s)| values; sets are global task masks.
+/// Held–Karp tables of one robot, reachable tasks only: path times D[S][j][l][c], tour times f(S).
 class HeldKarp {
  public:
   /// Computes the tables; `threads` 0 = all cores. Call check_solvable first.
@@ -64,8 +50,7 @@ class HeldKarp {
   int robot() const noexcept { return robot_; }
   /// Mask of the tasks this robot can reach.
   std::uint32_t reachable_mask() const noexcept { return reachable_; }
-  /// f_β(S) (s): least cycle time of a closed tour over S with free configurations; 0 for the
-  /// empty set; +inf when S holds an unreachable task. Single-precision accurate.
+  /// f_β(S) (s): least closed-tour cycle time over S (0: empty S; +inf: an unreachable task in S).
   double tour_time(std::uint32_t set) const noexcept;
   /// D[S][j][l][c] (s, moves only); +inf where no such path exists. Requires j ∈ S, j ≠ min(S).
   float path_time(std::uint32_t set, int last_task, int last_config, int start_config) const noexcept;
@@ -77,8 +62,31 @@ class HeldKarp {
   std::size_t memory_bytes() const noexcept;
 
  private:
+  /// Local indices, valid nodes (configurations) and dwell times of the reachable tasks.
+  void index_tasks(const Problem& problem);
+  /// τ between every two valid nodes (single precision).
+  void fill_move_times(const RobotTables& t);
+  /// Offsets of every D[S], and D and f unset.
+  void allocate_tables();
+  /// D by the recurrence, sets in increasing size (inside the caller's task arena).
+  void run_recurrence();
+  /// f(S) for every local set from D (inside the caller's task arena).
+  void fill_tour_times();
+  /// f(S) of one local set.
+  double tour_local(std::uint32_t local_set) const noexcept;
+  /// The first start configuration with the least closed time over a local set; −1 when none.
+  int least_start_config(std::uint32_t local_set) const noexcept;
+  /// The last node (local task, valid node) of an optimal closed tour starting in `lane`.
+  std::pair<int, int> closing_node(std::uint32_t local_set, int lane) const noexcept;
+  /// The optimal path back from (j, v_j) to the start, its visits appended last to first.
+  void trace_back(std::uint32_t local_set, int lane, int j, int v_j,
+                  std::vector<Visit>& reversed) const;
   std::uint32_t to_local(std::uint32_t set) const noexcept;
   int n_configs(int local_task) const noexcept { return first_node_[local_task + 1] - first_node_[local_task]; }
+  /// τ between two valid nodes.
+  float move_time(int from, int to) const noexcept {
+    return tau_[static_cast<std::size_t>(from) * first_node_.back() + to];
+  }
   /// Index of D[S][j][·][·] in path_: the valid nodes of S∖{min S} before j, times the lanes.
   std::size_t block(std::uint32_t local_set, int local_last) const noexcept;
   /// closed_time for a local set.
@@ -115,11 +123,8 @@ struct Result {
   Evaluation evaluation;         ///< its E, T, n_coll, n_unreach
   Schedule relaxed_schedule;     ///< a schedule attaining T* (collisions ignored)
   double relaxed_optimum = 0;    ///< T* (s)
-  /// Every schedule that assigns only reachable tasks and has T below this collides (s);
-  /// +inf when all of them were checked and all collide.
-  double lower_bound = 0;
-  /// Proven lower bound on E over all schedules (unreachable assignments included).
-  double objective_lower_bound = 0;
+  double lower_bound = 0;        ///< every reachable schedule with T below this collides (s)
+  double objective_lower_bound = 0;  ///< proven lower bound on E over all schedules
   bool certified = false;        ///< the written schedule is proven optimal in E
   StopReason stop = StopReason::Optimal;
   std::uint64_t schedules_checked = 0;   ///< complete schedules whose collisions were counted

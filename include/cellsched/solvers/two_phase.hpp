@@ -1,8 +1,9 @@
 // The two-phase method, the paper's Table 1 baseline (MODEL.md §7). Phase 1, task scheduling in
 // Cartesian space: split and order the tasks to minimise the longer of the two robots' closed
 // Euclidean tour lengths between task positions, ignoring kinematics and collisions (a robot only
-// takes tasks it can reach where any split allows it). Phase 2, path planning: for the fixed tours choose the configurations
-// that minimise each robot's cycle time. E is evaluated with collisions at the end.
+// takes tasks it can reach where any split allows it). Phase 2, path planning: for the fixed
+// tours choose the configurations that minimise each robot's cycle time. E is evaluated with
+// collisions at the end.
 #pragma once
 
 #include <algorithm>
@@ -20,8 +21,7 @@ namespace cellsched::two_phase {
 /// Phase 1 is exact (Held–Karp over Euclidean distances) up to this many tasks, heuristic beyond.
 inline constexpr int kExactMaxTasks = 12;
 
-/// Phase 1 result: per robot a closed visiting order of task indices, starting at its lowest task
-/// and, for three or more tasks, running in the direction whose second task is the lower.
+/// Phase 1 result: per robot a closed visiting order from its lowest task (canonical direction).
 struct CartesianPlan {
   std::array<std::vector<int>, 2> tours;   ///< task indices in visiting order
   std::array<double, 2> length{};          ///< closed Euclidean tour lengths (m)
@@ -35,10 +35,7 @@ using cellsched::choose_configs;
 
 /// Closed Euclidean tour length through the task positions in this order (0 for one task).
 double tour_length(const Problem& problem, std::span<const int> order);
-/// Phase 1: exact for N ≤ kExactMaxTasks, otherwise insertion + 2-opt with split moves.
-/// Requires two robots. Splits are ranked by (tasks assigned to a robot that cannot reach them,
-/// longer tour, total length), so a robot gets an unreachable task only when no split avoids it;
-/// each robot gets at least one task.
+/// Phase 1 (two robots): exact for N ≤ kExactMaxTasks, else insertion + 2-opt with split moves.
 CartesianPlan plan_cartesian(const Problem& problem);
 /// Phase 1 by Held–Karp over all splits (N ≤ 16; exponential).
 CartesianPlan plan_cartesian_exact(const Problem& problem);
@@ -46,8 +43,7 @@ CartesianPlan plan_cartesian_exact(const Problem& problem);
 CartesianPlan plan_cartesian_heuristic(const Problem& problem);
 /// The two-phase schedule (times filled in).
 Schedule schedule(const Problem& problem);
-/// Phase 2 for a given phase-1 plan: configurations chosen per robot; tasks a robot cannot reach
-/// become its unreachable tasks.
+/// Phase 2 for a phase-1 plan; tasks a robot cannot reach become its unreachable tasks.
 Schedule schedule(const Problem& problem, const CartesianPlan& plan);
 
 /// What two_phase::solve yields.

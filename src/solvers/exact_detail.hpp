@@ -1,0 +1,63 @@
+// Private to src/solvers/exact*.cpp: what the Held–Karp tables (exact_tables.cpp), the
+// enumeration (exact_search.cpp) and the entry points (exact.cpp) share.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <limits>
+
+#include "cellsched/solvers/exact.hpp"
+
+namespace cellsched::exact::detail {
+
+inline constexpr double kInf = std::numeric_limits<double>::infinity();
+inline constexpr float kInfF = std::numeric_limits<float>::infinity();
+/// Relative tolerance when comparing objectives that went through different summation orders.
+inline constexpr double kObjectiveTolerance = 1e-12;
+
+using Clock = std::chrono::steady_clock;
+
+inline double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+constexpr std::uint32_t bit(int i) noexcept { return std::uint32_t{1} << i; }
+
+/// A single-precision value turned into a lower bound on the exact one.
+constexpr double lower(double v) noexcept { return v * (1.0 - kBoundSlack); }
+
+/// E of a schedule with `collisions` collisions: its unreachable tasks count as collisions too.
+double objective(double penalty, const Schedule& s, int collisions);
+
+/// The least-E schedule known so far.
+struct Incumbent {
+  Schedule schedule;
+  double objective = kInf;  ///< E; +inf: none yet
+  int collisions = 0;
+};
+
+/// How a search ended, besides the counters it wrote into the Result.
+struct SearchEnd {
+  Incumbent best;
+  double lower_bound = 0.0;      ///< every unchecked reachable schedule has T at least this (s)
+  double penalised_bound = kInf; ///< e^ct·T_drop: E of every schedule with an unreachable task
+};
+
+/// What a search works with: the problem, both robots' tables, the run's clock and limits.
+struct SearchInput {
+  const Problem& problem;
+  const HeldKarp& hk0;
+  const HeldKarp& hk1;
+  Clock::time_point t0;          ///< start of the run (the budget counts from here)
+  double budget_s;               ///< 0 = none
+  std::size_t memory_limit;      ///< bytes of search state allowed besides the tables
+  int threads;
+};
+
+/// The relaxed search: the splits in increasing bound until the first pair of tours (T*).
+SearchEnd search_relaxed(const SearchInput& in, Result& result);
+/// The exact search: pairs in increasing T, collisions counted, from the incumbent `best` on.
+SearchEnd search_exact(const SearchInput& in, const CollisionCount& collisions, Incumbent best,
+                       Result& result);
+
+}  // namespace cellsched::exact::detail

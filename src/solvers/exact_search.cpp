@@ -1,0 +1,372 @@
+// The enumeration of MODEL.md §7: task splits opened in increasing relaxed bound, each split's tour
+// pairs in increasing T (exact_tours.hpp), merged best-first. The relaxed search stops at the first
+// pair (T*); the exact one counts collisions until no unchecked pair can beat the best schedule.
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <utility>
+#include <vector>
+
+#include <tbb/task_arena.h>
+
+#include "cellsched/parallel.hpp"
+#include "exact_detail.hpp"
+#include "exact_tours.hpp"
+
+namespace cellsched::exact::detail {
+
+namespace {
+
+/// Pairs whose collisions are counted in one parallel batch.
+constexpr std::size_t kPairBatch = 256;
+
+Schedule make_schedule(const Problem& problem, const std::uint8_t* tour0, int m0,
+                       const std::uint8_t* tour1, int m1) {
+  Schedule s;
+  s.tours.resize(2);
+  for (int i = 0; i < m0; ++i) s.tours[0].visits.push_back({tour0[i] / kConfigs, tour0[i] % kConfigs, 0.0});
+  for (int i = 0; i < m1; ++i) s.tours[1].visits.push_back({tour1[i] / kConfigs, tour1[i] % kConfigs, 0.0});
+  compute_times(problem, s);
+  return s;
+}
+
+int count_unreachable(const Schedule& s) {
+  int u = 0;
+  for (const RobotTour& t : s.tours) u += static_cast<int>(t.unreachable_tasks.size());
+  return u;
+}
+
+/// Whether a schedule has been checked yet; the first one checked attains T*.
+bool have_relaxed(const Result& result) noexcept { return result.schedules_checked > 0; }
+
+/// Counts a checked schedule: the first attains T*, one of lower E becomes the best.
+void check(double penalty, const Schedule& s, int collisions, Incumbent& best, Result& result) {
+  if (!have_relaxed(result)) {
+    result.relaxed_schedule = s;
+    result.relaxed_optimum = s.cycle_time();
+  }
+  ++result.schedules_checked;
+  const double e = objective(penalty, s, collisions);
+  if (e < best.objective * (1 - kObjectiveTolerance)) {
+    best.objective = e;
+    best.schedule = s;
+    best.collisions = collisions;
+  }
+}
+
+struct Split {
+  double bound;
+  std::uint32_t set0;
+};
+
+/// The splits with a finite bound max(f_0(S), f_1(S̄)), in increasing bound, and T_drop.
+struct SplitOrder {
+  std::vector<Split> splits;
+  double t_drop = kInf;  ///< bound on T of schedules that give a robot a task it cannot reach
+};
+
+SplitOrder order_splits(const HeldKarp& hk0, const HeldKarp& hk1, std::uint32_t full) {
+  SplitOrder order;
+  // T_drop is finite only when some task is reachable by one robot only.
+  const bool all_shared = (hk0.reachable_mask() & hk1.reachable_mask()) == full;
+  for (std::uint32_t s0 = 1; s0 < full; ++s0) {
+    const std::uint32_t s1 = full ^ s0;
+    const double bound = std::max(hk0.tour_time(s0), hk1.tour_time(s1));
+    if (bound < kInf) order.splits.push_back({lower(bound), s0});
+    if (!all_shared) {
+      const double drop = std::max(hk0.tour_time(s0 & hk0.reachable_mask()),
+                                   hk1.tour_time(s1 & hk1.reachable_mask()));
+      order.t_drop = std::min(order.t_drop, lower(drop));
+    }
+  }
+  std::sort(order.splits.begin(), order.splits.end(), [](const Split& a, const Split& b) {
+    return a.bound != b.bound ? a.bound < b.bound : a.set0 < b.set0;
+  });
+  return order;
+}
+
+/// One step: the next tour (T = t) of robot b in one split, paired with every tour the other
+/// robot has given there.
+struct Step {
+  std::size_t index = 0;         ///< the split's stream
+  std::size_t bytes_before = 0;  ///< its memory before the step
+  double t = 0.0;
+  int b = 0;
+  int m_new = 0, m_old = 0;      ///< tour sizes of robot b and of the other
+  const std::vector<std::uint8_t>* others = nullptr;
+  std::size_t n_old = 0, n_pairs = 0;
+  double key = kInf;             ///< the split's key after the step
+};
+
+/// Best-first merge of the splits' pair streams; a split opens when the least key reaches its bound.
+class PairSearch {
+ public:
+  PairSearch(const Problem& problem, const HeldKarp& hk0, const HeldKarp& hk1,
+             std::vector<Split> splits)
+      : problem_(problem), hk0_(hk0), hk1_(hk1), full_(bit(problem.n_tasks()) - 1),
+        splits_(std::move(splits)) {}
+
+  /// Opens the splits due; returns the least T of any pair not yet given (+inf: none left).
+  double open_splits() {
+    while (true) {
+      const double closed_key = next_split_ < splits_.size() ? splits_[next_split_].bound : kInf;
+      const double open_key = open_.empty() ? kInf : open_.front().key;
+      if (!(closed_key <= open_key && closed_key < kInf)) return std::min(closed_key, open_key);
+      open_next();
+    }
+  }
+  /// Takes the next tour of the split with the least key (one must be open).
+  Step take();
+  /// The schedule of one pair of the step.
+  Schedule pair_schedule(const Step& step, std::size_t pair) const {
+    const std::uint8_t* mine = &rotations_[(pair / step.n_old) * step.m_new];
+    const std::uint8_t* theirs = &(*step.others)[(pair % step.n_old) * step.m_old];
+    return step.b == 0 ? make_schedule(problem_, mine, step.m_new, theirs, step.m_old)
+                       : make_schedule(problem_, theirs, step.m_old, mine, step.m_new);
+  }
+  /// Keeps the step's tours and sets its key; the memory follows.
+  void finish(Step& step);
+  /// Puts the split back in the queue, or drops it when it has nothing left.
+  void requeue(const Step& step);
+  std::size_t memory() const noexcept { return memory_; }
+  /// Writes the counters and the peak memory into the result.
+  void report(Result& result) const {
+    result.partitions_opened = partitions_opened_;
+    result.tours_enumerated = tours_enumerated_;
+    result.search_memory_bytes = std::max(peak_memory_, memory_);
+  }
+
+ private:
+  struct Open {
+    double key;
+    std::size_t index;
+  };
+  /// Min-heap on the key; ties by index.
+  struct OpenOrder {
+    bool operator()(const Open& a, const Open& b) const noexcept {
+      return a.key != b.key ? a.key > b.key : a.index > b.index;
+    }
+  };
+
+  void open_next();
+  void push(double key, std::size_t index) {
+    open_.push_back({key, index});
+    std::push_heap(open_.begin(), open_.end(), OpenOrder{});
+  }
+
+  const Problem& problem_;
+  const HeldKarp& hk0_;
+  const HeldKarp& hk1_;
+  std::uint32_t full_;
+  std::vector<Split> splits_;
+  std::size_t next_split_ = 0;
+  std::vector<std::unique_ptr<SplitStream>> streams_;
+  std::vector<Open> open_;
+  std::vector<std::uint8_t> rotations_;
+  std::size_t memory_ = 0;
+  std::size_t peak_memory_ = 0;
+  std::uint64_t partitions_opened_ = 0;
+  std::uint64_t tours_enumerated_ = 0;
+};
+
+void PairSearch::open_next() {
+  const Split& sp = splits_[next_split_];
+  streams_.push_back(std::make_unique<SplitStream>(problem_, hk0_, hk1_, sp.set0, full_ ^ sp.set0));
+  const double key = streams_.back()->key();
+  memory_ += streams_.back()->memory_bytes();
+  if (key < kInf) {
+    push(key, streams_.size() - 1);
+  } else {
+    streams_.back().reset();
+  }
+  ++next_split_;
+  ++partitions_opened_;
+}
+
+Step PairSearch::take() {
+  std::pop_heap(open_.begin(), open_.end(), OpenOrder{});
+  Step step;
+  step.index = open_.back().index;
+  open_.pop_back();
+  SplitStream& split = *streams_[step.index];
+  step.bytes_before = split.memory_bytes();
+  step.b = split.advance(rotations_, step.t);
+  ++tours_enumerated_;
+  step.m_new = split.size(step.b);
+  step.m_old = split.size(1 - step.b);
+  step.others = &split.seen(1 - step.b);
+  const std::size_t n_new = rotations_.size() / step.m_new;
+  step.n_old = step.others->size() / step.m_old;
+  step.n_pairs = n_new * step.n_old;
+  return step;
+}
+
+void PairSearch::finish(Step& step) {
+  SplitStream& split = *streams_[step.index];
+  split.keep(step.b, rotations_);
+  step.key = split.key();
+  memory_ += split.memory_bytes() - step.bytes_before;  // capacities only grow
+  peak_memory_ = std::max(peak_memory_, memory_);
+}
+
+void PairSearch::requeue(const Step& step) {
+  if (step.key < kInf) {
+    push(step.key, step.index);
+  } else {
+    memory_ -= streams_[step.index]->memory_bytes();
+    streams_[step.index].reset();
+  }
+}
+
+/// The exact search: steps until a collision-free pair, a proof of optimality or a limit.
+class ExactSearch {
+ public:
+  ExactSearch(const SearchInput& in, const CollisionCount& collisions, SearchEnd start,
+              std::vector<Split> splits, Result& result)
+      : in_(in), collisions_(collisions), penalty_(in.problem.cell().collision.penalty),
+        result_(result), end_(std::move(start)),
+        search_(in.problem, in.hk0, in.hk1, std::move(splits)), arena_(in.threads) {}
+
+  SearchEnd run();
+
+ private:
+  struct StepEnd {
+    bool found = false;        ///< a collision-free pair: the optimum
+    bool out_of_time = false;  ///< the budget ran out between batches
+  };
+
+  bool over_budget() const {
+    return in_.budget_s > 0 && seconds_since(in_.t0) > in_.budget_s;
+  }
+  std::optional<StopReason> stop_before_step(double lower_bound) const;
+  StepEnd check_pairs(const Step& step);
+  /// Builds the schedules of pairs [first, first + count) and counts their collisions, in parallel.
+  void count_batch(const Step& step, std::size_t first, std::size_t count);
+  /// Checks the batch in order; true at its first collision-free schedule.
+  bool take_batch();
+
+  const SearchInput& in_;
+  const CollisionCount& collisions_;
+  double penalty_;
+  Result& result_;
+  SearchEnd end_;
+  PairSearch search_;
+  tbb::task_arena arena_;
+  std::vector<Schedule> batch_;
+  std::vector<int> batch_collisions_;
+};
+
+SearchEnd ExactSearch::run() {
+  while (true) {
+    end_.lower_bound = search_.open_splits();
+    if (const std::optional<StopReason> stop = stop_before_step(end_.lower_bound)) {
+      result_.stop = *stop;
+      break;
+    }
+    Step step = search_.take();
+    const StepEnd checked = check_pairs(step);
+    search_.finish(step);
+    if (checked.out_of_time) {
+      result_.stop = StopReason::Budget;
+      break;
+    }
+    if (checked.found) {
+      // Every unchecked pair has T ≥ t, and this one is collision-free with T = t.
+      end_.lower_bound = std::min(step.t, end_.best.schedule.cycle_time());
+      result_.stop = StopReason::Optimal;
+      break;
+    }
+    search_.requeue(step);
+  }
+  search_.report(result_);
+  return std::move(end_);
+}
+
+std::optional<StopReason> ExactSearch::stop_before_step(double lower_bound) const {
+  if (lower_bound == kInf) return StopReason::Exhausted;
+  if (!have_relaxed(result_)) return std::nullopt;  // T* is always found first
+  if (end_.best.objective <= lower_bound * (1 + kObjectiveTolerance)) return StopReason::Optimal;
+  if (over_budget()) return StopReason::Budget;
+  if (search_.memory() > in_.memory_limit) return StopReason::Memory;
+  return std::nullopt;
+}
+
+ExactSearch::StepEnd ExactSearch::check_pairs(const Step& step) {
+  StepEnd out;
+  for (std::size_t first = 0; first < step.n_pairs && !out.found; first += kPairBatch) {
+    // A step can pair one tour with many; the budget is checked between batches. Stopping here
+    // keeps the bound: every pair with T below this step's t was checked before it.
+    if (have_relaxed(result_) && over_budget()) {
+      out.out_of_time = true;
+      break;
+    }
+    count_batch(step, first, std::min(kPairBatch, step.n_pairs - first));
+    out.found = take_batch();
+  }
+  return out;
+}
+
+void ExactSearch::count_batch(const Step& step, std::size_t first, std::size_t count) {
+  batch_.resize(count);
+  batch_collisions_.assign(count, 0);
+  arena_.execute([&] {
+    parallel_for_index(std::size_t{0}, count, [&](std::size_t k) {
+      batch_[k] = search_.pair_schedule(step, first + k);
+      batch_collisions_[k] = collisions_(batch_[k]);
+    });
+  });
+}
+
+bool ExactSearch::take_batch() {
+  for (std::size_t k = 0; k < batch_.size(); ++k) {
+    check(penalty_, batch_[k], batch_collisions_[k], end_.best, result_);
+    if (batch_collisions_[k] == 0) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+double objective(double penalty, const Schedule& s, int collisions) {
+  return penalised_objective(penalty, collisions + count_unreachable(s), s.cycle_time());
+}
+
+SearchEnd search_relaxed(const SearchInput& in, Result& result) {
+  const double penalty = in.problem.cell().collision.penalty;
+  SplitOrder order = order_splits(in.hk0, in.hk1, bit(in.problem.n_tasks()) - 1);
+  SearchEnd end;
+  end.penalised_bound = std::exp(penalty) * order.t_drop;
+  PairSearch search(in.problem, in.hk0, in.hk1, std::move(order.splits));
+  while (true) {
+    end.lower_bound = search.open_splits();
+    if (end.lower_bound == kInf) {
+      result.stop = StopReason::Exhausted;
+      break;
+    }
+    Step step = search.take();
+    const bool found = step.n_pairs > 0;  // the first pair, collisions ignored, attains T*
+    if (found) check(penalty, search.pair_schedule(step, 0), 0, end.best, result);
+    search.finish(step);
+    if (found) {
+      end.lower_bound = std::min(step.t, end.best.schedule.cycle_time());
+      result.stop = StopReason::Optimal;
+      break;
+    }
+    search.requeue(step);
+  }
+  search.report(result);
+  return end;
+}
+
+SearchEnd search_exact(const SearchInput& in, const CollisionCount& collisions, Incumbent best,
+                       Result& result) {
+  SplitOrder order = order_splits(in.hk0, in.hk1, bit(in.problem.n_tasks()) - 1);
+  SearchEnd start;
+  start.best = std::move(best);
+  start.penalised_bound = std::exp(in.problem.cell().collision.penalty) * order.t_drop;
+  return ExactSearch(in, collisions, std::move(start), std::move(order.splits), result).run();
+}
+
+}  // namespace cellsched::exact::detail

@@ -72,6 +72,8 @@ double two_opt_delta(const RobotTables& t, std::span<const int> nodes, int i, in
          t.tau(nodes[j], next);
 }
 
+// The segment nodes[i…i+len−1] (i + len ≤ m, len < m − 1) is cut out and put back between r_q and
+// r_{q+1} of the remaining tour r = nodes[i+len], nodes[i+len+1], … (cyclic), 0 ≤ q < m − len − 1.
 double or_opt_delta(const RobotTables& t, std::span<const int> nodes, int i, int len, int q,
                     bool reversed) noexcept {
   const int m = static_cast<int>(nodes.size());
@@ -321,6 +323,10 @@ Schedule LocalSearch::apply(const Schedule& s, const Candidate& c) const {
   return out;
 }
 
+// Unreachable tasks are first handed to the other robot where it reaches them (keeping one task per
+// robot), each tour gets its best configurations, then moves are taken until none improves or
+// `max_checks` full evaluations are spent: never worse than the decoded input with optimal
+// configurations.
 Evaluation LocalSearch::improve(Chromosome& c, int max_checks, LocalSearchStats* stats) {
   LocalSearchStats st;
   screened_ = 0;

@@ -256,8 +256,8 @@ Result solve(const Problem& problem, const Options& options) {
   const Tables tables(problem, options, r);
   const Collisions collisions(problem, options.collisions);
   Incumbent best = best_incumbent(problem, options, collisions.count());
-  const SearchEnd end =
-      detail::search_exact(tables.input(problem, options, r), collisions.count(), std::move(best), r);
+  const detail::SearchInput input = tables.input(problem, options, r);
+  const SearchEnd end = detail::search_exact(input, collisions.count(), std::move(best), r);
   assemble(problem, end, collisions.count(), tables.t_search, r);
   return r;
 }

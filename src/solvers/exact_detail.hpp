@@ -26,6 +26,14 @@ constexpr std::uint32_t bit(int i) noexcept { return std::uint32_t{1} << i; }
 /// A single-precision value turned into a lower bound on the exact one.
 constexpr double lower(double v) noexcept { return v * (1.0 - kBoundSlack); }
 
+/// Min-heap order on {key, index}: least key on top, ties by index, so enumerations are repeatable.
+struct LeastKeyFirst {
+  template <class Entry>
+  bool operator()(const Entry& a, const Entry& b) const noexcept {
+    return a.key != b.key ? a.key > b.key : a.index > b.index;
+  }
+};
+
 /// E of a schedule with `collisions` collisions: its unreachable tasks count as collisions too.
 double objective(double penalty, const Schedule& s, int collisions);
 

@@ -100,7 +100,7 @@ struct Step {
   double key = kInf;             ///< the split's key after the step
 };
 
-/// Best-first merge of the splits' pair streams; a split opens when the least key reaches its bound.
+/// Best-first merge of the splits' pair streams; a split opens when the least key reaches it.
 class PairSearch {
  public:
   PairSearch(const Problem& problem, const HeldKarp& hk0, const HeldKarp& hk1,
@@ -143,17 +143,11 @@ class PairSearch {
     double key;
     std::size_t index;
   };
-  /// Min-heap on the key; ties by index.
-  struct OpenOrder {
-    bool operator()(const Open& a, const Open& b) const noexcept {
-      return a.key != b.key ? a.key > b.key : a.index > b.index;
-    }
-  };
 
   void open_next();
   void push(double key, std::size_t index) {
     open_.push_back({key, index});
-    std::push_heap(open_.begin(), open_.end(), OpenOrder{});
+    std::push_heap(open_.begin(), open_.end(), LeastKeyFirst{});
   }
 
   const Problem& problem_;
@@ -186,7 +180,7 @@ void PairSearch::open_next() {
 }
 
 Step PairSearch::take() {
-  std::pop_heap(open_.begin(), open_.end(), OpenOrder{});
+  std::pop_heap(open_.begin(), open_.end(), LeastKeyFirst{});
   Step step;
   step.index = open_.back().index;
   open_.pop_back();

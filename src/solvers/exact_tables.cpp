@@ -1,9 +1,16 @@
 // The Held–Karp tables of one robot (MODEL.md §7): D[S][j][l][c] by the recurrence over sets in
 // increasing size, f(S) from them, and one optimal tour read back out of D.
+//
+// D[S][j][l][c] is the least move time of a path that starts at task min(S) in configuration c,
+// visits every task of S once and ends at task j in configuration l (single precision); f(S) is
+// the least closed-tour cycle time over S, dwell included. Only tasks the robot can reach and
+// their valid configurations take part, so a set S with start s holds Σ_{j ∈ S∖s} |V(j)|·|V(s)|
+// values; the public interface takes global task masks.
 #include <algorithm>
 #include <bit>
 #include <cstdint>
 #include <limits>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -263,7 +270,7 @@ double HeldKarp::closed_time(std::uint32_t set, int start_config) const noexcept
   return closed_local(to_local(set), start_config);
 }
 
-// ---- One optimal tour out of the tables -----------------------------------------------------------
+// ---- One optimal tour out of the tables ---------------------------------------------------------
 
 int HeldKarp::least_start_config(std::uint32_t local) const noexcept {
   int best_c = -1;
@@ -278,10 +285,10 @@ int HeldKarp::least_start_config(std::uint32_t local) const noexcept {
   return best_c;
 }
 
-std::pair<int, int> HeldKarp::closing_node(std::uint32_t local, int lane) const noexcept {
+std::pair<int, int> HeldKarp::best_predecessor(std::uint32_t local, int lane,
+                                               int to) const noexcept {
   const int s = std::countr_zero(local);
   const int lanes = n_configs(s);
-  const int vs = first_node_[s] + lane;
   int j = -1, v_j = -1;
   float least = kInfF;
   for (std::uint32_t js = local & ~bit(s); js; js &= js - 1) {
@@ -289,7 +296,7 @@ std::pair<int, int> HeldKarp::closing_node(std::uint32_t local, int lane) const 
     const std::size_t b = block(local, t);
     for (int v = first_node_[t]; v < first_node_[t + 1]; ++v) {
       const float d = path_[b + static_cast<std::size_t>(v - first_node_[t]) * lanes + lane];
-      const float total = d + move_time(v, vs);
+      const float total = d + move_time(v, to);
       if (total < least) {
         least = total;
         j = t;
@@ -303,29 +310,13 @@ std::pair<int, int> HeldKarp::closing_node(std::uint32_t local, int lane) const 
 void HeldKarp::trace_back(std::uint32_t local, int lane, int j, int v_j,
                           std::vector<Visit>& reversed) const {
   const int s = std::countr_zero(local);
-  const int lanes = n_configs(s);
   std::uint32_t cur = local;
   while (j >= 0) {
     reversed.push_back({global_of_[j], config_of_[v_j], 0.0});
     const std::uint32_t prev = cur & ~bit(j);
     if (prev == bit(s)) break;
-    int pi = -1, pv = -1;
-    float best_v = kInfF;
-    for (std::uint32_t is = prev & ~bit(s); is; is &= is - 1) {
-      const int i = std::countr_zero(is);
-      const std::size_t b = block(prev, i);
-      for (int v = first_node_[i]; v < first_node_[i + 1]; ++v) {
-        const float d = path_[b + static_cast<std::size_t>(v - first_node_[i]) * lanes + lane] + move_time(v, v_j);
-        if (d < best_v) {
-          best_v = d;
-          pi = i;
-          pv = v;
-        }
-      }
-    }
     cur = prev;
-    j = pi;
-    v_j = pv;
+    std::tie(j, v_j) = best_predecessor(prev, lane, v_j);
   }
 }
 
@@ -339,7 +330,8 @@ RobotTour HeldKarp::optimal_tour(const Problem& problem, std::uint32_t set) cons
   const int lane = lane_of_[s * kConfigs + best_c];
   std::vector<Visit> reversed;
   if (std::popcount(local) > 1) {
-    const auto [j, v_j] = closing_node(local, lane);
+    // Closing node (j, l): argmin of D[S][j][l][c] + τ(j l → s c).
+    const auto [j, v_j] = best_predecessor(local, lane, first_node_[s] + lane);
     trace_back(local, lane, j, v_j, reversed);
   }
   reversed.push_back({global_of_[s], best_c, 0.0});

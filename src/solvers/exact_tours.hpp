@@ -42,7 +42,7 @@ class TourStream {
   double peek() {
     while (!heap_.empty() && !nodes_[heap_.front().index].complete) {
       const std::uint32_t index = heap_.front().index;
-      std::pop_heap(heap_.begin(), heap_.end(), HeapOrder{});
+      std::pop_heap(heap_.begin(), heap_.end(), LeastKeyFirst{});
       heap_.pop_back();
       expand(index);
     }
@@ -52,7 +52,7 @@ class TourStream {
   /// Removes the next tour (peek() must be finite) and writes its visits as task nodes p·8 + k.
   void take(std::vector<std::uint8_t>& visits) {
     const std::uint32_t index = heap_.front().index;
-    std::pop_heap(heap_.begin(), heap_.end(), HeapOrder{});
+    std::pop_heap(heap_.begin(), heap_.end(), LeastKeyFirst{});
     heap_.pop_back();
     visits.resize(size_);
     int pos = size_;
@@ -79,12 +79,6 @@ class TourStream {
     double key;
     std::uint32_t index;
   };
-  /// Min-heap on key; ties by creation order, so the enumeration is deterministic.
-  struct HeapOrder {
-    bool operator()(const HeapEntry& a, const HeapEntry& b) const noexcept {
-      return a.key != b.key ? a.key > b.key : a.index > b.index;
-    }
-  };
 
   static std::uint8_t node(int task, int config) noexcept {
     return static_cast<std::uint8_t>(task * kConfigs + config);
@@ -93,7 +87,7 @@ class TourStream {
   void push(const SearchNode& n, double key) {
     nodes_.push_back(n);
     heap_.push_back({key, static_cast<std::uint32_t>(nodes_.size() - 1)});
-    std::push_heap(heap_.begin(), heap_.end(), HeapOrder{});
+    std::push_heap(heap_.begin(), heap_.end(), LeastKeyFirst{});
   }
 
   void expand(std::uint32_t index) {

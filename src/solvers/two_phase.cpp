@@ -175,7 +175,8 @@ void require_two_robots(const Problem& problem) {
 /// Number of tasks of a task set that robot b cannot reach.
 int count_unreachable_in_set(const Problem& problem, int b, std::uint32_t set) {
   int u = 0;
-  for (int p = 0; p < problem.n_tasks(); ++p) u += (set >> p & 1) && !problem.robot(b).reachable(p) ? 1 : 0;
+  for (int p = 0; p < problem.n_tasks(); ++p)
+    u += (set >> p & 1) && !problem.robot(b).reachable(p) ? 1 : 0;
   return u;
 }
 
@@ -282,7 +283,8 @@ std::array<std::vector<int>, 2> split_at(const Problem& problem, const std::vect
 
 /// Takes the changed tours as the plan when they rank better; returns whether they did.
 bool take_if_better(const Problem& problem, const std::vector<double>& d, int n,
-                    const std::array<std::vector<int>, 2>& tours, CartesianPlan& plan, SplitKey& key) {
+                    const std::array<std::vector<int>, 2>& tours, CartesianPlan& plan,
+                    SplitKey& key) {
   CartesianPlan cand = make_plan(d, n, tours, false);
   const SplitKey cand_key = split_key(problem, cand);
   if (!better(cand_key, key)) return false;
@@ -365,7 +367,8 @@ CartesianPlan plan_cartesian_heuristic(const Problem& problem) {
   SplitKey best_key{std::numeric_limits<int>::max(), kInf, kInf};
   for (int cut = 1; cut < n; ++cut) {
     const std::array<std::vector<int>, 2> sets = split_at(problem, along, cut);
-    CartesianPlan plan = make_plan(d, n, {build_tour(d, n, sets[0]), build_tour(d, n, sets[1])}, false);
+    CartesianPlan plan =
+        make_plan(d, n, {build_tour(d, n, sets[0]), build_tour(d, n, sets[1])}, false);
     SplitKey key = split_key(problem, plan);
     // Split moves: relocate one task, or swap two, while the ranking improves.
     while (relocate_one(problem, d, n, plan, key) || swap_two(problem, d, n, plan, key)) {

@@ -32,7 +32,7 @@ struct Options {
   std::size_t max_memory = kDefaultMaxMemory;  ///< DP tables + search state (bytes)
   int threads = 0;                             ///< 0 = all cores
   CollisionCount collisions;                   ///< empty = the cell's BatchEvaluator
-  std::vector<Schedule> incumbents;            ///< known schedules (e.g. the GA's); incomplete ones ignored
+  std::vector<Schedule> incumbents;            ///< known schedules (the GA's); incomplete ones ignored
   bool use_two_phase_incumbent = true;         ///< add the two-phase schedule to the incumbents
 };
 
@@ -76,8 +76,8 @@ class HeldKarp {
   double tour_local(std::uint32_t local_set) const noexcept;
   /// The first start configuration with the least closed time over a local set; −1 when none.
   int least_start_config(std::uint32_t local_set) const noexcept;
-  /// The last node (local task, valid node) of an optimal closed tour starting in `lane`.
-  std::pair<int, int> closing_node(std::uint32_t local_set, int lane) const noexcept;
+  /// (local task, valid node) of S∖{min S} with the first least D[S][·][·][lane] + τ(· → to).
+  std::pair<int, int> best_predecessor(std::uint32_t local_set, int lane, int to) const noexcept;
   /// The optimal path back from (j, v_j) to the start, its visits appended last to first.
   void trace_back(std::uint32_t local_set, int lane, int j, int v_j,
                   std::vector<Visit>& reversed) const;

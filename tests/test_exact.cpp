@@ -25,9 +25,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cellsched/error.hpp"
 #include "cellsched/evaluator.hpp"
 #include "cellsched/generate.hpp"
-#include "cellsched/io/config.hpp"
 #include "cellsched/problem.hpp"
 #include "cellsched/solvers/exact.hpp"
 

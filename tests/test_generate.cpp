@@ -8,8 +8,8 @@
 #include <set>
 #include <string>
 
+#include "cellsched/error.hpp"
 #include "cellsched/generate.hpp"
-#include "cellsched/io/config.hpp"
 
 namespace cellsched {
 namespace {

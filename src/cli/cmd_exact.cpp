@@ -9,6 +9,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "cellsched/error.hpp"
 #include "cellsched/io/files.hpp"
 #include "cellsched/io/result.hpp"
 #include "cellsched/problem.hpp"
@@ -79,7 +80,7 @@ void run_exact(const ExactOptions& o) {
   try {
     exact::check_solvable(problem, opts.max_memory);  // before any table is allocated
   } catch (const InputError& e) {
-    throw InputError(o.config + ": " + e.what());
+    throw e.in_file(o.config);
   }
 
   const exact::Result r =

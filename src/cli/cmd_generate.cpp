@@ -6,6 +6,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "cellsched/error.hpp"
 #include "cellsched/generate.hpp"
 #include "cellsched/io/cell_json.hpp"
 #include "cellsched/io/config.hpp"

@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "cellsched/ga/operators.hpp"
-#include "cellsched/io/files.hpp"
+#include "cellsched/json_pointer.hpp"
 
 namespace cellsched::ga::state {
 
@@ -98,7 +98,7 @@ Reader Reader::at(std::string_view key) const {
   if (!j_->is_object()) fail("expected an object, got " + type_name(*j_));
   const auto it = j_->find(key);
   if (it == j_->end()) fail("missing \"" + std::string(key) + "\"");
-  return Reader(*it, pointer_ + "/" + io::escape_pointer_token(key));
+  return Reader(*it, pointer_ + "/" + escape_pointer_token(key));
 }
 
 Reader Reader::at(std::size_t i) const {

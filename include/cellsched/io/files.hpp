@@ -10,10 +10,9 @@
 
 #include <nlohmann/json.hpp>
 
-namespace cellsched::io {
+#include "cellsched/json_pointer.hpp"
 
-/// `key` escaped as one token of a JSON pointer (RFC 6901: "~" → "~0", "/" → "~1").
-std::string escape_pointer_token(std::string_view key);
+namespace cellsched::io {
 
 /// Files larger than this are refused unread by read_json_file.
 inline constexpr std::uintmax_t kMaxJsonFileBytes = 256u << 20;

@@ -13,6 +13,7 @@
 #include "cellsched/evaluator.hpp"
 #include "cellsched/ga/archipelago.hpp"
 #include "cellsched/ga/island.hpp"
+#include "cellsched/ga/operators.hpp"
 #include "cellsched/generate.hpp"
 #include "cellsched/problem.hpp"
 

@@ -15,6 +15,7 @@
 #include "cellsched/ga/archipelago.hpp"
 #include "cellsched/ga/island.hpp"
 #include "cellsched/ga/local_search.hpp"
+#include "cellsched/ga/memetic.hpp"
 #include "cellsched/ga/operators.hpp"
 #include "cellsched/generate.hpp"
 #include "cellsched/io/config.hpp"

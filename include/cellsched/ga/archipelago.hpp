@@ -15,6 +15,7 @@
 #include "cellsched/cell.hpp"
 #include "cellsched/evaluator.hpp"
 #include "cellsched/ga/island.hpp"
+#include "cellsched/ga/local_search.hpp"
 #include "cellsched/ga/state.hpp"
 #include "cellsched/ga/stopping.hpp"
 #include "cellsched/ga/topology.hpp"
@@ -81,15 +82,11 @@ struct RunControl {
   const std::atomic<bool>* interrupt = nullptr;
   /// Called on the calling thread after the initial populations and after each epoch.
   std::function<void(const EpochReport&)> on_epoch;
-  /// Called when an island's best-ever beats every best passed here before in this run, on that
-  /// island's thread, one call at a time (for best-so-far files). Which intermediate bests are
-  /// passed depends on timing; the search itself does not.
+  /// An island's best-ever that beats all passed before, on its thread, one call at a time.
   std::function<void(const Improvement&)> on_improvement;
-  /// Asked at each epoch boundary (after migration) with the elapsed seconds of the run, resumed
-  /// parts included: true when a checkpoint should be taken there.
+  /// Asked after each migration with the run's elapsed seconds (resumed parts included).
   std::function<bool(double elapsed_s)> checkpoint_due;
-  /// Receives the whole search state (Archipelago::restore reads it back) at the boundaries where
-  /// checkpoint_due said so, and once more when the search stops by `interrupt`.
+  /// The whole state (restore() reads it) where checkpoint_due said so, and on `interrupt`.
   std::function<void(const state::Json& state)> on_checkpoint;
 };
 
@@ -135,20 +132,25 @@ class Archipelago {
   state::Json settings() const;
 
  private:
-  /// A state given to restore(), for the next run().
-  struct Restored {
-    std::vector<std::unique_ptr<Island>> islands;
-    std::vector<GenerationRecord> history;
-    GenerationStop stop;
+  /// The search between two steps of run(): what a checkpoint holds and restore() reads back.
+  struct Progress {
+    std::vector<std::unique_ptr<Island>> islands;  ///< the islands, each at its own generation
+    std::vector<GenerationRecord> history;          ///< rows 0…done
+    GenerationStop stop;                            ///< the deterministic rules' progress
     int done = 0;       ///< generations merged into the history
     int epoch_end = 0;  ///< generation the islands evolve to before the next migration
-    double elapsed_s = 0.0;
+    double elapsed_s = 0.0;  ///< wall time of the run so far (resumed parts included)
   };
+  /// One call of run() (archipelago_run.cpp).
+  class Run;
+
+  /// Progress as the state RunControl::on_checkpoint receives.
+  static state::Json save_progress(const Progress& p);
 
   const BatchEvaluator& evaluator_;
   ArchipelagoOptions options_;
   std::optional<Chromosome> seed_;
-  std::unique_ptr<Restored> restored_;
+  std::unique_ptr<Progress> restored_;  ///< given to restore(), for the next run()
 };
 
 }  // namespace cellsched::ga

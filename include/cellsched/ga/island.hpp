@@ -1,17 +1,18 @@
-// One population of the paper's GA (MODEL.md §6) with its own random stream, its evaluation cache
-// and its best-ever chromosome. An island is used by one thread at a time; its batch evaluation may
-// fan out over the calling task arena and stays deterministic.
+// One population of the island model (MODEL.md §6) with its own random stream, its evaluation cache,
+// its records (best-ever improvements, per-generation log) and migration; the breeding itself is a
+// BreedingStrategy (strategy.hpp). An island is used by one thread at a time; its batch evaluation
+// may fan out over the calling task arena and stays deterministic.
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <string>
 #include <unordered_map>
 #include <vector>
 
 #include "cellsched/evaluator.hpp"
-#include "cellsched/ga/local_search.hpp"
-#include "cellsched/ga/operators.hpp"
+#include "cellsched/ga/island_records.hpp"
 #include "cellsched/ga/random.hpp"
 #include "cellsched/ga/state.hpp"
 
@@ -31,65 +32,28 @@ enum class IslandPreset {
   memetic,  ///< local search on every child, exact configurations, diversity-aware survivors
 };
 
-/// Fixed settings of the memetic preset (population, rates and budget come from GaParameters).
-struct MemeticSettings {
-  int tournament = 2;            ///< parents picked by binary tournament on (E, t_1 + t_2)
-  int elite = 4;                 ///< best members the survivor selection and restarts keep
-  int close = 5;                 ///< nearest members in a member's diversity contribution
-  int restart_after = 30;        ///< generations without a best-ever improvement before a restart
-  int checks_per_task = 4;       ///< full evaluations one local search may spend, per task …
-  int checks_base = 20;          ///< … plus this many
-};
+class BreedingStrategy;
 
-/// The memetic preset's mutable state besides the population (kept for checkpoints).
-struct MemeticState {
-  int last_improvement = 0;      ///< generation of the last best-ever improvement (or restart)
-  int restarts = 0;              ///< restarts on stagnation so far
-  LocalSearchStats local_search; ///< counters over every local search of this island
-};
-
-/// Statistics of one island's population after one generation.
-struct IslandGeneration {
-  int generation = 0;            ///< 0 = initial population
-  double best = 0.0;             ///< least E in the population
-  double mean = 0.0;             ///< mean E of the population
-  std::int64_t evaluations = 0;  ///< evaluator calls so far (cache misses)
-  std::int64_t cache_hits = 0;   ///< members taken from the cache so far
-};
-
-/// A strict improvement of an island's best-ever chromosome.
-struct Improvement {
-  int generation = 0;
-  Chromosome chromosome;
-  Evaluation evaluation;
-};
-
-/// Broken-pairs distance of two chromosomes (memetic diversity): the share of tasks whose robot
-/// differs or whose successor in a's tour is neither neighbour in b's (0: same tours, up to
-/// direction and start).
-double broken_pairs_distance(const Chromosome& a, const Chromosome& b);
-
-/// One population evolving by the paper's operators.
+/// One population evolving by its preset's strategy.
 class Island {
  public:
-  /// Validates the parameters (std::invalid_argument naming the field). The problem must have two
-  /// robots and N ≥ 2 tasks.
+  /// Parameters must be valid (validate(ArchipelagoOptions)); two robots and N ≥ 2 tasks.
   Island(const BatchEvaluator& evaluator, const GaParameters& parameters, Rng rng,
          IslandPreset preset = IslandPreset::paper);
+  ~Island();
+  Island(const Island&) = delete;
+  Island& operator=(const Island&) = delete;
 
-  /// Generation 0: round(seeding_fraction · P) copies of `seed` (when given), the rest random;
-  /// evaluates it. `parallel` fans the batch out over the current task arena.
+  /// Generation 0: round(seeding_fraction · P) copies of `seed` (when given), the rest random.
   void initialise(const Chromosome* seed, bool parallel);
-  /// One generation: for each pair j of children, two roulette spins, crossover with the
-  /// crossover rate and mutation, drawn from Rng::keyed(generation draw, j) so that pairs can be
-  /// bred on any thread; an odd last child is a mutated copy of one spin. Then evaluation; the
-  /// children replace the population. `parallel` spreads breeding and evaluation over the arena.
+  /// One generation by the strategy; `parallel` spreads its work over the current task arena.
   void evolve(bool parallel);
 
   /// Generations evolved since the initial population.
   int generation() const noexcept { return generation_; }
-  /// Current members and their evaluations.
+  /// Current members.
   std::span<const Chromosome> members() const noexcept { return population_; }
+  /// Their evaluations.
   std::span<const Evaluation> evaluations() const noexcept { return evaluations_; }
   /// Best chromosome this island has evaluated (the first of equal objectives).
   const Improvement& best() const noexcept { return improvements_.back(); }
@@ -102,83 +66,76 @@ class Island {
   /// Generation of the oldest improvement kept (see forget_improvements_before).
   int oldest_improvement() const noexcept { return improvements_.front().generation; }
 
+  /// Evaluator calls so far (cache misses and local search checks).
   std::int64_t evaluation_count() const noexcept { return evaluations_done_; }
+  /// Members taken from the cache so far.
   std::int64_t cache_hits() const noexcept { return cache_hits_; }
 
   /// Indices of the best `count` members with distinct schedules, best first (ties: lower index).
   std::vector<int> best_distinct(int count) const;
-  /// Fair replacement: the best `limit` distinct immigrants whose schedules this population lacks
-  /// replace the worst members, each only where it is strictly better. Returns the number taken.
+  /// Fair replacement: the best `limit` new distinct immigrants replace the worst, where better.
   int receive(std::span<const Chromosome> immigrants, std::span<const Evaluation> evaluations,
               int limit);
 
-  /// Memetic preset: λ = population children per generation, each from two binary-tournament
-  /// parents by the paper's crossover and mutation (drawn from Rng::keyed(generation draw, j)),
-  /// then local search (local_search.hpp); survivors from parents ∪ children by duplicate removal
-  /// and biased fitness (rank of E, then rank of diversity: mean broken-pairs distance to the
-  /// `close` nearest), the `elite` best always kept; after `restart_after` generations without a
-  /// best-ever improvement all but the elite are replaced by new random, locally searched members.
-  IslandPreset preset() const noexcept { return preset_; }
-  const MemeticState& memetic_state() const noexcept { return memetic_; }
-  const MemeticSettings& memetic_settings() const noexcept { return memetic_settings_; }
-
+  /// The breeding strategy of this island's preset.
+  const BreedingStrategy& strategy() const noexcept { return *strategy_; }
+  /// The island's random stream (generation draws of the strategy).
   Rng& rng() noexcept { return rng_; }
+  /// The parameters it was built with.
   const GaParameters& parameters() const noexcept { return parameters_; }
+  /// The evaluator it was built with.
+  const BatchEvaluator& evaluator() const noexcept { return evaluator_; }
 
-  /// Every mutable member that a later generation depends on (random stream, generation,
-  /// population and evaluations, counters, improvements, the log not yet taken), exactly (MODEL.md
-  /// §9). The evaluation cache is left out: it only saves evaluator calls.
+  /// Every mutable member a later generation depends on, exactly (MODEL.md §9); not the cache.
   state::Json save_state() const;
-  /// Replaces this island's state by one save_state wrote for the same parameters and problem;
-  /// the cache starts empty. Throws state::StateError naming the JSON pointer of a bad value and
-  /// leaves the island unchanged then.
+  /// Replaces the state by one save_state wrote for these parameters; StateError changes nothing.
   void restore_state(const state::Reader& r);
 
- private:
-  /// Cache key: N1 and the decoded (task, configuration) visits, so chromosomes that decode to the
-  /// same schedule share one entry; with its hash, computed where the key is made.
+  // For breeding strategies (strategy.hpp).
+
+  /// Cache key of a chromosome (its decoded schedule) with its hash.
   struct CacheKey {
-    std::string bytes;
-    std::size_t hash = 0;
+    std::string bytes;     ///< N1 and the decoded (task, configuration) visits
+    std::size_t hash = 0;  ///< hash of `bytes`, computed where the key is made
     bool operator==(const CacheKey& o) const noexcept { return hash == o.hash && bytes == o.bytes; }
   };
+  /// The schedule key bytes of c: equal exactly when two chromosomes decode to the same schedule.
+  void make_key(const Chromosome& c, std::string& key) const;
+  /// The cache key of c (any thread).
+  void make_key(const Chromosome& c, CacheKey& key) const;
+  /// Evaluates members (keys[i] of members[i]) through the cache into out, in index order.
+  void evaluate(std::span<const Chromosome> members, std::span<const CacheKey> keys,
+                std::span<Evaluation> out, bool parallel);
+  /// Counts evaluator calls a strategy made itself (local search).
+  void count_evaluations(std::int64_t n) noexcept { evaluations_done_ += n; }
+  /// The members, to replace in place (size P).
+  std::vector<Chromosome>& mutable_members() noexcept { return population_; }
+  /// Their evaluations, to replace with them.
+  std::vector<Evaluation>& mutable_evaluations() noexcept { return evaluations_; }
+
+ private:
   struct CacheKeyHash {
     std::size_t operator()(const CacheKey& k) const noexcept { return k.hash; }
   };
 
-  void make_key(const Chromosome& c, std::string& key) const;
-  void make_key(const Chromosome& c, CacheKey& key) const;
-  /// Runs body(lo, hi) over [0, n) in chunks of `grain`, on the arena when `parallel`.
-  template <class Body>
-  void for_chunks(std::size_t n, std::size_t grain, bool parallel, const Body& body) const;
-  void evaluate_children(bool parallel);
   void record();
-  void evolve_memetic(bool parallel);
-  /// Local search on children_[lo…hi) into child_evaluations_ (memetic), in parallel.
-  void improve_children(std::size_t lo, std::size_t hi, bool parallel);
-  /// Survivors of population_ ∪ children_ into population_ (memetic).
-  void select_survivors();
-  int tournament(Rng& rng) const;
 
   // State (save_state/restore_state cover each of these): rng_, generation_, population_,
-  // evaluations_, evaluations_done_, cache_hits_, improvements_, log_, memetic_ (the memetic
-  // preset's counters; zero on paper islands). A member added here must be
-  // added there too. Everything else is fixed by the constructor, scratch or the cache.
+  // evaluations_, evaluations_done_, cache_hits_, improvements_, log_ and the strategy's own.
+  // A member added here must be added there too. Everything else is fixed by the constructor,
+  // scratch or the cache.
   const BatchEvaluator& evaluator_;
   GaParameters parameters_;
   Rng rng_;
   int n_tasks_ = 0;
-  double inversion_p_ = 0.0;
   int generation_ = 0;
+  std::unique_ptr<BreedingStrategy> strategy_;
 
-  std::vector<Chromosome> population_, children_;
-  std::vector<Evaluation> evaluations_, child_evaluations_;
-  std::vector<double> objectives_;
-  RouletteWheel wheel_;
+  std::vector<Chromosome> population_;
+  std::vector<Evaluation> evaluations_;
 
   std::unordered_map<CacheKey, Evaluation, CacheKeyHash> cache_;
   std::size_t cache_capacity_ = 0;
-  std::vector<CacheKey> keys_;  ///< of the children
   std::vector<Evaluation*> slots_;
   std::vector<int> pending_;
   std::vector<Chromosome> batch_;
@@ -188,11 +145,6 @@ class Island {
 
   std::vector<Improvement> improvements_;
   std::vector<IslandGeneration> log_;
-
-  IslandPreset preset_ = IslandPreset::paper;
-  MemeticSettings memetic_settings_;
-  MemeticState memetic_;
-  std::vector<LocalSearchStats> child_stats_;
 };
 
 }  // namespace cellsched::ga

@@ -40,8 +40,7 @@ std::uint64_t fnv1a64(std::string_view bytes) noexcept;
 /// "fnv1a64:" and 16 hex digits of fnv1a64(bytes).
 std::string hash_text(std::string_view bytes);
 
-/// Read access to a state document that checks every type and range, and throws StateError
-/// "/pointer: expected …" on the first mismatch. Holds a reference: the document must outlive it.
+/// Checked read access to a state document: StateError "/pointer: expected …" on a mismatch.
 class Reader {
  public:
   explicit Reader(const Json& j, std::string pointer = "") : j_(&j), pointer_(std::move(pointer)) {}
@@ -74,7 +73,7 @@ class Reader {
   [[noreturn]] void fail(const std::string& what) const;
 
  private:
-  const Json* j_;
+  const Json* j_;  ///< not owned: the document must outlive the reader
   std::string pointer_;
 };
 

@@ -1,0 +1,337 @@
+// Archipelago::run: the epoch loop of the island model (MODEL.md §6), one named step per function.
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <limits>
+#include <memory>
+#include <mutex>
+#include <optional>
+
+#include <tbb/task_arena.h>
+
+#include "cellsched/ga/archipelago.hpp"
+#include "cellsched/ga/strategy.hpp"
+#include "cellsched/parallel.hpp"
+
+namespace cellsched::ga {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+Clock::duration seconds(double s) {
+  return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s));
+}
+
+/// Best-ever of all islands as of generation g: least objective, lowest island index on ties.
+int best_island_at(const std::vector<std::unique_ptr<Island>>& islands, int g) {
+  int best = 0;
+  for (int i = 1; i < static_cast<int>(islands.size()); ++i)
+    if (islands[i]->best_at(g).evaluation.objective <
+        islands[best]->best_at(g).evaluation.objective)
+      best = i;
+  return best;
+}
+
+/// Best-ever of all islands over everything they evaluated.
+int best_island_overall(const std::vector<std::unique_ptr<Island>>& islands) {
+  int best = 0;
+  for (int i = 1; i < static_cast<int>(islands.size()); ++i)
+    if (islands[i]->best().evaluation.objective < islands[best]->best().evaluation.objective)
+      best = i;
+  return best;
+}
+
+}  // namespace
+
+/// One call of run(): the progress, the clock, the arena and the caller's hooks.
+class Archipelago::Run {
+ public:
+  Run(Archipelago& archipelago, const RunControl& control);
+  /// The epoch loop to the first stopping rule, and the result.
+  SearchResult search();
+
+ private:
+  /// Initial populations of new islands, in parallel, and generation 0 merged.
+  void start();
+  /// Every island evolved to epoch_end in parallel (or until the flag stops them).
+  void evolve_epoch();
+  /// The generations all islands completed merged and reported; the one a rule stopped at.
+  std::optional<int> merge_epoch();
+  /// At the epoch boundary: old improvements dropped, migration, the next epoch, a checkpoint.
+  void between_epochs();
+  /// Logs of generations first…last into the history; the generation a rule stopped at, if any.
+  std::optional<int> merge(int first, int last);
+  /// Each island's best distinct members to the islands that receive from it.
+  void migrate();
+  /// True once the interrupt or the time limit has stopped the run (then it stays true).
+  bool should_stop();
+  /// RunControl::on_epoch with the last history row.
+  void report() const;
+  /// RunControl::on_checkpoint with the whole state.
+  void checkpoint();
+  /// RunControl::on_improvement, where the island's best beats every best offered before.
+  void offer_improvement(const Island& island);
+  /// The outcome: stopped by a rule at `stopped_at`, or by the flag (`by_flag`).
+  SearchResult result(bool by_flag, int stopped_at);
+
+  const ArchipelagoOptions& options_;
+  const RunControl& control_;
+  const BatchEvaluator& evaluator_;
+  const Chromosome* seed_;
+  const bool resumed_;
+  Progress progress_;
+  const Clock::time_point t0_;  ///< a resumed run's clock starts where the interrupted one stopped
+  const Clock::time_point deadline_;
+  const int threads_;
+  const bool parallel_;
+  tbb::task_arena arena_;
+  std::atomic<bool> stop_flag_{false};
+  std::optional<Status> status_;
+  std::mutex improvement_mutex_;
+  double offered_best_ = std::numeric_limits<double>::infinity();
+};
+
+Archipelago::Run::Run(Archipelago& archipelago, const RunControl& control)
+    : options_(archipelago.options_),
+      control_(control),
+      evaluator_(archipelago.evaluator_),
+      seed_(archipelago.seed_ ? &*archipelago.seed_ : nullptr),
+      resumed_(archipelago.restored_ != nullptr),
+      progress_(resumed_ ? std::move(*archipelago.restored_)
+                         : Progress{{}, {}, GenerationStop(options_.stopping)}),
+      t0_(Clock::now() - seconds(progress_.elapsed_s)),
+      deadline_(t0_ + seconds(options_.stopping.time_limit_s)),
+      // More threads than cores cannot run at once (TBB would only warn): the arena gets the cores.
+      threads_(std::min(resolve_threads(options_.threads), resolve_threads(0))),
+      // Breeding and evaluation are spread over the arena whenever it has several threads: a lone
+      // island (or fewer islands than threads) needs it; with more, idle threads help the slowest.
+      parallel_(threads_ > 1),
+      arena_(threads_) {
+  archipelago.restored_.reset();
+}
+
+bool Archipelago::Run::should_stop() {
+  if (stop_flag_.load(std::memory_order_relaxed)) return true;
+  const bool interrupted =
+      control_.interrupt && control_.interrupt->load(std::memory_order_relaxed);
+  if (interrupted || (options_.stopping.time_limit_s > 0 && Clock::now() >= deadline_)) {
+    stop_flag_.store(true, std::memory_order_relaxed);
+    return true;
+  }
+  return false;
+}
+
+void Archipelago::Run::start() {
+  const int k = options_.islands;
+  std::vector<std::unique_ptr<Island>>& islands = progress_.islands;
+  islands.reserve(static_cast<std::size_t>(k));
+  for (int i = 0; i < k; ++i)
+    islands.push_back(std::make_unique<Island>(
+        evaluator_, options_.ga, Rng::stream(options_.seed, static_cast<std::uint64_t>(i)),
+        island_preset(options_, i)));
+  arena_.execute([&] {
+    parallel_for_index(0, k, [&](int i) { islands[i]->initialise(seed_, parallel_); });
+  });
+}
+
+void Archipelago::Run::evolve_epoch() {
+  const int epoch_end = progress_.epoch_end;
+  arena_.execute([&] {
+    parallel_for_index(0, options_.islands, [&](int i) {
+      Island& island = *progress_.islands[i];
+      while (island.generation() < epoch_end && !should_stop()) {
+        island.evolve(parallel_);
+        offer_improvement(island);
+      }
+    });
+  });
+}
+
+std::optional<int> Archipelago::Run::merge(int first, int last) {
+  // Every island has reached `last`; the deterministic stopping rules see each generation.
+  const int k = options_.islands;
+  const std::vector<std::unique_ptr<Island>>& islands = progress_.islands;
+  std::vector<std::vector<IslandGeneration>> logs(static_cast<std::size_t>(k));
+  for (int i = 0; i < k; ++i) logs[i] = islands[i]->take_log(last);
+  for (int g = first; g <= last; ++g) {
+    GenerationRecord row;
+    row.generation = g;
+    double sum = 0.0;
+    for (int i = 0; i < k; ++i) {
+      const IslandGeneration& s = logs[i][static_cast<std::size_t>(g - first)];
+      row.evaluations += s.evaluations;
+      row.cache_hits += s.cache_hits;
+      row.island_best.push_back(s.best);
+      row.island_mean.push_back(s.mean);
+      sum += s.mean;
+    }
+    row.mean = sum / k;
+    row.best = islands[best_island_at(islands, g)]->best_at(g).evaluation.objective;
+    progress_.history.push_back(std::move(row));
+    status_ = progress_.stop.after_generation(g, progress_.history.back().best);
+    if (status_) return g;
+  }
+  return std::nullopt;
+}
+
+void Archipelago::Run::migrate() {
+  if (options_.migrants == 0) return;
+  const int k = options_.islands;
+  const std::vector<std::unique_ptr<Island>>& islands = progress_.islands;
+  std::vector<std::vector<Chromosome>> sent(static_cast<std::size_t>(k));
+  std::vector<std::vector<Evaluation>> sent_evaluations(static_cast<std::size_t>(k));
+  for (int i = 0; i < k; ++i) {
+    for (int m : islands[i]->best_distinct(options_.migrants)) {
+      sent[i].push_back(islands[i]->members()[m]);
+      sent_evaluations[i].push_back(islands[i]->evaluations()[m]);
+    }
+  }
+  const std::vector<std::vector<int>> sources = migration_sources(options_.topology, k);
+  for (int r = 0; r < k; ++r) {
+    if (sources[r].empty()) continue;
+    std::vector<Chromosome> pool;
+    std::vector<Evaluation> pool_evaluations;
+    for (int s : sources[r]) {
+      pool.insert(pool.end(), sent[s].begin(), sent[s].end());
+      pool_evaluations.insert(pool_evaluations.end(), sent_evaluations[s].begin(),
+                              sent_evaluations[s].end());
+    }
+    islands[r]->receive(pool, pool_evaluations, options_.migrants);
+  }
+}
+
+void Archipelago::Run::report() const {
+  if (!control_.on_epoch) return;
+  const GenerationRecord& last = progress_.history.back();
+  const std::vector<std::unique_ptr<Island>>& islands = progress_.islands;
+  EpochReport r;
+  r.generation = last.generation;
+  r.generations = options_.stopping.generations;
+  const Improvement& best =
+      islands[best_island_at(islands, last.generation)]->best_at(last.generation);
+  r.best = &best.evaluation;
+  r.best_chromosome = &best.chromosome;
+  r.evaluations = last.evaluations;
+  r.cache_hits = last.cache_hits;
+  r.elapsed_s = seconds_since(t0_);
+  control_.on_epoch(r);
+}
+
+void Archipelago::Run::checkpoint() {
+  if (!control_.on_checkpoint) return;
+  progress_.elapsed_s = seconds_since(t0_);
+  control_.on_checkpoint(save_progress(progress_));
+}
+
+void Archipelago::Run::offer_improvement(const Island& island) {
+  // Called on the islands' threads (for best-so-far files): which intermediate bests are passed
+  // depends on timing; the search itself does not.
+  if (!control_.on_improvement) return;
+  const std::lock_guard<std::mutex> lock(improvement_mutex_);
+  const Improvement& best = island.best();
+  if (!(best.evaluation.objective < offered_best_)) return;
+  offered_best_ = best.evaluation.objective;
+  control_.on_improvement(best);
+}
+
+std::optional<int> Archipelago::Run::merge_epoch() {
+  int completed = progress_.islands[0]->generation();
+  for (const auto& island : progress_.islands) completed = std::min(completed, island->generation());
+  if (completed > progress_.done) {
+    const std::optional<int> stopped = merge(progress_.done + 1, completed);
+    report();
+    if (stopped) return stopped;
+  }
+  progress_.done = completed;
+  return std::nullopt;
+}
+
+void Archipelago::Run::between_epochs() {
+  for (auto& island : progress_.islands) island->forget_improvements_before(progress_.done);
+  if (options_.topology != Topology::none) migrate();
+  progress_.epoch_end =
+      std::min(progress_.done + options_.migration_interval, options_.stopping.generations);
+  if (control_.checkpoint_due && control_.checkpoint_due(seconds_since(t0_))) checkpoint();
+}
+
+SearchResult Archipelago::Run::search() {
+  int stopped_at = 0;
+  if (!resumed_) {
+    start();
+    if (auto g = merge(0, 0)) stopped_at = *g;
+    progress_.epoch_end = std::min(options_.migration_interval, options_.stopping.generations);
+  }
+  report();
+  bool by_flag = false;
+  // Each pass: evolve every island to epoch_end, merge, migrate, take a checkpoint if due. A state
+  // saved at the top of the loop, or after the merge when the flag stopped it (islands may then
+  // stand anywhere in the epoch, migration still to come), resumes at the top.
+  while (!status_) {
+    if (should_stop()) {
+      by_flag = true;
+      break;
+    }
+    evolve_epoch();
+    if (const std::optional<int> g = merge_epoch()) {
+      stopped_at = *g;
+      break;
+    }
+    if (stop_flag_.load()) {
+      by_flag = true;
+      break;
+    }
+    between_epochs();
+  }
+  return result(by_flag, stopped_at);
+}
+
+SearchResult Archipelago::Run::result(bool by_flag, int stopped_at) {
+  const std::vector<std::unique_ptr<Island>>& islands = progress_.islands;
+  SearchResult r;
+  int best_i = 0;
+  if (by_flag) {
+    const bool interrupted = control_.interrupt && control_.interrupt->load();
+    status_ = interrupted ? Status::interrupted : Status::time_limit;
+    if (interrupted) checkpoint();
+    // Best-so-far over everything evaluated, also past the last generation all islands completed.
+    stopped_at = progress_.done;
+    best_i = best_island_overall(islands);
+    const Improvement& b = islands[best_i]->best();
+    r.best = b.chromosome;
+    r.best_evaluation = b.evaluation;
+    r.best_generation = b.generation;
+    for (const auto& island : islands) {
+      r.evaluations += island->evaluation_count();
+      r.cache_hits += island->cache_hits();
+    }
+  } else {
+    best_i = best_island_at(islands, stopped_at);
+    const Improvement& b = islands[best_i]->best_at(stopped_at);
+    r.best = b.chromosome;
+    r.best_evaluation = b.evaluation;
+    r.best_generation = b.generation;
+    r.evaluations = progress_.history.back().evaluations;
+    r.cache_hits = progress_.history.back().cache_hits;
+  }
+  for (const auto& island : islands) {
+    const StrategyStats stats = island->strategy().stats();
+    r.local_search += stats.local_search;
+    r.restarts += stats.restarts;
+  }
+  r.best_island = best_i;
+  r.status = *status_;
+  r.generations = stopped_at;
+  r.threads = threads_;
+  r.history = std::move(progress_.history);
+  r.wall_time_s = seconds_since(t0_);
+  return r;
+}
+
+SearchResult Archipelago::run(const RunControl& control) { return Run(*this, control).search(); }
+
+}  // namespace cellsched::ga

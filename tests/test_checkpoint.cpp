@@ -28,6 +28,7 @@
 #include "cellsched/evaluator.hpp"
 #include "cellsched/ga/archipelago.hpp"
 #include "cellsched/ga/state.hpp"
+#include "cellsched/ga/strategy.hpp"
 #include "cellsched/generate.hpp"
 #include "cellsched/io/checkpoint.hpp"
 #include "cellsched/io/config.hpp"
@@ -270,6 +271,35 @@ TEST(Checkpoint, IslandStateRoundTripsExactly) {
   } catch (const ga::state::StateError& e) {
     EXPECT_CONTAINS(e.what(), "/members: expected 13 elements, got 12");
   }
+}
+
+TEST(Checkpoint, EachStrategyKeepsItsOwnBlock) {
+  // The "memetic" block of an island state belongs to its strategy: the memetic preset's counters
+  // round-trip, a paper island's are all zero and nothing else is taken for it.
+  const ga::GaParameters p{12, 1.0, 0.02, 0.1};
+  ga::Island memetic(small_evaluator(), p, ga::Rng(4), ga::IslandPreset::memetic);
+  memetic.initialise(nullptr, false);
+  memetic.evolve(false);
+  const json saved = memetic.save_state();
+  EXPECT_GT(saved["memetic"]["screened"].get<std::int64_t>(), 0);
+  ga::Island copy(small_evaluator(), p, ga::Rng(5), ga::IslandPreset::memetic);
+  copy.restore_state(ga::state::Reader(saved));
+  EXPECT_EQ(copy.save_state(), saved);
+  EXPECT_EQ(copy.strategy().stats().local_search.screened, saved["memetic"]["screened"]);
+
+  ga::Island paper(small_evaluator(), p, ga::Rng(6));
+  paper.initialise(nullptr, false);
+  const json before = paper.save_state();
+  EXPECT_EQ(before["memetic"], json({{"last_improvement", 0}, {"restarts", 0}, {"screened", 0},
+                                     {"checked", 0}, {"accepted", 0}, {"rejected", 0}}));
+  try {
+    paper.restore_state(ga::state::Reader(saved));
+    ADD_FAILURE() << "a paper island took a memetic island's counters";
+  } catch (const ga::state::StateError& e) {
+    EXPECT_CONTAINS(e.what(), "/memetic/");
+    EXPECT_CONTAINS(e.what(), "expected an integer in [0, 0], got");
+  }
+  EXPECT_EQ(paper.save_state(), before) << "a refused state changes nothing";
 }
 
 TEST(Checkpoint, DoublesAndWordsRoundTripExactly) {

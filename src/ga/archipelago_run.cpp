@@ -241,7 +241,8 @@ void Archipelago::Run::offer_improvement(const Island& island) {
 
 std::optional<int> Archipelago::Run::merge_epoch() {
   int completed = progress_.islands[0]->generation();
-  for (const auto& island : progress_.islands) completed = std::min(completed, island->generation());
+  for (const auto& island : progress_.islands)
+    completed = std::min(completed, island->generation());
   if (completed > progress_.done) {
     const std::optional<int> stopped = merge(progress_.done + 1, completed);
     report();

@@ -1,5 +1,5 @@
-// One population of the island model (MODEL.md §6) with its own random stream, its evaluation cache,
-// its records (best-ever improvements, per-generation log) and migration; the breeding itself is a
+// One population of the island model (MODEL.md §6) with its own random stream, evaluation cache,
+// records (best-ever improvements, per-generation log) and migration; the breeding itself is a
 // BreedingStrategy (strategy.hpp). An island is used by one thread at a time; its batch evaluation
 // may fan out over the calling task arena and stays deterministic.
 #pragma once

@@ -11,11 +11,9 @@
 #include <nlohmann/json.hpp>
 
 #include "cellsched/error.hpp"
+#include "cellsched/json_pointer.hpp"
 
 namespace cellsched::io {
-
-/// `key` escaped as one token of a JSON pointer (RFC 6901: "~" → "~0", "/" → "~1").
-std::string escape_pointer_token(std::string_view key);
 
 /// Files larger than this are refused unread by read_json_file.
 inline constexpr std::uintmax_t kMaxJsonFileBytes = 256u << 20;

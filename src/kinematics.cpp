@@ -17,6 +17,8 @@ constexpr double kLimitSlack = 1e-9;
 /// lands a few ulps outside by rounding (arm fully stretched, wrist centre at exactly |b| from the
 /// base axis) is solved as the boundary case; the pose error this admits is ~1e-13 m.
 constexpr double kReachSlack = 1e-12;
+/// |sin θ5| below which the wrist is singular and θ4 = 0 (MODEL.md §1): atan2 would see only noise.
+constexpr double kWristSingularSin = 1e-10;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 std::array<double, kJoints> deg(std::array<double, kJoints> v) {
@@ -78,6 +80,23 @@ Vec3 wrist_centre(const OpwParameters& p, double t1, double t2, double t3) noexc
   const double cz1 = p.c2 * std::cos(t2) + k * std::cos(t2 + t3 + psi3);
   return {cx1 * std::cos(t1) - cy1 * std::sin(t1), cx1 * std::sin(t1) + cy1 * std::cos(t1),
           cz1 + p.c1};
+}
+
+/// Spherical-wrist angles of one arm solution, θ5 ∈ [0, π].
+struct Wrist {
+  double t4, t5, t6;
+};
+
+/// Wrist angles from R_ce = R_0c(θ1, θ2+θ3)ᵀ·R = Rz(θ4)·Ry(θ5)·Rz(θ6). θ4 + θ6 (or θ6 − θ4 when
+/// θ5 is near π) is taken from the well-conditioned 2×2 block, so the pose is reproduced to
+/// rounding even close to the singularity; at it (|sin θ5| < kWristSingularSin) θ4 = 0 and θ6
+/// takes the whole sum (difference), as in opw_kinematics.
+Wrist wrist_angles(const Mat3& w) noexcept {
+  const double s5 = std::hypot(w(0, 2), w(1, 2));
+  const double t5 = std::atan2(s5, w(2, 2));
+  const double t4 = s5 < kWristSingularSin ? 0.0 : std::atan2(w(1, 2), w(0, 2));
+  if (w(2, 2) >= 0.0) return {t4, t5, std::atan2(w(1, 0) - w(0, 1), w(0, 0) + w(1, 1)) - t4};
+  return {t4, t5, std::atan2(w(1, 0) + w(0, 1), w(1, 1) - w(0, 0)) + t4};
 }
 
 }  // namespace
@@ -208,22 +227,10 @@ std::array<Joints, kConfigs> ik_flange_raw(const OpwParameters& p, const Pose& f
   }
 
   for (int i = 0; i < 4; ++i) {
-    // Spherical wrist: R_ce = R_0c(θ1, θ2+θ3)ᵀ·R = Rz(θ4)·Ry(θ5)·Rz(θ6). θ4 + θ6 (or θ6 − θ4
-    // when θ5 is near π) is taken from the well-conditioned 2×2 block, so the pose is reproduced
-    // to rounding even close to the wrist singularity θ5 = 0.
-    const Mat3 w = r_0c(theta1[i], theta2[i] + theta3[i]).transpose() * r;
-    const double t5 = std::atan2(std::hypot(w(0, 2), w(1, 2)), w(2, 2));
-    const double t4 = std::atan2(w(1, 2), w(0, 2));
-    double t6;
-    if (w(2, 2) >= 0.0) {
-      t6 = std::atan2(w(1, 0) - w(0, 1), w(0, 0) + w(1, 1)) - t4;
-    } else {
-      t6 = std::atan2(w(1, 0) + w(0, 1), w(1, 1) - w(0, 0)) + t4;
-    }
-    const Joints arm = {theta1[i], theta2[i], theta3[i], t4, t5, t6};
-    const Joints flip = {theta1[i], theta2[i], theta3[i], t4 + kPi, -t5, t6 - kPi};
-    out[i] = arm;
-    out[i + 4] = flip;
+    const Wrist w = wrist_angles(r_0c(theta1[i], theta2[i] + theta3[i]).transpose() * r);
+    out[i] = {theta1[i], theta2[i], theta3[i], w.t4, w.t5, w.t6};
+    // k + 4: the same arm with the wrist flipped, as in opw_kinematics.
+    out[i + 4] = {theta1[i], theta2[i], theta3[i], w.t4 + kPi, -w.t5, w.t6 - kPi};
   }
   for (Joints& q : out) {
     for (int j = 0; j < kJoints; ++j) q[j] = (q[j] + p.offsets[j]) * p.sign_corrections[j];

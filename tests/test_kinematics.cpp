@@ -852,10 +852,8 @@ TEST(InverseSingular, NamedPumaPosesAreSolved) {
       EXPECT_LE(pose_error(fk_tcp(puma, s.joints[k]), tcp), kPoseTol);
       found = found || joint_distance(s.joints[k], q) < 1e-7;
     }
-    // q itself may be represented with a different θ4/θ6 split when θ5 = 0: check the pose then.
-    if (std::abs(q[4]) > 0) {
-      EXPECT_TRUE(found);
-    }
+    // At θ5 = 0 (qz, qr, qs) too: q4 = 0 there, the split IK uses (MODEL.md §1).
+    EXPECT_TRUE(found);
   }
 }
 

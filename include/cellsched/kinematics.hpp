@@ -67,7 +67,7 @@ struct IkSolutions {
   std::array<bool, kConfigs> reachable{}; ///< real (before the joint-limit check)
 };
 
-/// Raw OPW solutions for a flange pose: joint values before normalisation; NaN where not real.
+/// Raw, unnormalised OPW solutions of a flange pose (θ4 = 0 at a singular wrist); NaN if not real.
 std::array<Joints, kConfigs> ik_flange_raw(const OpwParameters& p, const Pose& flange) noexcept;
 /// IK for a TCP pose: every solution normalised into the joint limits or marked invalid.
 IkSolutions ik(const RobotModel& m, const Pose& tcp) noexcept;

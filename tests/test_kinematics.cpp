@@ -1,7 +1,8 @@
-// Tests of the OPW kinematics (MODEL.md §1): known-answer forward kinematics from published
-// sources, independent FK oracles (Corke's standard-DH PUMA 560 chain, the ROS-Industrial URDF
-// joint chains), FK→IK→FK round trips over seeded random joints, configuration-index stability,
-// Corke's PUMA labels, normalisation, singular and unreachable poses, and the link points.
+// Tests of the OPW kinematics (MODEL.md §1; the known answers from outside sources are in
+// test_kinematics_reference.cpp): independent FK oracles (Corke's standard-DH PUMA 560 chain, the
+// ROS-Industrial URDF joint chains), FK→IK→FK round trips over seeded random joints,
+// configuration-index stability, Corke's PUMA labels, normalisation, singular and unreachable
+// poses, and the link points.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -25,10 +26,6 @@ constexpr double kDeg = kPi / 180.0;
 constexpr double kPoseTol = 1e-9;
 /// Agreement between our FK and an independent FK oracle that uses the same exact numbers.
 constexpr double kOracleTol = 1e-12;
-/// Agreement with a published pose printed to 4 decimals (Corke's toolbox output).
-constexpr double kPrinted4Tol = 1.0e-4;
-/// Agreement with the float-precision MoveIt pose quoted by opw_kinematics' tests.
-constexpr double kMoveItTol = 1e-5;
 /// Joint-space agreement between the sampled q and its recovered IK solution (radians).
 constexpr double kJointTol = 1e-7;
 /// Slack on joint limits that normalise_joints may use for values landing on a limit.
@@ -257,76 +254,8 @@ TEST(BuiltinModels, NamesAndValuesFollowModelMd) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Known-answer forward kinematics.
-
-// Corke, Robotics Toolbox for MATLAB, wiki "Arm robot examples"
-// (github.com/petercorke/robotics-toolbox-matlab/wiki/Arm-robot-examples):
-//   p560.fkine([0 0 0 0 0 0]) = [1 0 0 0.4521; 0 1 0 -0.15; 0 0 1 0.4318]
-// That model has no pedestal; ours stands on the floor, so z is raised by 0.67183 m (26.45 in).
-TEST(ForwardKnownAnswer, Puma560_qz_CorkeToolbox) {
-  const Pose f = fk_flange(model("puma560"), deg(0, 0, 0, 0, 0, 0));
-  EXPECT_LT((f.linear() - Mat3::Identity()).cwiseAbs().maxCoeff(), kPrinted4Tol);
-  EXPECT_NEAR(f.translation().x(), 0.4521, kPrinted4Tol);
-  EXPECT_NEAR(f.translation().y(), -0.15, kPrinted4Tol);
-  EXPECT_NEAR(f.translation().z(), 0.4318 + kPumaPedestal, kPrinted4Tol);
-}
-
-// Corke, RVC3-python README (github.com/petercorke/RVC3-python), "Simple scripting":
-//   puma.fkine(puma.qn), qn = [0, π/4, π, 0, π/4, 0] =
-//   [0 0 1 0.5963; 0 1 0 -0.1501; -1 0 0 0.6575]
-// This output includes the pedestal. The current Python Puma560 source sets d1 = 0.672 m, which
-// would print 0.6576; the printed 0.6575 matches a shoulder height of 0.6718 ± 0.00005 m, i.e. the
-// 26.45 in = 0.67183 m pedestal that MODEL.md prescribes, so z is compared as printed.
-TEST(ForwardKnownAnswer, Puma560_qn_CorkeToolbox) {
-  const Pose f = fk_flange(model("puma560"), {0, kPi / 4, kPi, 0, kPi / 4, 0});
-  Mat3 r;
-  r << 0, 0, 1, 0, 1, 0, -1, 0, 0;
-  EXPECT_LT((f.linear() - r).cwiseAbs().maxCoeff(), kPrinted4Tol);
-  EXPECT_NEAR(f.translation().x(), 0.5963, kPrinted4Tol);
-  EXPECT_NEAR(f.translation().y(), -0.1501, kPrinted4Tol);
-  EXPECT_NEAR(f.translation().z(), 0.6575, kPrinted4Tol);
-}
-
-// qr = [0, π/2, −π/2, 0, 0, 0] (arm vertical) and qs = [0, 0, −π/2, 0, 0, 0] (stretched along x) are
-// Corke's named poses; no printed fkine result was found for them, so the values are multiplied
-// out by hand from his DH table (a2 = d4 = 0.4318, a3 = 0.0203, d3 = 0.15005) plus the pedestal:
-//   qr: R = I, p = (a3, −d3, pedestal + a2 + d4);  qs: R = [0 0 1; 0 1 0; −1 0 0],
-//   p = (a2 + d4, −d3, pedestal − a3). The DH oracle test below checks them independently too.
-TEST(ForwardKnownAnswer, Puma560_qr_qs_DerivedFromDhTable) {
-  const RobotModel puma = model("puma560");
-  const Pose fr = fk_flange(puma, {0, kPi / 2, -kPi / 2, 0, 0, 0});
-  EXPECT_LT((fr.linear() - Mat3::Identity()).cwiseAbs().maxCoeff(), kOracleTol);
-  EXPECT_LT((fr.translation() - Vec3(0.0203, -0.15005, kPumaPedestal + 0.8636)).norm(), kOracleTol);
-  const Pose fs = fk_flange(puma, {0, 0, -kPi / 2, 0, 0, 0});
-  Mat3 r;
-  r << 0, 0, 1, 0, 1, 0, -1, 0, 0;
-  EXPECT_LT((fs.linear() - r).cwiseAbs().maxCoeff(), kOracleTol);
-  EXPECT_LT((fs.translation() - Vec3(0.8636, -0.15005, kPumaPedestal - 0.0203)).norm(), kOracleTol);
-}
-
-// opw_kinematics test/sign_corrections_tests.cpp (github.com/Jmeyer1292/opw_kinematics): KUKA KR6
-// R700 sixx at q = 0.2 rad on every joint, pose copied there from MoveIt (float precision).
-TEST(ForwardKnownAnswer, KukaKr6_OpwKinematicsSignCorrectionsTest) {
-  const Pose f = fk_flange(model("kuka_kr6_r700"), {0.2, 0.2, 0.2, 0.2, 0.2, 0.2});
-  Mat3 r;
-  r << -0.5965795, 0.000371195, 0.8025539,
-       -0.2724458, 0.9405218, -0.202958,
-       -0.7548948, -0.3397331, -0.5609949;
-  EXPECT_LT((f.linear() - r).cwiseAbs().maxCoeff(), kMoveItTol);
-  EXPECT_LT((f.translation() - Vec3(0.7341169, -0.1520347, 0.182639)).cwiseAbs().maxCoeff(), kMoveItTol);
-}
-
-// No published numeric FK value was found for the IRB 2400 (opw_kinematics compares it with
-// IKFast solution sets, not poses). Independent check: at q = 0 the ROS-Industrial URDF puts the
-// wrist centre at (0.1 + 0.258 + 0.497, 0, 0.615 + 0.705 + 0.135) and the flange 0.085 further
-// along x, tool axis along +x.
-TEST(ForwardKnownAnswer, AbbIrb2400_Zero_FromUrdfDimensions) {
-  const Pose f = fk_flange(model("abb_irb2400"), deg(0, 0, 0, 0, 0, 0));
-  EXPECT_LT((f.translation() - Vec3(0.940, 0.0, 1.455)).norm(), kOracleTol);
-  EXPECT_LT((f.linear() - rot_y(kPi / 2)).cwiseAbs().maxCoeff(), kOracleTol);
-  const auto pts = link_points(model("abb_irb2400"), deg(0, 0, 0, 0, 0, 0));
-  EXPECT_LT((pts[4] - Vec3(0.855, 0.0, 1.455)).norm(), kOracleTol);
-}
+// Forward kinematics against independent chains (known answers from outside sources:
+// test_kinematics_reference.cpp).
 
 TEST(ForwardOracle, RandomJointsMatchIndependentChains) {
   std::mt19937_64 rng(20240601);

@@ -24,6 +24,7 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(CLI11 QUIET)
 find_package(Threads REQUIRED)
+include(GNUInstallDirs)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 if(CELLSCHED_NATIVE)
@@ -55,8 +56,22 @@ endif()
 
 file(GLOB_RECURSE CELLSCHED_CORE_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.cpp)
 list(FILTER CELLSCHED_CORE_SOURCES EXCLUDE REGEX "/src/cli/")
-add_library(cellsched_core STATIC ${CELLSCHED_CORE_SOURCES})
-target_include_directories(cellsched_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
+# Shared (installed with a SONAME: cmake/install.cmake) unless a sanitizer or fuzz build, which keep
+# the static library they were written for: instrumented code in one binary, no runtime in a .so.
+if(CELLSCHED_SANITIZE)
+  set(CELLSCHED_SHARED_DEFAULT OFF)
+else()
+  set(CELLSCHED_SHARED_DEFAULT ON)
+endif()
+option(CELLSCHED_SHARED "Build cellsched_core as a shared library" ${CELLSCHED_SHARED_DEFAULT})
+if(CELLSCHED_SHARED)
+  add_library(cellsched_core SHARED ${CELLSCHED_CORE_SOURCES})
+else()
+  add_library(cellsched_core STATIC ${CELLSCHED_CORE_SOURCES})
+endif()
+add_library(cellsched::core ALIAS cellsched_core)
+target_include_directories(cellsched_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+                                                 $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(cellsched_core PUBLIC Eigen3::Eigen TBB::tbb nlohmann_json::nlohmann_json
                                             spdlog::spdlog Threads::Threads)
 target_compile_definitions(cellsched_core PUBLIC CELLSCHED_VERSION="${PROJECT_VERSION}")
@@ -131,3 +146,7 @@ if(CELLSCHED_FUZZ)
     set_target_properties(${fuzz_name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/fuzz)
   endforeach()
 endif()
+
+# Installing (GNUInstallDirs layout, the CMake package cellsched::core, pkg-config, man page,
+# completion; its CTest test); docs/architecture.md, Layout.
+include(${PROJECT_SOURCE_DIR}/cmake/install.cmake)

@@ -148,5 +148,6 @@ if(CELLSCHED_FUZZ)
 endif()
 
 # Installing (GNUInstallDirs layout, the CMake package cellsched::core, pkg-config, man page,
-# completion; its CTest test); docs/architecture.md, Layout.
+# completion) and the .deb (CPack); each registers its own CTest test (docs/architecture.md, Layout).
 include(${PROJECT_SOURCE_DIR}/cmake/install.cmake)
+include(${PROJECT_SOURCE_DIR}/cmake/package.cmake)

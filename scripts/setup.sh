@@ -14,8 +14,8 @@ build_dir="${CELLSCHED_BUILD_DIR:-$root/build}"
 packages=(cmake ninja-build g++ libeigen3-dev libtbb-dev libspdlog-dev nlohmann-json3-dev
           libcli11-dev libgtest-dev libbenchmark-dev libpagmo-dev)
 # Installing and packaging (cmake/install.cmake, cmake/package.cmake and their tests): the man
-# page (help2man) and the pkg-config consumer.
-packages+=(help2man pkgconf)
+# page (help2man), the .deb's computed Depends (dpkg-shlibdeps), the pkg-config consumer.
+packages+=(help2man dpkg-dev pkgconf)
 build=1
 for arg in "$@"; do
   case "$arg" in

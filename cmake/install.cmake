@@ -97,9 +97,14 @@ if(NOT CELLSCHED_SANITIZE)
 endif()
 
 # --- Test: install, build a consumer with find_package and pkg-config, compare with the CLI ------
-# Not in sanitizer and fuzz builds (their library is static and instrumented; the plain suite
-# covers installing). RESOURCE_LOCK: `cmake --install` and cpack read and write the build folder.
-if(CELLSCHED_BUILD_TESTS AND NOT CELLSCHED_SANITIZE)
+# Only with the shared library: not in sanitizer and fuzz builds (static and instrumented; the
+# plain suite covers installing) nor with -DCELLSCHED_SHARED=OFF. RESOURCE_LOCK: `cmake --install`
+# and cpack both read the build folder and write its install_manifest.txt.
+set(CELLSCHED_INSTALL_TESTS OFF)
+if(CELLSCHED_BUILD_TESTS AND NOT CELLSCHED_SANITIZE AND CELLSCHED_CORE_TYPE STREQUAL "SHARED_LIBRARY")
+  set(CELLSCHED_INSTALL_TESTS ON)
+endif()
+if(CELLSCHED_INSTALL_TESTS)
   add_test(NAME Install.FindPackageConsumer
     COMMAND bash ${PROJECT_SOURCE_DIR}/tests/install/install_test.sh
             ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${PROJECT_VERSION})

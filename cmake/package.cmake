@@ -26,7 +26,7 @@ set(CPACK_SOURCE_IGNORE_FILES "/\\\\.git/" "/build[^/]*/")
 include(CPack)
 
 # --- Test: cpack, unpack, run the unpacked program on the runtime packages only ----------------
-if(CELLSCHED_BUILD_TESTS AND NOT CELLSCHED_SANITIZE)
+if(CELLSCHED_INSTALL_TESTS)  # cmake/install.cmake: plain builds with the shared library
   add_test(NAME Package.DebRuntimeOnly
     COMMAND bash ${PROJECT_SOURCE_DIR}/tests/install/package_test.sh
             ${PROJECT_BINARY_DIR} ${PROJECT_VERSION})

@@ -10,7 +10,6 @@ namespace cellsched {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
-constexpr double kDeg = kPi / 180.0;
 /// Slack allowed on joint limits for values that land on a limit up to rounding.
 constexpr double kLimitSlack = 1e-9;
 /// Relative slack on the reach tests (arccos arguments, r² − b²): a pose that is reachable but
@@ -22,7 +21,7 @@ constexpr double kWristSingularSin = 1e-10;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 std::array<double, kJoints> deg(std::array<double, kJoints> v) {
-  for (double& x : v) x *= kDeg;
+  for (double& x : v) x *= kDegToRad;
   return v;
 }
 

@@ -319,7 +319,7 @@ TEST(Exact, MatchesBruteForceWithSyntheticCollisions) {
     o.collisions = hash_model(problem, c.seed, c.percent);
     const exact::Result r = exact::solve(problem, o);
     const std::string what = "N " + std::to_string(c.n) + " seed " + std::to_string(c.seed);
-    EXPECT_EQ(r.stop, exact::StopReason::Optimal) << what;
+    EXPECT_EQ(r.stop, exact::StopReason::optimal) << what;
     EXPECT_TRUE(r.certified) << what;
     EXPECT_EQ(r.evaluation.collisions, 0) << what;
     EXPECT_NEAR(r.evaluation.cycle_time, b.collision_free_time, kTimeTol) << what;
@@ -415,7 +415,7 @@ TEST(Exact, BudgetStopsWithAnHonestBound) {
   o.budget_s = 0.3;
   o.collisions = [](const Schedule&) { return 1; };
   const exact::Result r = exact::solve(problem, o);
-  EXPECT_EQ(r.stop, exact::StopReason::Budget);
+  EXPECT_EQ(r.stop, exact::StopReason::budget);
   EXPECT_FALSE(r.certified);
   EXPECT_EQ(r.evaluation.collisions, 1);
   EXPECT_GE(r.lower_bound, r.relaxed_optimum - kTimeTol);

@@ -89,10 +89,10 @@ void run_exact(const ExactOptions& o) {
 
   io::ResultInfo info;
   switch (r.stop) {
-    case exact::StopReason::Optimal:
-    case exact::StopReason::Exhausted: info.status = "completed"; break;
-    case exact::StopReason::Budget: info.status = "time_limit"; break;
-    case exact::StopReason::Memory: info.status = "stalled"; break;
+    case exact::StopReason::optimal:
+    case exact::StopReason::exhausted: info.status = "completed"; break;
+    case exact::StopReason::budget: info.status = "time_limit"; break;
+    case exact::StopReason::memory: info.status = "stalled"; break;
   }
   info.search = {{"solver", "exact"},
                  {"mode", o.relaxed_only ? "relaxed" : "collisions"},

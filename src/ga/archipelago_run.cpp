@@ -9,6 +9,7 @@
 
 #include <tbb/task_arena.h>
 
+#include "cellsched/clock.hpp"
 #include "cellsched/ga/archipelago.hpp"
 #include "cellsched/ga/strategy.hpp"
 #include "cellsched/parallel.hpp"
@@ -16,12 +17,6 @@
 namespace cellsched::ga {
 
 namespace {
-
-using Clock = std::chrono::steady_clock;
-
-double seconds_since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
 
 Clock::duration seconds(double s) {
   return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s));

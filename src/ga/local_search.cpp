@@ -14,14 +14,10 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 /// Longest segment or-opt moves.
 constexpr int kOrOptMaxLength = 3;
 
-enum Kind : std::uint8_t {
-  kTwoOpt,     ///< robot, i, j
-  kOrOpt,      ///< robot, i, len, j = q, reversed
-  kRelocate,   ///< robot (from), i (visit), j (insert after, in the other robot), config_a
-  kSwap,       ///< i (robot 0 visit), j (robot 1 visit), config_a (robot 0), config_b (robot 1)
-  kRotate,     ///< robot, i (new first visit), reversed
-  kReconfig,   ///< robot, i (visit), config_a
-};
+// A candidate's fields by MoveKind: two_opt robot, i, j; or_opt robot, i, len, j = q, reversed;
+// relocate robot (from), i (visit), j (insert after, in the other robot), config_a; swap i (robot
+// 0 visit), j (robot 1 visit), config_a (robot 0), config_b (robot 1); rotate robot, i (new first
+// visit), reversed; reconfig robot, i (visit), config_a.
 
 int at(int i, int m) noexcept { return ((i % m) + m) % m; }
 
@@ -188,7 +184,7 @@ void LocalSearch::screen_within(int b, const Times now) {
     for (int j = i + 1; j < m; ++j) {
       if (i == 0 && j == m - 1) continue;
       with(two_opt_delta(tab, nodes, i, j), t0, t1);
-      offer(t0, t1, {0, 0, kTwoOpt, static_cast<std::uint8_t>(b), 0, 0, 0, i, j, 0}, now);
+      offer(t0, t1, {0, 0, MoveKind::two_opt, static_cast<std::uint8_t>(b), 0, 0, 0, i, j, 0}, now);
     }
   // Or-opt: segments of 1…3 visits moved elsewhere in the tour, either way round.
   for (int len = 1; len <= kOrOptMaxLength && len < m - 1; ++len)
@@ -197,7 +193,7 @@ void LocalSearch::screen_within(int b, const Times now) {
         for (int r = 0; r < (len > 1 ? 2 : 1); ++r) {
           with(or_opt_delta(tab, nodes, i, len, q, r != 0), t0, t1);
           offer(t0, t1,
-                {0, 0, kOrOpt, static_cast<std::uint8_t>(b), 0, 0, static_cast<std::uint8_t>(r), i,
+                {0, 0, MoveKind::or_opt, static_cast<std::uint8_t>(b), 0, 0, static_cast<std::uint8_t>(r), i,
                  q, len},
                 now);
         }
@@ -225,7 +221,7 @@ void LocalSearch::screen_relocations(const Schedule& s, int a, const Times now) 
         const double t0 = a == 0 ? now.robot[0] + da : now.robot[0] + db;
         const double t1 = a == 0 ? now.robot[1] + db : now.robot[1] + da;
         offer(t0, t1,
-              {0, 0, kRelocate, static_cast<std::uint8_t>(a), static_cast<std::uint8_t>(l), 0, 0,
+              {0, 0, MoveKind::relocate, static_cast<std::uint8_t>(a), static_cast<std::uint8_t>(l), 0, 0,
                i, j, 0},
               now);
       }
@@ -258,7 +254,7 @@ void LocalSearch::screen_swaps(const Schedule& s, const Times now) {
       }
       const double dw = problem_.dwell(q) - problem_.dwell(p);
       offer(now.robot[0] + best0 + dw, now.robot[1] + best1 - dw,
-            {0, 0, kSwap, 0, static_cast<std::uint8_t>(l0), static_cast<std::uint8_t>(l1), 0, i, j,
+            {0, 0, MoveKind::swap, 0, static_cast<std::uint8_t>(l0), static_cast<std::uint8_t>(l1), 0, i, j,
              0},
             now);
     }
@@ -280,18 +276,18 @@ Schedule LocalSearch::apply(const Schedule& s, const Candidate& c) const {
     return Visit{node / kConfigs, node % kConfigs, 0.0};
   };
   switch (c.kind) {
-    case kTwoOpt: {
+    case MoveKind::two_opt: {
       auto& v = out.tours[c.robot].visits;
       std::reverse(v.begin() + c.i, v.begin() + c.j + 1);
       break;
     }
-    case kOrOpt: {
+    case MoveKind::or_opt: {
       const std::vector<int> nodes = apply_or_opt(nodes_[c.robot], c.i, c.len, c.j, c.reversed);
       auto& v = out.tours[c.robot].visits;
       for (std::size_t k = 0; k < nodes.size(); ++k) v[k] = visit_of(c.robot, nodes[k]);
       break;
     }
-    case kRelocate: {
+    case MoveKind::relocate: {
       auto& from = out.tours[c.robot].visits;
       auto& to = out.tours[1 - c.robot].visits;
       const Visit moved{from[c.i].task, c.config_a, 0.0};
@@ -299,7 +295,7 @@ Schedule LocalSearch::apply(const Schedule& s, const Candidate& c) const {
       to.insert(to.empty() ? to.end() : to.begin() + c.j + 1, moved);
       break;
     }
-    case kSwap: {
+    case MoveKind::swap: {
       auto& a = out.tours[0].visits[c.i];
       auto& b = out.tours[1].visits[c.j];
       std::swap(a.task, b.task);
@@ -307,13 +303,13 @@ Schedule LocalSearch::apply(const Schedule& s, const Candidate& c) const {
       b.config = c.config_b;
       break;
     }
-    case kRotate: {
+    case MoveKind::rotate: {
       auto& v = out.tours[c.robot].visits;
       std::rotate(v.begin(), v.begin() + c.i, v.end());
       if (c.reversed) std::reverse(v.begin() + 1, v.end());
       break;
     }
-    case kReconfig:
+    case MoveKind::reconfig:
       out.tours[c.robot].visits[c.i].config = c.config_a;
       break;
     default:
@@ -409,7 +405,7 @@ void LocalSearch::screen_repairs(const Evaluation& e) {
       for (int r = 0; r < (m > 2 ? 2 : 1); ++r) {
         if (i == 0 && r == 0) continue;
         candidates_.push_back({e.cycle_time, e.robot_cycle_time[0] + e.robot_cycle_time[1],
-                               kRotate, static_cast<std::uint8_t>(b), 0, 0,
+                               MoveKind::rotate, static_cast<std::uint8_t>(b), 0, 0,
                                static_cast<std::uint8_t>(r), i, 0, 0});
       }
     for (int i = 0; i < m; ++i) {
@@ -420,7 +416,7 @@ void LocalSearch::screen_repairs(const Evaluation& e) {
         double t2[2] = {e.robot_cycle_time[0], e.robot_cycle_time[1]};
         t2[b] += replacement_delta(tab, nodes, i, node);
         ++screened_;
-        candidates_.push_back({std::max(t2[0], t2[1]), t2[0] + t2[1], kReconfig,
+        candidates_.push_back({std::max(t2[0], t2[1]), t2[0] + t2[1], MoveKind::reconfig,
                                static_cast<std::uint8_t>(b), static_cast<std::uint8_t>(l), 0, 0,
                                i, 0, 0});
       }

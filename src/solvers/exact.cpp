@@ -72,10 +72,10 @@ std::string gib(std::size_t bytes) {
 
 std::string to_string(StopReason r) {
   switch (r) {
-    case StopReason::Optimal: return "optimal";
-    case StopReason::Exhausted: return "exhausted";
-    case StopReason::Budget: return "budget";
-    case StopReason::Memory: return "memory";
+    case StopReason::optimal: return "optimal";
+    case StopReason::exhausted: return "exhausted";
+    case StopReason::budget: return "budget";
+    case StopReason::memory: return "memory";
   }
   return "unknown";
 }
@@ -224,7 +224,7 @@ void assemble(const Problem& problem, const SearchEnd& end, const CollisionCount
   result.objective_lower_bound =
       std::min({end.lower_bound, result.evaluation.objective, end.penalised_bound});
   const bool search_complete =
-      result.stop == StopReason::Optimal || result.stop == StopReason::Exhausted;
+      result.stop == StopReason::optimal || result.stop == StopReason::exhausted;
   result.certified = search_complete && result.evaluation.objective <=
                                             end.penalised_bound * (1 + kObjectiveTolerance);
   result.search_time_s = seconds_since(t_search);
@@ -246,7 +246,7 @@ Result relaxed_optimum(const Problem& problem, const Options& options) {
       penalised_objective(problem.cell().collision.penalty,
                           r.evaluation.collisions + r.evaluation.unreachable, r.evaluation.cycle_time);
   r.lower_bound = r.relaxed_optimum;
-  r.certified = r.evaluation.collisions == 0 && r.stop == StopReason::Optimal &&
+  r.certified = r.evaluation.collisions == 0 && r.stop == StopReason::optimal &&
                 r.evaluation.objective <= r.objective_lower_bound * (1 + kObjectiveTolerance);
   return r;
 }

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <limits>
 
+#include "cellsched/clock.hpp"
 #include "cellsched/solvers/exact.hpp"
 
 namespace cellsched::exact::detail {
@@ -15,11 +16,8 @@ inline constexpr float kInfF = std::numeric_limits<float>::infinity();
 /// Relative tolerance when comparing objectives that went through different summation orders.
 inline constexpr double kObjectiveTolerance = 1e-12;
 
-using Clock = std::chrono::steady_clock;
-
-inline double seconds_since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
+using cellsched::Clock;
+using cellsched::seconds_since;
 
 constexpr std::uint32_t bit(int i) noexcept { return std::uint32_t{1} << i; }
 

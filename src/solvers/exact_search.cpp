@@ -263,13 +263,13 @@ SearchEnd ExactSearch::run() {
     const StepEnd checked = check_pairs(step);
     search_.finish(step);
     if (checked.out_of_time) {
-      result_.stop = StopReason::Budget;
+      result_.stop = StopReason::budget;
       break;
     }
     if (checked.found) {
       // Every unchecked pair has T ≥ t, and this one is collision-free with T = t.
       end_.lower_bound = std::min(step.t, end_.best.schedule.cycle_time());
-      result_.stop = StopReason::Optimal;
+      result_.stop = StopReason::optimal;
       break;
     }
     search_.requeue(step);
@@ -279,11 +279,11 @@ SearchEnd ExactSearch::run() {
 }
 
 std::optional<StopReason> ExactSearch::stop_before_step(double lower_bound) const {
-  if (lower_bound == kInf) return StopReason::Exhausted;
+  if (lower_bound == kInf) return StopReason::exhausted;
   if (!have_relaxed(result_)) return std::nullopt;  // T* is always found first
-  if (end_.best.objective <= lower_bound * (1 + kObjectiveTolerance)) return StopReason::Optimal;
-  if (over_budget()) return StopReason::Budget;
-  if (search_.memory() > in_.memory_limit) return StopReason::Memory;
+  if (end_.best.objective <= lower_bound * (1 + kObjectiveTolerance)) return StopReason::optimal;
+  if (over_budget()) return StopReason::budget;
+  if (search_.memory() > in_.memory_limit) return StopReason::memory;
   return std::nullopt;
 }
 
@@ -336,7 +336,7 @@ SearchEnd search_relaxed(const SearchInput& in, Result& result) {
   while (true) {
     end.lower_bound = search.open_splits();
     if (end.lower_bound == kInf) {
-      result.stop = StopReason::Exhausted;
+      result.stop = StopReason::exhausted;
       break;
     }
     Step step = search.take();
@@ -345,7 +345,7 @@ SearchEnd search_relaxed(const SearchInput& in, Result& result) {
     search.finish(step);
     if (found) {
       end.lower_bound = std::min(step.t, end.best.schedule.cycle_time());
-      result.stop = StopReason::Optimal;
+      result.stop = StopReason::optimal;
       break;
     }
     search.requeue(step);

@@ -68,9 +68,11 @@ class LocalSearch {
   void choose_all_configs(Schedule& s) const;
 
  private:
+  /// The neighbourhoods (the meaning of a candidate's fields is at each value in the .cpp).
+  enum class MoveKind : std::uint8_t { two_opt, or_opt, relocate, swap, rotate, reconfig };
   struct Candidate {
-    double max_time = 0, sum_time = 0;  ///< screened (T, t_1 + t_2)
-    std::uint8_t kind = 0;              ///< which neighbourhood
+    double max_time = 0, sum_time = 0;   ///< screened (T, t_1 + t_2)
+    MoveKind kind = MoveKind::two_opt;  ///< which neighbourhood
     std::uint8_t robot = 0;             ///< the robot moved from (or reversed)
     std::uint8_t config_a = 0, config_b = 0;
     std::uint8_t reversed = 0;

@@ -109,10 +109,10 @@ class HeldKarp {
 
 /// Why the search stopped.
 enum class StopReason {
-  Optimal,    ///< no unchecked schedule can beat the written one
-  Exhausted,  ///< every schedule was checked
-  Budget,     ///< --budget ran out
-  Memory,     ///< the search state reached --max-memory
+  optimal,    ///< no unchecked schedule can beat the written one
+  exhausted,  ///< every schedule was checked
+  budget,     ///< --budget ran out
+  memory,     ///< the search state reached --max-memory
 };
 /// "optimal", "exhausted", "budget", "memory".
 std::string to_string(StopReason r);
@@ -126,7 +126,7 @@ struct Result {
   double lower_bound = 0;        ///< every reachable schedule with T below this collides (s)
   double objective_lower_bound = 0;  ///< proven lower bound on E over all schedules
   bool certified = false;        ///< the written schedule is proven optimal in E
-  StopReason stop = StopReason::Optimal;
+  StopReason stop = StopReason::optimal;
   std::uint64_t schedules_checked = 0;   ///< complete schedules whose collisions were counted
   std::uint64_t tours_enumerated = 0;    ///< closed tours (one start, one direction) generated
   std::uint64_t partitions_opened = 0;   ///< task splits whose tours were enumerated

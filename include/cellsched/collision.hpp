@@ -1,8 +1,5 @@
-// Continuous collision checking between the robots' timelines (MODEL.md §3): a collision is a pair
-// of intervals, one per robot, that overlap for a positive time during which the robots' capsules
-// come closer than the clearance. The fast check sweeps both timelines and certifies each
-// overlapping interval pair by conservative advancement with per-move, per-link speed bounds; a
-// dense-sampling oracle serves the tests and benchmarks.
+// Continuous collision checking between the robots' timelines (MODEL.md §3): the sweep certified
+// by conservative advancement, and the dense-sampling oracle of the tests and benchmarks.
 #pragma once
 
 #include <array>

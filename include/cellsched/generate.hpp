@@ -1,8 +1,5 @@
-// Reproducible random cells for tests, benchmarks and timing studies (`cellsched generate`).
-// The same (n_points, seed, layout) gives the same cell on every platform: the generator uses its
-// own uniform mappings over std::mt19937_64 (whose output sequence the standard fixes), and every
-// sampled value lies on a decimal grid (0.1 mm, 0.01°) so that the cell survives a round trip
-// through its JSON config bit for bit.
+// Reproducible random cells for tests, benchmarks and timing studies (`cellsched generate`): the
+// same on every platform and exact through their JSON config (docs/model.md §8, canonical config).
 #pragma once
 
 #include <cstdint>

@@ -20,8 +20,7 @@ inline constexpr int kLinks = 5;
 /// Joint values in radians, in the robot's own convention (before offsets and signs).
 using Joints = std::array<double, kJoints>;
 
-/// The seven OPW parameters plus the mapping from joint values to the paper's angles
-/// θ = q·sign − offset.
+/// The seven OPW parameters plus the mapping θ = q·sign − offset to the paper's angles.
 struct OpwParameters {
   double a1 = 0, a2 = 0, b = 0, c1 = 0, c2 = 0, c3 = 0, c4 = 0;
   std::array<double, kJoints> offsets{};           ///< radians
@@ -72,8 +71,7 @@ std::array<Joints, kConfigs> ik_flange_raw(const OpwParameters& p, const Pose& f
 /// IK for a TCP pose: every solution normalised into the joint limits or marked invalid.
 IkSolutions ik(const RobotModel& m, const Pose& tcp) noexcept;
 
-/// Wraps each joint into [−π, π) and shifts by ±2π to fit the limits (smallest magnitude wins).
-/// Returns false when some joint cannot be brought inside its limits or is not finite.
+/// Normalises q into the joint limits (docs/model.md §1); false where some joint cannot be.
 bool normalise_joints(const RobotModel& m, Joints& q) noexcept;
 
 /// Time of a straight joint-space move from a to b: max_j |b_j − a_j| / ω_j (Eq. 2, 3).

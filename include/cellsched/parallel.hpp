@@ -1,13 +1,7 @@
 #pragma once
-/// \file
-/// tbb::parallel_for, made visible to ThreadSanitizer.
-///
-/// A parallel loop orders memory: what the caller wrote before the loop is seen by every task,
-/// and what the tasks wrote is seen by the caller after the loop returns. oneTBB provides that
-/// ordering inside libtbb.so, which Debian does not build with -fsanitize=thread, so a TSan build
-/// does not see it and reports races between the caller and the tasks that cannot happen. These
-/// wrappers state the same ordering to TSan with its annotations (see detail::FencedBody); in any
-/// other build they are exactly tbb::parallel_for. Every parallel loop of the library goes through them.
+// tbb::parallel_for made visible to ThreadSanitizer: libtbb.so (not built with TSan) orders the
+// caller's and the tasks' memory unseen, so these wrappers state that order with TSan annotations;
+// in other builds they are exactly tbb::parallel_for. Every parallel loop of the library uses them.
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -38,16 +32,12 @@ inline void tsan_release([[maybe_unused]] const void* p) noexcept {
 #endif
 }
 
-/// The body tbb::parallel_for copies into its tasks. Every copy publishes itself (a release on
-/// its own address once its fields are written) and every use or copy of it first acquires the
-/// object it reads, so the hand-over through the scheduler is ordered for TSan; the caller's
-/// writes before the loop come before the first body's construction, and each run of the body
-/// ends with a release on `done`, which the caller acquires after the loop.
+/// The body tbb::parallel_for copies into its tasks, each hand-over ordered for TSan.
 template <class Range, class Body>
 class FencedBody {
  public:
   FencedBody(const Body& body, const char& done) noexcept : body_(&body), done_(&done) {
-    tsan_release(this);
+    tsan_release(this);  // after the caller's writes; every copy or use acquires what it reads
   }
   FencedBody(const FencedBody& o) noexcept {
     tsan_acquire(&o);
@@ -61,7 +51,7 @@ class FencedBody {
   void operator()(const Range& r) const {
     tsan_acquire(this);
     (*body_)(r);
-    tsan_release(done_);
+    tsan_release(done_);  // acquired by the caller after the loop
   }
 
  private:

@@ -56,8 +56,7 @@ Cell read_cell(const std::string& path);
 /// Loads and validates a config with its search settings (io::load_config).
 io::Config read_config(const std::string& path);
 
-/// Prints JSON with a two-space indent and a final newline on stdout; bytes of strings that are
-/// not UTF-8 are printed as U+FFFD instead of failing.
+/// Prints JSON on stdout (two-space indent, final newline, non-UTF-8 bytes as U+FFFD).
 void print_json(const Json& j);
 /// Same for any other nlohmann JSON type (e.g. nlohmann::json from the io layer).
 template <typename BasicJson>
@@ -65,8 +64,7 @@ void print_json(const BasicJson& j) {
   std::cout << j.dump(2, ' ', false, BasicJson::error_handler_t::replace) << '\n' << std::flush;
 }
 
-/// A command's JSON output: printed on stdout (print_json) when `out` is empty, else written
-/// atomically to the file `out` (io::write_json_atomically).
+/// A command's JSON output: on stdout when `out` is empty, else written atomically to `out`.
 void emit_json(const nlohmann::json& j, const std::string& out);
 
 }  // namespace cellsched::cli

@@ -1,9 +1,6 @@
-// Subcommands of the cellsched CLI. Each lives in its own cmd_<name>.cpp and adds itself to the
-// application here; its callback leaves how it ended in an Outcome, which main turns into the exit
-// code (with errors: InputError and parse errors → 2, anything else → 1).
-//
-// A command computes its whole output before printing any of it, so that an error leaves stdout
-// empty.
+// Subcommands of the cellsched CLI, each in its own cmd_<name>.cpp; a callback leaves how it ended
+// in an Outcome, which main turns into the exit code (docs/architecture.md, Errors). A command
+// computes its whole output before printing any of it, so that an error leaves stdout empty.
 #pragma once
 
 namespace CLI {

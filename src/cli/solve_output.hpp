@@ -19,8 +19,7 @@ std::string duration_text(double s);
 /// Remaining time of a run: by the generation budget at the rate so far, or the time limit.
 double remaining_s(const ga::EpochReport& e, double time_limit_s);
 
-/// The result's `search` block (docs/model.md §8): the settings, then the run's counters; where
-/// some island is memetic, also the islands' presets and the local search counters.
+/// The result's `search` block (docs/model.md §8): the settings, then the run's counters.
 nlohmann::json search_json(const ga::SearchSettings& s, const ga::SearchResult& r,
                            const std::string& seeded_from);
 /// The `search` block of a best-so-far file: settings, status "running", best generation.

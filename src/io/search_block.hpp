@@ -6,8 +6,7 @@
 
 namespace cellsched::io {
 
-/// The settings of a `search` block: a given preset first sets its defaults, then every other key
-/// given wins; validated for a cell of `n_tasks` tasks (ga::validate), naming /search/KEY.
+/// The validated settings of a `search` block for a cell of `n_tasks` tasks (docs/model.md §8).
 ga::SearchSettings read_search(const Node& n, int n_tasks);
 
 }  // namespace cellsched::io

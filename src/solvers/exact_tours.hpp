@@ -14,11 +14,7 @@
 
 namespace cellsched::exact::detail {
 
-/// Best-first (A*) enumeration of one robot's closed tours over a task set S, all starting at
-/// s = min(S), in both directions and every configuration choice, in increasing cycle time. The
-/// completion bound is the Held–Karp value D[(S∖V) ∪ {s, j}][j][l][c]: by the symmetry of τ, the
-/// cheapest way back from (j, l) through the unvisited tasks to (s, c) is the reverse of a path that
-/// starts at s. Rotations to other start tasks are added by the caller.
+/// A* enumeration of one robot's closed tours over S from s = min(S), in increasing cycle time.
 class TourStream {
  public:
   TourStream(const Problem& problem, const HeldKarp& hk, int robot, std::uint32_t set)
@@ -107,6 +103,8 @@ class TourStream {
           const double total = g + tables_.tau(to, start_node) + dwell_;
           push({total, visited, index, node(t, m), cur.start_config, 1}, total);
         } else {
+          // Completion bound: τ is symmetric, so the cheapest way back from (t, m) through the
+          // unvisited tasks to (s, c) is a Held–Karp path from s, reversed.
           const float h = hk_.path_time((set_ & ~visited) | bit(start_) | bit(t), t, m, c);
           if (h == kInfF) continue;
           push({g, visited, index, node(t, m), cur.start_config, 0}, g + dwell_ + lower(h));
@@ -125,9 +123,7 @@ class TourStream {
   std::vector<HeapEntry> heap_;
 };
 
-/// One split of the tasks (robot 0 takes `set0`), with both robots' tour streams. Yields pairs of
-/// tours in increasing T = max(t_0, t_1): the tours of both robots are taken in increasing order,
-/// each new tour (with all its rotations) pairs with every tour the other robot has given so far.
+/// One split (robot 0 takes `set0`): pairs of tours, with their rotations, in increasing T.
 class SplitStream {
  public:
   SplitStream(const Problem& problem, const HeldKarp& hk0, const HeldKarp& hk1, std::uint32_t set0,
@@ -143,9 +139,7 @@ class SplitStream {
     return k;
   }
 
-  /// Takes the next tour of the robot whose next one is sooner; returns that robot, fills
-  /// `rotations` with the tour's rotations (task nodes, `size(robot)` each) and the cycle time.
-  /// The new pairs are rotations × seen(other robot), all with T = `t`.
+  /// Takes robot b's next tour (b sooner, returned): its rotations pair with seen(1 − b) at T = t.
   int advance(std::vector<std::uint8_t>& rotations, double& t) {
     const double n0 = streams_[0].peek(), n1 = streams_[1].peek();
     const int b = n0 <= n1 ? 0 : 1;

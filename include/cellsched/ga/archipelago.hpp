@@ -81,25 +81,18 @@ struct SearchResult {
 /// K islands of the paper's GA with migration.
 class Archipelago {
  public:
-  /// `options` must pass ga::validate (std::invalid_argument otherwise: a caller's bug); `seed`,
-  /// when given, seeds every island's initial population (seeding_fraction of it).
+  /// `options` must pass ga::validate; a given `seed` seeds every island's initial population.
   Archipelago(const BatchEvaluator& evaluator, const SearchSettings& options,
               std::optional<Chromosome> seed = std::nullopt);
 
-  /// Continues from a state that RunControl::on_checkpoint received from a run with the same
-  /// problem and options (the caller checks that; `threads` may differ): the next run() makes
-  /// exactly the draws the interrupted run would have made next, so its result is the one the
-  /// uninterrupted run gives, except evaluator and cache counts (the cache starts empty) and wall
-  /// time. Elapsed time is carried over (it counts against time_limit_s). Throws InputError
-  /// "/json/pointer: what" for a state that does not fit these options, changing nothing.
+  /// Continues a run's checkpoint state; problem and options must match (docs/model.md §9).
   void restore(const state::Json& j);
 
   /// Runs the search to its first stopping rule (from the restored state, if any).
   SearchResult run(const RunControl& control = {});
 
   const SearchSettings& options() const noexcept { return options_; }
-  /// Everything that decides the result, exactly: the options except `threads`, and the seed
-  /// chromosome (or null). Two runs with equal settings (and problem) give the same result.
+  /// Everything that decides the result, exactly: the options but `threads`, the seed chromosome.
   state::Json settings() const;
 
  private:

@@ -1,14 +1,6 @@
-// Local search of the memetic preset on decoded schedules: 2-opt and or-opt within a robot,
-// relocate and swap between the robots, exact configuration choice per tour (config_choice.hpp),
-// and tour rotations/reversals that change only the timeline (collision repair).
-//
-// Moves are screened in O(1) (or O(8) for a configuration choice at the inserted task) against
-// the move-time tables with every other visit's configuration fixed; the improving ones are ranked
-// by (T, t_1 + t_2), so moves that shorten the robot that sets T come first and moves on the
-// shorter robot still count through the sum. Only the best-ranked candidate is evaluated in full
-// (with collisions); it is taken when it adds neither collisions nor unreachable tasks, otherwise
-// the next one is tried. τ is symmetric (a maximum of |Δq|/ω), which the 2-opt and reversal
-// deltas use.
+// Local search of the memetic preset (MODEL.md §6a) on decoded schedules: 2-opt and or-opt within
+// a robot, relocate and swap between the robots, exact configuration choice per tour
+// (config_choice.hpp), and tour rotations/reversals that change only the timeline.
 #pragma once
 
 #include <cstdint>

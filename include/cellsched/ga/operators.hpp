@@ -1,9 +1,5 @@
-// The paper's genetic operators (MODEL.md §6, paper §4.4): random initial chromosomes,
-// roulette-wheel selection on normalised fitness 1/E, OX crossover on the sequence, one-cut-point
-// crossover on the binary part, inversion and boundary mutation.
-//
-// The binary part is one bit string of L = 3N + (N − 2) bits: the cfg genes, each written most
-// significant bit first (gene 3 = 011, as in the paper's example), then the split bits.
+// The paper's genetic operators (docs/model.md §6, paper §4.4): random chromosomes, roulette-wheel
+// selection, OX and one-cut-point crossover, inversion and boundary mutation.
 #pragma once
 
 #include <cstdint>
@@ -29,20 +25,15 @@ bool is_valid(const Chromosome& c, int n_tasks) noexcept;
 /// Overwrites c with a uniformly random chromosome for N ≥ 2 tasks (reusing its storage).
 void randomise(Chromosome& c, int n_tasks, Rng& rng);
 
-/// OX crossover (Davis 1985): child[first…last] = a[first…last]; the other positions, from
-/// last + 1 onwards and wrapping, take b's tasks in b's order from last + 1 (wrapping), skipping
-/// those of the slice. `used` is scratch of at least N entries. Requires first ≤ last < N.
+/// OX crossover of a and b keeping a[first…last], first ≤ last < N; `used`: scratch of N entries.
 void order_crossover(std::span<const int> a, std::span<const int> b, int first, int last,
                      std::span<int> child, std::vector<std::uint8_t>& used);
 
-/// One-cut-point crossover of the binary parts: child_a takes bits [0, cut) from a and [cut, L)
-/// from b, child_b the opposite. Requires 0 < cut < L. Only cfg and split of the children change.
+/// One-cut-point crossover of the binary parts at 0 < cut < L (only cfg and split are set).
 void one_point_crossover(const Chromosome& a, const Chromosome& b, int cut, Chromosome& child_a,
                          Chromosome& child_b) noexcept;
 
-/// The paper's crossover of two parents into two children: OX on seq with two random cut points
-/// (the same slice for both children, child_a keeping a's slice) and one-cut-point crossover on the
-/// binary part at a random cut in 1…L−1. The children must already have the parents' sizes.
+/// The paper's crossover of a and b into two children that already have the parents' sizes.
 void crossover(const Chromosome& a, const Chromosome& b, Chromosome& child_a, Chromosome& child_b,
                Rng& rng, std::vector<std::uint8_t>& used);
 
@@ -52,9 +43,7 @@ double inversion_probability(double mutation_rate, int n_tasks) noexcept;
 /// Inversion: reverses seq[i…j] between two distinct random positions i < j.
 void invert(std::vector<int>& seq, Rng& rng) noexcept;
 
-/// The paper's mutation: inversion of seq with probability `inversion_p`, then boundary mutation
-/// of each binary gene with probability `rate` (a cfg gene becomes a random 0…7, a split bit a
-/// random 0/1). Returns the number of mutation events (an inversion or a redrawn gene).
+/// The paper's mutation of c; returns the number of events (an inversion or a redrawn gene).
 int mutate(Chromosome& c, double rate, double inversion_p, Rng& rng) noexcept;
 
 /// What one breeding step did, for tests and statistics.
@@ -64,15 +53,12 @@ struct BreedingCounts {
   int mutations = 0;   ///< mutation events over all children (see mutate)
 };
 
-/// One pair's offspring: with probability `crossover_rate` the paper's crossover of a and b,
-/// copies of them otherwise; then both children are mutated.
+/// One pair's two children: crossed with probability `crossover_rate` or copied, then mutated.
 BreedingCounts breed_pair(const Chromosome& a, const Chromosome& b, Chromosome& child_a,
                           Chromosome& child_b, double crossover_rate, double mutation_rate,
                           double inversion_p, Rng& rng, std::vector<std::uint8_t>& scratch);
 
-/// One generation's children from the selected parents (indices into `population`): pairs
-/// (0, 1), (2, 3), … go through breed_pair in order, an odd last parent is copied and mutated.
-/// `children` has the parents' count.
+/// One generation's children (as many as `parents`, indices into `population`), pair by pair.
 BreedingCounts breed(std::span<const Chromosome> population, std::span<const int> parents,
                      std::span<Chromosome> children, double crossover_rate, double mutation_rate,
                      double inversion_p, Rng& rng, std::vector<std::uint8_t>& scratch);
@@ -82,8 +68,7 @@ double fitness(double objective) noexcept;
 /// Smallest objective the fitness distinguishes (keeps F finite when E = 0).
 inline constexpr double kMinObjective = 1e-12;
 
-/// Roulette-wheel selection with probabilities F_i / Σ F (fitness normalised over the population).
-/// Where no member has positive finite fitness the wheel is uniform.
+/// Roulette-wheel selection with probabilities F_i / Σ F (uniform where Σ F is not positive).
 class RouletteWheel {
  public:
   /// Builds the wheel for the population's objectives E_i.

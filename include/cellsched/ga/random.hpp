@@ -22,12 +22,9 @@ class Rng {
 
   /// State filled by splitmix64 from `seed`.
   explicit Rng(std::uint64_t seed = 0) noexcept;
-  /// Stream `index` of `seed`: the seed's generator advanced by `index` jumps of 2^128 steps, so
-  /// streams never overlap in practice.
+  /// Stream `index` of `seed`: its generator after `index` jumps of 2^128 steps (no overlap).
   static Rng stream(std::uint64_t seed, std::uint64_t index) noexcept;
-  /// Generator of item `index` under `key` (e.g. one pair of one generation): seeded by splitmix64
-  /// from a mix of both, so items can be processed in any order, on any thread, with the same
-  /// draws.
+  /// Generator of item `index` under `key`, seeded from both: same draws in any order or thread.
   static Rng keyed(std::uint64_t key, std::uint64_t index) noexcept;
 
   /// Next 64 random bits.

@@ -57,8 +57,7 @@ struct SearchSettings {
 /// The preset island i runs.
 Preset island_preset(const SearchSettings& s, int island) noexcept;
 
-/// Sets the values a preset fixes (population, generations, crossover and mutation rate, seeding
-/// fraction) and the preset itself; every other setting is kept.
+/// Sets p and the values it fixes (population, generations, rates, seeding fraction) only.
 void apply_preset(SearchSettings& s, Preset p);
 
 /// How a setting is written in JSON and on the command line.
@@ -101,9 +100,7 @@ struct SettingError {
   std::string message;  ///< "must be at least 1, got 0"
 };
 
-/// The one validation of a search: each row's range, then the rules across settings (migrants
-/// within the population where islands migrate; population × islands × tasks within a cap).
-/// `n_tasks` is the cell's N (0: leave the size check out).
+/// The one validation of a search (docs/model.md §8); `n_tasks` = 0 leaves the size rule out.
 std::optional<SettingError> validate(const SearchSettings& s, int n_tasks = 0);
 
 /// The range check of an integer row for any value (the reader calls it before narrowing to int).
@@ -130,8 +127,7 @@ enum class SettingsView {
 };
 /// The settings as plain JSON in that view.
 state::Json settings_json(const SearchSettings& s, SettingsView view);
-/// The settings that decide the result, exactly (a checkpoint's `settings`, docs/model.md §9):
-/// every row but threads, island_presets spelled out for each island.
+/// The settings that decide the result, exactly (a checkpoint's `settings`, docs/model.md §9).
 state::Json settings_state(const SearchSettings& s);
 
 }  // namespace cellsched::ga

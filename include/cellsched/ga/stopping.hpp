@@ -29,13 +29,11 @@ struct StoppingRules {
   int stall_generations = 0;  ///< stop after this many generations without improvement
 };
 
-/// The deterministic rules (generations, target, stall) over the sequence of generations. Feed it
-/// the best-ever objective after each generation, the initial population being generation 0.
+/// The deterministic rules (generations, target, stall), fed the best-ever E after each generation.
 class GenerationStop {
  public:
   explicit GenerationStop(const StoppingRules& rules) noexcept : rules_(rules) {}
-  /// The status that ends the search after generation g with best-ever objective `best`, if any;
-  /// checked in the order target, stall, generations.
+  /// The status that ends the search after generation g with best-ever objective `best`, if any.
   std::optional<Status> after_generation(int g, double best) noexcept;
   /// Generation of the last strict improvement of the best objective.
   int last_improvement() const noexcept { return last_improvement_; }

@@ -22,8 +22,7 @@ std::string_view to_string(Topology t) noexcept;
 /// "ring, fully_connected, none", for messages.
 std::string topology_names();
 
-/// For each receiving island, the islands it receives migrants from, in increasing index order.
-/// An island never sends to itself, so one island never migrates.
+/// For each island, the other islands it receives migrants from, in increasing index order.
 std::vector<std::vector<int>> migration_sources(Topology t, int islands);
 
 }  // namespace cellsched::ga

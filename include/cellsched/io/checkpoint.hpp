@@ -21,8 +21,7 @@ std::string config_hash(const Cell& cell, const nlohmann::json& settings);
 /// Checksum of a checkpoint document: of its compact dump without the "checksum" key.
 std::string checkpoint_checksum(const nlohmann::json& document);
 
-/// The checkpoint document: format, cellsched_version, cell_hash, config_hash, settings,
-/// seeded_from (the --seed-from path or null, for the result), state, checksum.
+/// The checkpoint document of a search state (docs/model.md §9, format).
 nlohmann::json checkpoint_to_json(const Cell& cell, const nlohmann::json& settings,
                                   const std::string& seeded_from, nlohmann::json state);
 
@@ -32,9 +31,7 @@ struct Checkpoint {
   std::string seeded_from;  ///< "" when the run was not seeded
 };
 
-/// Reads a checkpoint and checks, in this order, that it is one (format), of this version, intact
-/// (checksum), of this cell (cell_hash) and of these settings (each one compared, the first that
-/// differs named). Throws InputError "PATH: what" (syntax errors with line and column).
+/// Reads a checkpoint and checks it against the cell and settings (docs/model.md §9); InputError.
 Checkpoint load_checkpoint(const std::string& path, const Cell& cell,
                            const nlohmann::json& settings);
 

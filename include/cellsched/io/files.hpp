@@ -17,8 +17,7 @@ namespace cellsched::io {
 
 /// Files larger than this are refused unread by read_json_file.
 inline constexpr std::uintmax_t kMaxJsonFileBytes = 256u << 20;
-/// JSON nested deeper than this is refused while parsing (results are 6 levels deep), so that no
-/// recursive walk of a document (copy, comparison, dump) can exhaust the stack.
+/// JSON nested deeper than this is refused while parsing (docs/model.md §8, size limits).
 inline constexpr std::size_t kMaxJsonDepth = 64;
 
 /// "a number", "a string", …: the type of a JSON value, for messages.
@@ -26,8 +25,7 @@ std::string describe_type(const nlohmann::json& v);
 /// A number for messages, with up to 12 significant digits.
 std::string number_text(double x);
 
-/// A top-level array whose length is checked while parsing, so that a huge one is refused before
-/// it is held in memory.
+/// A top-level array whose length is checked while parsing (a huge one is refused unheld).
 struct TopLevelArrayLimit {
   std::string_view key;          ///< key of the array in the top-level object, e.g. "tasks"
   std::size_t max_elements = 0;  ///< more elements than this are refused
@@ -42,29 +40,18 @@ struct JsonFileLimits {
   std::optional<TopLevelArrayLimit> array = std::nullopt;  ///< checked while parsing
 };
 
-/// Reads and parses a JSON file. Throws InputError naming the path when it is missing, a
-/// directory, unreadable or too large, on a syntax error ("PATH: line L, column C: …") and on a key
-/// given twice in one object ("PATH: /json/pointer: duplicate key …").
+/// Reads and parses a JSON file with the checks of docs/model.md §8; InputError naming the path.
 nlohmann::json read_json_file(const std::string& path, const JsonFileLimits& limits = {});
 
-/// The parsing half of read_json_file: `text` parsed with the same checks and messages, `source`
-/// naming it; with `limit`, also "SOURCE: /KEY: too many WHAT: more than MAX".
+/// The parsing half of read_json_file: `text` with the same checks, messages naming `source`.
 nlohmann::json parse_json_text(const std::string& text, const std::string& source,
                                const std::optional<TopLevelArrayLimit>& limit = std::nullopt);
 
-/// Writes `j` (two-space indent, final newline; invalid UTF-8 in strings replaced by U+FFFD) to
-/// `path` atomically: into a temporary file in the same directory, flushed to disk, then renamed
-/// over `path`. Throws InputError naming the path when it cannot be written; the temporary file is
-/// removed on every failure.
+/// Writes `j` to `path` atomically (docs/model.md §8, §9); InputError naming the path on failure.
 void write_json_atomically(const std::string& path, const nlohmann::json& j);
 /// The same for any text, written as given.
 void write_text_atomically(const std::string& path, const std::string& text);
-/// Throws the InputError write_json_atomically (or write_text_atomically) would throw for `path` before it writes anything:
-/// an empty or directory path, a missing directory, or one in which no file can be created (tried
-/// with a temporary file that is removed again). Commands call it before their work, so that an
-/// unwritable --out fails at once and leaves nothing behind. It also removes the temporary files
-/// that earlier writers of `path` left when they were killed mid-write: those of processes that no
-/// longer run, untouched for ten minutes.
+/// Refuses an unwritable output path before any work and removes its stale temporaries (§8, §9).
 void check_output_path(const std::string& path);
 
 }  // namespace cellsched::io

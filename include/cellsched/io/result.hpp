@@ -27,19 +27,11 @@ struct ResultInfo {
 /// True for the statuses MODEL.md §8 allows.
 bool is_result_status(const std::string& status) noexcept;
 
-/// The result JSON: format, status, objective, cycle_time_s, collisions, unreachable, robots in
-/// config order (name, cycle_time_s, tour of {task id, config, label, joints_deg, arrive_s},
-/// unreachable_tasks ids), search and, when given, history. Times are the schedule's own.
-/// Throws std::invalid_argument for a status MODEL.md §8 does not list or a schedule whose robot
-/// count differs from the problem's.
+/// The result JSON of a schedule and its evaluation (docs/model.md §8), times the schedule's own.
 nlohmann::json result_to_json(const Problem& problem, const Schedule& schedule,
                               const Evaluation& evaluation, const ResultInfo& info);
 
-/// The schedule of a result JSON (tours of `task` and `config` suffice; other derived fields are
-/// ignored but, where given, checked: robot names, labels, joints_deg). Robots are matched by
-/// order. Every task must appear exactly once, either visited in a valid configuration or listed in
-/// `unreachable_tasks` of a robot that cannot reach it. Arrival and cycle times are recomputed.
-/// Throws InputError "SOURCE: /robots/1/tour/3: robot 'right', visit 3: what".
+/// The schedule of a result JSON, checked against the cell (docs/model.md §8); else InputError.
 Schedule read_schedule(const Problem& problem, const nlohmann::json& j, const std::string& source);
 /// read_schedule of a file (read_json_file, so syntax errors name line and column).
 Schedule load_schedule(const Problem& problem, const std::string& path);

@@ -1,9 +1,5 @@
-// The two-phase method, the paper's Table 1 baseline (MODEL.md §7). Phase 1, task scheduling in
-// Cartesian space: split and order the tasks to minimise the longer of the two robots' closed
-// Euclidean tour lengths between task positions, ignoring kinematics and collisions (a robot only
-// takes tasks it can reach where any split allows it). Phase 2, path planning: for the fixed
-// tours choose the configurations that minimise each robot's cycle time. E is evaluated with
-// collisions at the end.
+// The two-phase method, the paper's Table 1 baseline (MODEL.md §7): Cartesian split and tours
+// first, then the configurations that minimise each robot's cycle time, then E with collisions.
 #pragma once
 
 #include <algorithm>

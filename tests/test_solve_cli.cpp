@@ -295,7 +295,7 @@ TEST_F(SolveCli, BadInputExitsWithCodeTwoAndNothingOnStdout) {
        "--crossover-rate: expected a number in [0, 1], got 2"},
       // A value the command line makes wrong, of a key it did not give, names the config's key.
       {"solve " + config + " --islands 2 --population 10",
-       config + ": /search/migrants: 15 exceed the population of an island (10)"},
+       config_path("paper_case1.json") + ": /search/migrants: 15 exceed the population of an island (10)"},
       {"solve " + config + " --islands 2 --migrants 500 --population 20", "--migrants: 500 exceed"},
       {"solve " + config + " --topology star", "--topology"},
       {"solve " + config + " --preset fancy", "--preset"},

@@ -1,6 +1,7 @@
 // Evaluations per second of the BatchEvaluator (one thread) on generated `facing` cells with random
 // chromosomes: cycle time only, with collisions, and the dense oracle (1 ms sampling) over the
-// same chromosomes, whose benchmark also reports the fast check's speed-up measured in the same run.
+// same chromosomes, whose benchmark also reports the fast check's speed-up measured in the same
+// run.
 //
 //   build/bench/bench_evaluator --benchmark_counters_tabular=true
 //
@@ -83,7 +84,8 @@ double thread_seconds() {
 
 void BM_DenseOracle1ms(benchmark::State& state) {
   const Fixture& f = fixture(static_cast<int>(state.range(0)));
-  const std::vector<Chromosome> subset(f.chromosomes.begin(), f.chromosomes.begin() + kOracleSchedules);
+  const std::vector<Chromosome> subset(f.chromosomes.begin(),
+                                       f.chromosomes.begin() + kOracleSchedules);
   std::vector<Schedule> schedules;
   schedules.reserve(subset.size());
   for (const Chromosome& c : subset) schedules.push_back(decode(f.problem, c));
@@ -133,7 +135,8 @@ void BM_CollisionCheckLevel(benchmark::State& state) {
   const CollisionChecker checker(f.problem, level);
   std::vector<std::vector<Timeline>> timelines;
   timelines.reserve(f.chromosomes.size());
-  for (const Chromosome& c : f.chromosomes) timelines.push_back(build_timelines(f.problem, decode(f.problem, c)));
+  for (const Chromosome& c : f.chromosomes)
+    timelines.push_back(build_timelines(f.problem, decode(f.problem, c)));
   long collisions = 0;
   for (auto _ : state) {
     collisions = 0;
@@ -141,13 +144,19 @@ void BM_CollisionCheckLevel(benchmark::State& state) {
     benchmark::DoNotOptimize(collisions);
   }
   state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(timelines.size()));
-  state.counters["collisions"] = static_cast<double>(collisions) / static_cast<double>(timelines.size());
+  state.counters["collisions"] =
+      static_cast<double>(collisions) / static_cast<double>(timelines.size());
 }
 
 BENCHMARK(BM_CycleTimeOnly)->Arg(8)->Arg(12)->Arg(18);
 BENCHMARK(BM_WithCollisions)->Arg(8)->Arg(12)->Arg(18);
 BENCHMARK(BM_CollisionCheckLevel)->ArgsProduct({{18}, {0, 1, 2}});
-BENCHMARK(BM_DenseOracle1ms)->Arg(8)->Arg(12)->Arg(18)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_DenseOracle1ms)
+    ->Arg(8)
+    ->Arg(12)
+    ->Arg(18)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
 
 }  // namespace
 }  // namespace cellsched

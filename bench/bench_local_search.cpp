@@ -173,9 +173,10 @@ void BM_Improve(benchmark::State& state) {
   state.SetItemsProcessed(calls);
   state.counters["screened_per_call"] =
       static_cast<double>(stats.screened) / static_cast<double>(calls);
-  state.counters["checks_per_call"] = static_cast<double>(stats.checked) / static_cast<double>(calls);
-  state.counters["screened_per_s"] = benchmark::Counter(static_cast<double>(stats.screened),
-                                                        benchmark::Counter::kIsRate);
+  state.counters["checks_per_call"] =
+      static_cast<double>(stats.checked) / static_cast<double>(calls);
+  state.counters["screened_per_s"] =
+      benchmark::Counter(static_cast<double>(stats.screened), benchmark::Counter::kIsRate);
 }
 
 BENCHMARK(BM_TwoOpt)->Arg(12)->Arg(18);

@@ -74,7 +74,9 @@ constexpr int kExitInternalError = 1;
 double process_cpu_s() {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
-  auto s = [](const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec); };
+  auto s = [](const timeval& t) {
+    return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec);
+  };
   return s(u.ru_utime) + s(u.ru_stime);
 }
 
@@ -202,8 +204,8 @@ struct SgaSetting {
 /// crossover ("single", like the paper's one-cut-point crossover of the binary part), mutation
 /// rate 0.004 per gene with "uniform" mutation (a key replaced by a random value in its range, like
 /// the paper's boundary mutation); sga has no roulette wheel, so binary tournament.
-/// `default`: pagmo's own defaults (exponential crossover 0.9, polynomial mutation 0.02 with index 1,
-/// binary tournament).
+/// `default`: pagmo's own defaults (exponential crossover 0.9, polynomial mutation 0.02 with index
+/// 1, binary tournament).
 SgaSetting sga_setting(const std::string& name) {
   if (name == "paper") return {"paper", 0.75, 0.004, 1.0, 2, "single", "uniform"};
   if (name == "default") return {"default", 0.9, 0.02, 1.0, 2, "exponential", "polynomial"};
@@ -231,7 +233,7 @@ struct RunRecord {
   std::int64_t evaluator_calls = 0;  ///< BatchEvaluator calls made by the search
   std::int64_t members = 0;          ///< members assessed (cellsched: calls + cache hits)
   std::int64_t pagmo_fevals = 0;     ///< pagmo's own fitness count (pagmo runs)
-  std::int64_t repeats = -1;         ///< fitness calls of an already evaluated schedule (-1: not counted)
+  std::int64_t repeats = -1;  ///< fitness calls of an already evaluated schedule (-1: not counted)
   Evaluation best;
 };
 
@@ -309,8 +311,9 @@ RunRecord run_pagmo(const BatchEvaluator& evaluator, const Settings& s, const Sg
 
   const double cpu0 = process_cpu_s();
   const auto t0 = std::chrono::steady_clock::now();
-  pagmo::archipelago archi = s.islands > 1 ? pagmo::archipelago{pagmo::topology{pagmo::ring{}}}
-                                           : pagmo::archipelago{pagmo::topology{pagmo::unconnected{}}};
+  pagmo::archipelago archi = s.islands > 1
+                                 ? pagmo::archipelago{pagmo::topology{pagmo::ring{}}}
+                                 : pagmo::archipelago{pagmo::topology{pagmo::unconnected{}}};
   const auto migrants = static_cast<pagmo::pop_size_t>(s.migrants);
   for (int k = 0; k < s.islands; ++k) {
     CellProblem udp{&evaluator, evaluator.problem().n_tasks(), calls, nullptr};
@@ -318,9 +321,9 @@ RunRecord run_pagmo(const BatchEvaluator& evaluator, const Settings& s, const Sg
       udp.repeats = std::make_shared<RepeatLog>(evaluator.problem());
       repeat_logs.push_back(udp.repeats);
     }
-    pagmo::algorithm algo{pagmo::sga(static_cast<unsigned>(s.migration_interval), a.crossover_rate, 1.0,
-                                     a.mutation_rate, a.param_m, a.tournament, a.crossover, a.mutation,
-                                     "tournament", next_seed())};
+    pagmo::algorithm algo{pagmo::sga(static_cast<unsigned>(s.migration_interval), a.crossover_rate,
+                                     1.0, a.mutation_rate, a.param_m, a.tournament, a.crossover,
+                                     a.mutation, "tournament", next_seed())};
     // The initial population is evaluated in one batch over the TBB pool (thread_bfe).
     pagmo::population pop{pagmo::problem{udp}, pagmo::bfe{},
                           static_cast<pagmo::population::size_type>(s.population), next_seed()};
@@ -377,7 +380,8 @@ std::string thousands(double x) {
 
 void print_report(const std::vector<Summary>& summaries, std::ostream& out) {
   out << "| Solver | runs | median T (s) | T Q1 … Q3 | median E | E Q1 … Q3 | runs colliding | "
-         "members per run | evaluator calls per run | wall s (sum) | CPU s (sum) | members / wall s | "
+         "members per run | evaluator calls per run | wall s (sum) | CPU s (sum) | members / wall "
+         "s | "
          "members / CPU s | evaluator calls / CPU s | P(lower E than a cellsched run) |\n";
   out << "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
   const Summary& ours = summaries.front();
@@ -403,16 +407,20 @@ void print_report(const std::vector<Summary>& summaries, std::ostream& out) {
       double wins = 0;
       for (const RunRecord& a : sm.runs)
         for (const RunRecord& b : ours.runs)
-          wins += a.best.objective < b.best.objective ? 1.0 : a.best.objective == b.best.objective ? 0.5 : 0.0;
-      better = fixed(100.0 * wins / static_cast<double>(sm.runs.size() * ours.runs.size()), 0) + " %";
+          wins += a.best.objective < b.best.objective    ? 1.0
+                  : a.best.objective == b.best.objective ? 0.5
+                                                         : 0.0;
+      better =
+          fixed(100.0 * wins / static_cast<double>(sm.runs.size() * ours.runs.size()), 0) + " %";
     }
-    out << "| " << sm.solver << " | " << sm.runs.size() << " | " << fixed(quantile(t, 0.5), 3) << " | "
-        << fixed(quantile(t, 0.25), 3) << " … " << fixed(quantile(t, 0.75), 3) << " | "
+    out << "| " << sm.solver << " | " << sm.runs.size() << " | " << fixed(quantile(t, 0.5), 3)
+        << " | " << fixed(quantile(t, 0.25), 3) << " … " << fixed(quantile(t, 0.75), 3) << " | "
         << fixed(quantile(e, 0.5), 3) << " | " << fixed(quantile(e, 0.25), 3) << " … "
         << fixed(quantile(e, 0.75), 3) << " | " << colliding << "/" << sm.runs.size() << " | "
         << fixed(quantile(members, 0.5), 0) << " | " << fixed(quantile(calls, 0.5), 0) << " | "
-        << fixed(wall, 2) << " | " << fixed(cpu, 2) << " | " << thousands(member_sum / wall) << " | "
-        << thousands(member_sum / cpu) << " | " << thousands(call_sum / cpu) << " | " << better << " |\n";
+        << fixed(wall, 2) << " | " << fixed(cpu, 2) << " | " << thousands(member_sum / wall)
+        << " | " << thousands(member_sum / cpu) << " | " << thousands(call_sum / cpu) << " | "
+        << better << " |\n";
   }
 }
 
@@ -433,38 +441,56 @@ nlohmann::json run_json(const RunRecord& r) {
 }
 
 int run(int argc, char** argv) {
-  CLI::App app{"pagmo2 peer: cellsched's island GA vs a pagmo2 archipelago of sga islands on the same "
-               "cell and evaluator (docs/studies.md, \"Peer: pagmo2\")",
-               "peer_pagmo"};
+  CLI::App app{
+      "pagmo2 peer: cellsched's island GA vs a pagmo2 archipelago of sga islands on the same "
+      "cell and evaluator (docs/studies.md, \"Peer: pagmo2\")",
+      "peer_pagmo"};
   std::string config, layout = "facing", sga = "both", json_path;
   int points = 18;
   std::uint64_t cell_seed = 1, first_seed = 1;
   int seeds = 20;
   bool count_repeats = false, memetic = false;
   Settings s;
-  app.add_option("--config", config, "cell config (JSON); default: a generated cell")->check(CLI::ExistingFile);
+  app.add_option("--config", config, "cell config (JSON); default: a generated cell")
+      ->check(CLI::ExistingFile);
   app.add_option("--points", points, "tasks of the generated cell")->capture_default_str();
   app.add_option("--layout", layout, "layout of the generated cell")->capture_default_str();
   app.add_option("--cell-seed", cell_seed, "seed of the generated cell")->capture_default_str();
-  app.add_option("--islands", s.islands, "islands on both sides")->capture_default_str()->check(CLI::Range(1, 64));
-  app.add_option("--population", s.population, "members per island")->capture_default_str()->check(CLI::Range(2, 100000));
-  app.add_option("--generations", s.generations, "generations per island (a multiple of the interval)")
-      ->capture_default_str()->check(CLI::Range(1, 1000000));
+  app.add_option("--islands", s.islands, "islands on both sides")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 64));
+  app.add_option("--population", s.population, "members per island")
+      ->capture_default_str()
+      ->check(CLI::Range(2, 100000));
+  app.add_option("--generations", s.generations,
+                 "generations per island (a multiple of the interval)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000000));
   app.add_option("--migration-interval", s.migration_interval, "generations between migrations")
-      ->capture_default_str()->check(CLI::Range(1, 1000000));
-  app.add_option("--migrants", s.migrants, "migrants per island and migration")->capture_default_str()->check(CLI::Range(1, 100000));
-  app.add_option("--threads", s.threads, "threads on both sides (0 = all cores)")->capture_default_str()->check(CLI::Range(0, 1024));
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000000));
+  app.add_option("--migrants", s.migrants, "migrants per island and migration")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000));
+  app.add_option("--threads", s.threads, "threads on both sides (0 = all cores)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1024));
   app.add_option("--seeds", seeds, "runs per solver (seeds first-seed, first-seed + 1, …)")
-      ->capture_default_str()->check(CLI::Range(1, 100000));
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000));
   app.add_option("--first-seed", first_seed, "seed of the first run")->capture_default_str();
-  app.add_option("--sga", sga, "pagmo sga parameters: paper, default, both or none")->capture_default_str();
+  app.add_option("--sga", sga, "pagmo sga parameters: paper, default, both or none")
+      ->capture_default_str();
   app.add_option("--ga-crossover-rate", s.ga_crossover_rate, "cellsched's crossover rate")
-      ->capture_default_str()->check(CLI::Range(0.0, 1.0));
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
   app.add_option("--ga-mutation-rate", s.ga_mutation_rate, "cellsched's mutation rate per gene")
-      ->capture_default_str()->check(CLI::Range(0.0, 1.0));
-  app.add_flag("--count-repeats", count_repeats,
-               "after the timed runs, rerun pagmo (untimed) counting fitness calls of schedules its "
-               "island had already evaluated");
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
+  app.add_flag(
+      "--count-repeats", count_repeats,
+      "after the timed runs, rerun pagmo (untimed) counting fitness calls of schedules its "
+      "island had already evaluated");
   app.add_flag("--memetic", memetic,
                "also run cellsched's memetic preset, each seed for the wall time the last pagmo "
                "setting (or, without one, the paper GA) took on that seed");
@@ -477,11 +503,11 @@ int run(int argc, char** argv) {
   }
   if (s.generations % s.migration_interval != 0)
     throw InputError("--generations: " + std::to_string(s.generations) +
-                         " is not a multiple of --migration-interval " +
-                         std::to_string(s.migration_interval));
+                     " is not a multiple of --migration-interval " +
+                     std::to_string(s.migration_interval));
   if (s.migrants > s.population)
     throw InputError("--migrants: " + std::to_string(s.migrants) + " exceeds --population " +
-                         std::to_string(s.population));
+                     std::to_string(s.population));
   std::vector<SgaSetting> settings;
   if (sga == "both") {
     settings = {sga_setting("paper"), sga_setting("default")};
@@ -490,13 +516,14 @@ int run(int argc, char** argv) {
   }
   s.threads = ga::resolve_threads(s.threads);
 
-  const Cell cell = config.empty() ? generate_cell(points, cell_seed, layout) : io::load_cell(config);
+  const Cell cell =
+      config.empty() ? generate_cell(points, cell_seed, layout) : io::load_cell(config);
   const Problem problem(cell);
   if (problem.n_robots() != 2 || problem.n_tasks() < 2)
     throw InputError((config.empty() ? std::string("generated cell") : config) +
-                         ": the peer needs two robots and at least 2 tasks, got " +
-                         std::to_string(problem.n_robots()) + " and " +
-                         std::to_string(problem.n_tasks()));
+                     ": the peer needs two robots and at least 2 tasks, got " +
+                     std::to_string(problem.n_robots()) + " and " +
+                     std::to_string(problem.n_tasks()));
   const BatchEvaluator evaluator(problem);
   {
     // the same checks the solver makes, before any run
@@ -504,10 +531,10 @@ int run(int argc, char** argv) {
       throw InputError("search." + bad->field + ": " + bad->message);
   }
 
-  const std::string cell_name = config.empty() ? "generate --points " + std::to_string(points) +
-                                                     " --seed " + std::to_string(cell_seed) +
-                                                     " --layout " + layout
-                                               : config;
+  const std::string cell_name = config.empty()
+                                    ? "generate --points " + std::to_string(points) + " --seed " +
+                                          std::to_string(cell_seed) + " --layout " + layout
+                                    : config;
   const std::string load_before = load_average();
   const std::string date = utc_now();
   std::vector<Summary> summaries{{"cellsched", {}}};
@@ -532,7 +559,8 @@ int run(int argc, char** argv) {
     for (const SgaSetting& a : settings) {
       double repeats = 0, calls = 0;
       for (int i = 0; i < seeds; ++i) {
-        const RunRecord r = run_pagmo(evaluator, s, a, first_seed + static_cast<std::uint64_t>(i), true);
+        const RunRecord r =
+            run_pagmo(evaluator, s, a, first_seed + static_cast<std::uint64_t>(i), true);
         repeats += static_cast<double>(r.repeats);
         calls += static_cast<double>(r.evaluator_calls);
         repeat_runs.push_back(r);
@@ -563,16 +591,19 @@ int run(int argc, char** argv) {
       << (evaluator.checks_collisions() ? "checked" : "off") << "). " << s.islands << " islands × "
       << s.population << " members × " << s.generations << " generations, ring migration of "
       << s.migrants << " every " << s.migration_interval << " generations, " << s.threads
-      << " thread(s) on both sides, seeds " << first_seed << "…" << first_seed + static_cast<std::uint64_t>(seeds) - 1
+      << " thread(s) on both sides, seeds " << first_seed << "…"
+      << first_seed + static_cast<std::uint64_t>(seeds) - 1
       << ". cellsched: the paper's operators, crossover rate " << s.ga_crossover_rate
       << ", mutation rate " << s.ga_mutation_rate << " per gene.\n";
   out << "Machine: nproc = " << std::thread::hardware_concurrency() << ", CPU \"" << cpu_model()
       << "\", load average (1/5/15 min) " << load_before << " before, " << load_after << " after; "
       << date << ".\n";
   for (const SgaSetting& a : settings)
-    out << "pagmo sga (" << a.name << "): crossover \"" << a.crossover << "\" rate " << a.crossover_rate
-        << ", mutation \"" << a.mutation << "\" rate " << a.mutation_rate << " per key"
-        << (a.mutation == "polynomial" ? " (distribution index " + fixed(a.param_m, 0) + ")" : std::string())
+    out << "pagmo sga (" << a.name << "): crossover \"" << a.crossover << "\" rate "
+        << a.crossover_rate << ", mutation \"" << a.mutation << "\" rate " << a.mutation_rate
+        << " per key"
+        << (a.mutation == "polynomial" ? " (distribution index " + fixed(a.param_m, 0) + ")"
+                                       : std::string())
         << ", tournament of " << a.tournament << ".\n";
   out << "\n";
   print_report(summaries, out);

@@ -1,8 +1,8 @@
 // libFuzzer target: bytes → io::parse_cell_text (JSON syntax, duplicate keys, nesting and size
-// limits, every validation of MODEL.md §8). Bad input must end in cellsched::InputError and nothing else;
-// any other exception, a crash or a sanitizer report is a bug. A cell that loads must also survive
-// the rest of what `load_cell` users do with it: io::cell_to_json must give a config that loads
-// back, the Problem tables must build, and a schedule of it must have a finite objective.
+// limits, every validation of MODEL.md §8). Bad input must end in cellsched::InputError and nothing
+// else; any other exception, a crash or a sanitizer report is a bug. A cell that loads must also
+// survive the rest of what `load_cell` users do with it: io::cell_to_json must give a config that
+// loads back, the Problem tables must build, and a schedule of it must have a finite objective.
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -30,8 +30,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   } catch (const cellsched::InputError&) {
     return 0;  // refused with a message: the expected outcome for most inputs
   }
-  // A loaded cell written back as a config must load again (throws cellsched::InputError otherwise, which
-  // libFuzzer reports as a crash).
+  // A loaded cell written back as a config must load again (throws cellsched::InputError otherwise,
+  // which libFuzzer reports as a crash).
   const nlohmann::json written = cellsched::io::cell_to_json(cell);
   const cellsched::Cell reloaded = cellsched::io::parse_cell(written, "fuzz.json (written back)");
   if (reloaded.tasks.size() != cell.tasks.size() || reloaded.robots.size() != cell.robots.size())

@@ -1,7 +1,7 @@
 // libFuzzer target: bytes → io::parse_json_text → io::read_schedule against two shipped cells
 // (PUMA 560s with configuration labels; ABB + KUKA without labels, with a clearance). Bad input
-// must end in cellsched::InputError and nothing else. A schedule that is accepted is evaluated (collision
-// check included), written as a result and read back, which must give the same visits.
+// must end in cellsched::InputError and nothing else. A schedule that is accepted is evaluated
+// (collision check included), written as a result and read back, which must give the same visits.
 #include <cstddef>
 #include <cstdint>
 #include <memory>

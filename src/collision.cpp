@@ -68,8 +68,8 @@ void setup_motion(const ArmModel& arm, const Problem& problem, int robot,
 }
 
 /// Fetches the records of a timeline's moves, scattered over a large table, before the sweep.
-__attribute__((always_inline)) inline void prefetch_moves(const ArmModel& arm,
-                                                         std::span<const TimelineInterval> tl) noexcept {
+__attribute__((always_inline)) inline void prefetch_moves(
+    const ArmModel& arm, std::span<const TimelineInterval> tl) noexcept {
   if (arm.moves.empty()) return;
   for (const TimelineInterval& iv : tl)
     if (!iv.is_static())
@@ -79,9 +79,10 @@ __attribute__((always_inline)) inline void prefetch_moves(const ArmModel& arm,
 
 /// Contact of arms A and B standing still at nodes `from_a` and `from_b` (table, or kernel).
 __attribute__((always_inline)) inline bool static_contact(const ArmModel& A, const ArmModel& B,
-                                                         int from_a, int from_b,
-                                                         const std::vector<std::uint8_t>& table,
-                                                         const Kernels& kern, const double* reach) {
+                                                          int from_a, int from_b,
+                                                          const std::vector<std::uint8_t>& table,
+                                                          const Kernels& kern,
+                                                          const double* reach) {
   const int ca = A.compact[from_a], cb = B.compact[from_b];
   return table.empty() ? kern.static_pair_contact(A.points[ca], B.points[cb], reach)
                        : table[static_cast<std::size_t>(ca) * B.n_compact + cb] != 0;
@@ -188,8 +189,8 @@ std::array<Vec3, kLinkPoints> CollisionChecker::link_points_at(int robot,
   return out;
 }
 
-std::array<double, std::size_t{kLinks} * kLinks> link_pair_distances(const std::array<Vec3, kLinkPoints>& a,
-                                                        const std::array<Vec3, kLinkPoints>& b) {
+std::array<double, std::size_t{kLinks} * kLinks> link_pair_distances(
+    const std::array<Vec3, kLinkPoints>& a, const std::array<Vec3, kLinkPoints>& b) {
   ArmPoints pa, pb;
   for (int i = 0; i < kLinkPoints; ++i) {
     pa.set(i, a[i]);

@@ -45,7 +45,8 @@ std::array<Capsule, kLinks> capsules_at(const Problem& problem, int robot,
   const RobotTables& tab = problem.robot(robot);
   const Joints& qa = tab.joints[iv.from];
   const Joints& qb = tab.joints[iv.to];
-  const double u = iv.is_static() ? 0.0 : std::clamp((t - iv.start) / (iv.end - iv.start), 0.0, 1.0);
+  const double u =
+      iv.is_static() ? 0.0 : std::clamp((t - iv.start) / (iv.end - iv.start), 0.0, 1.0);
   Joints q;
   for (int j = 0; j < kJoints; ++j) q[j] = qa[j] + u * (qb[j] - qa[j]);
   const auto pts = link_points(r.model, q);
@@ -110,7 +111,8 @@ int count_collisions_dense(const Problem& problem, const Schedule& s, double dt,
   const int robots = static_cast<int>(s.tours.size());
   for (int a = 0; a < robots; ++a)
     for (int b = a + 1; b < robots; ++b)
-      total += static_cast<int>(collisions_dense(problem, s, a, b, dt, extra_clearance).pairs.size());
+      total +=
+          static_cast<int>(collisions_dense(problem, s, a, b, dt, extra_clearance).pairs.size());
   return total;
 }
 

@@ -19,7 +19,9 @@ __attribute__((always_inline)) inline V8 load8(const double* p) noexcept {
   std::memcpy(&v, p, sizeof v);
   return v;
 }
-__attribute__((always_inline)) inline void store8(double* p, V8 v) noexcept { std::memcpy(p, &v, sizeof v); }
+__attribute__((always_inline)) inline void store8(double* p, V8 v) noexcept {
+  std::memcpy(p, &v, sizeof v);
+}
 #ifdef CELLSCHED_MIN8
 // One instruction each (the compare-and-select form becomes a compare and a masked move).
 __attribute__((always_inline)) inline V8 min8(V8 a, V8 b) noexcept { return CELLSCHED_MIN8(b, a); }
@@ -74,7 +76,8 @@ __attribute__((always_inline)) inline V8 clamp01(V8 x) noexcept {
 
 /// sin and cos of a vector of angles (|x| < 2^30), accurate to 2e-10.
 __attribute__((always_inline)) inline void fast_sincos(V8 x, V8& s, V8& c) noexcept {
-  // Reduction by π/2 in two parts (Cody–Waite), Taylor polynomials on [−π/4, π/4], quadrant by selects.
+  // Reduction by π/2 in two parts (Cody–Waite), Taylor polynomials on [−π/4, π/4], quadrant by
+  // selects.
   using V = V8;
   using Vi = V8i;
   constexpr double kTwoOverPi = 0.63661977236758134308;
@@ -88,12 +91,18 @@ __attribute__((always_inline)) inline void fast_sincos(V8 x, V8& s, V8& c) noexc
   const V z = r * r;
   // Taylor polynomials on |r| ≤ π/4: errors below 7e-12 (sin, degree 11) and 1.2e-10 (cos,
   // degree 10), i.e. below 1 nm at the arms' reach; kDistanceSlack covers them.
-  const V sr = r + r * z * ((((-2.5052108385441720e-8 * z + 2.7557319223985893e-6) * z -
-                               1.9841269841269841e-4) * z + 8.3333333333333333e-3) * z -
-                             1.6666666666666667e-1);
-  const V cr = 1.0 - 0.5 * z +
-               z * z * (((-2.7557319223985891e-7 * z + 2.4801587301587302e-5) * z -
-                         1.3888888888888889e-3) * z + 4.1666666666666667e-2);
+  const V sr =
+      r +
+      r * z *
+          ((((-2.5052108385441720e-8 * z + 2.7557319223985893e-6) * z - 1.9841269841269841e-4) * z +
+            8.3333333333333333e-3) *
+               z -
+           1.6666666666666667e-1);
+  const V cr =
+      1.0 - 0.5 * z +
+      z * z *
+          (((-2.7557319223985891e-7 * z + 2.4801587301587302e-5) * z - 1.3888888888888889e-3) * z +
+           4.1666666666666667e-2);
   const Vi odd = bit_mask(q & 1);
   const V s0 = select8(odd, cr, sr);
   const V c0 = select8(odd, sr, cr);
@@ -113,7 +122,7 @@ constexpr double kDegenerateSq = 1e-24;
 constexpr double kParallel = 1e-14;
 
 __attribute__((always_inline)) inline void prepare_segments(const ArmPoints& A, const ArmPoints& B,
-                                                           Segments& sg) noexcept {
+                                                            Segments& sg) noexcept {
   static_assert(kRowWidth == 8);
   sg.qx = load8(B.x), sg.qy = load8(B.y), sg.qz = load8(B.z);
   sg.ex = load8(B.x + 1) - sg.qx, sg.ey = load8(B.y + 1) - sg.qy, sg.ez = load8(B.z + 1) - sg.qz;
@@ -129,7 +138,7 @@ __attribute__((always_inline)) inline void prepare_segments(const ArmPoints& A, 
 
 /// Gaps (surface distance minus clearance) of segment i of A and, lane j, segment j of B.
 __attribute__((always_inline)) inline V8 row_gap(const Segments& sg, const double* reach,
-                                                int i) noexcept {
+                                                 int i) noexcept {
   // Closest points of segments after Ericson, Real-Time Collision Detection §5.1.9, branch-free:
   // s from the lines' closest points (0 when parallel or degenerate), t from s, then t clamped and
   // s recomputed.
@@ -155,8 +164,8 @@ __attribute__((always_inline)) inline V8 row_gap(const Segments& sg, const doubl
 
 /// Gaps of the 25 link pairs between two arms (lane 8·i + j), for the rows i in `rows` only.
 __attribute__((always_inline)) inline void link_gaps(const ArmPoints& A, const ArmPoints& B,
-                                                    const double* reach, std::uint32_t rows,
-                                                    double* gap) noexcept {
+                                                     const double* reach, std::uint32_t rows,
+                                                     double* gap) noexcept {
   Segments sg;
   prepare_segments(A, B, sg);
   for (std::uint32_t rs = rows; rs; rs &= rs - 1) {
@@ -165,7 +174,8 @@ __attribute__((always_inline)) inline void link_gaps(const ArmPoints& A, const A
   }
 }
 
-/// Contact of two arms with static poses: some link-pair gap below kContactTolerance (as in motion).
+/// Contact of two arms with static poses: some link-pair gap below kContactTolerance (as in
+/// motion).
 bool static_pair_contact(const ArmPoints& A, const ArmPoints& B, const double* reach) noexcept {
   alignas(64) double gap[kLanes];
   link_gaps(A, B, reach, kAllRows, gap);
@@ -185,7 +195,7 @@ void pair_distances(const ArmPoints& A, const ArmPoints& B, double* out) noexcep
 
 /// World link points P2…P5 (as link_points) from sin and cos of the paper angles; P0, P1 stay.
 __attribute__((always_inline)) inline void place(const ArmModel& arm, const double* s,
-                                                const double* c, ArmPoints& out) noexcept {
+                                                 const double* c, ArmPoints& out) noexcept {
   const double s23 = s[1] * c[2] + c[1] * s[2];
   const double c23 = c[1] * c[2] - s[1] * s[2];
   const double sp = s23 * arm.cos_psi + c23 * arm.sin_psi;  // sin(θ2 + θ3 + ψ3)
@@ -194,7 +204,8 @@ __attribute__((always_inline)) inline void place(const ArmModel& arm, const doub
   double px[4], py[4], pz[4];
   px[0] = c[0] * arm.a1 - s[0] * arm.b, py[0] = s[0] * arm.a1 + c[0] * arm.b, pz[0] = arm.c1;
   const double x3 = arm.a1 + arm.c2 * s[1];
-  px[1] = c[0] * x3 - s[0] * arm.b, py[1] = s[0] * x3 + c[0] * arm.b, pz[1] = arm.c1 + arm.c2 * c[1];
+  px[1] = c[0] * x3 - s[0] * arm.b, py[1] = s[0] * x3 + c[0] * arm.b,
+  pz[1] = arm.c1 + arm.c2 * c[1];
   const double x4 = x3 + arm.k * sp;
   px[2] = c[0] * x4 - s[0] * arm.b, py[2] = s[0] * x4 + c[0] * arm.b, pz[2] = pz[1] + arm.k * cp;
   // P5 = P4 + R_0c(θ1, θ23)·R_ce(θ4, θ5, θ6)·w.
@@ -239,8 +250,8 @@ __attribute__((always_inline)) inline V8 angles_at(const ArmMotion& m, double t)
 /// Link points of the moving arms at instants t[k] into pa[k], pb[k] (fixed points already set).
 template <int K>
 __attribute__((always_inline)) inline void motions_at(const ArmMotion& A, const ArmMotion& B,
-                                                     const double* t, ArmPoints* pa,
-                                                     ArmPoints* pb) noexcept {
+                                                      const double* t, ArmPoints* pa,
+                                                      ArmPoints* pb) noexcept {
   // All the arms' angle vectors go through sin/cos side by side so that their chains overlap.
   alignas(64) double s[2 * K][8], c[2 * K][8];
   if (A.moving && B.moving) {
@@ -278,12 +289,16 @@ void points_at(const ArmMotion& m, double t, ArmPoints& out) noexcept {
 struct SampledGaps {
   const Segments* sg;
   const double* reach;
-  __attribute__((always_inline)) V8 operator()(int i) const noexcept { return row_gap(*sg, reach, i); }
+  __attribute__((always_inline)) V8 operator()(int i) const noexcept {
+    return row_gap(*sg, reach, i);
+  }
 };
 /// Row gaps of a sample for window_step, stored earlier.
 struct StoredGaps {
   const double* gap;
-  __attribute__((always_inline)) V8 operator()(int i) const noexcept { return load8(gap + lane(i, 0)); }
+  __attribute__((always_inline)) V8 operator()(int i) const noexcept {
+    return load8(gap + lane(i, 0));
+  }
 };
 
 /// What one sample tells about its window.
@@ -293,11 +308,13 @@ struct WindowStep {
   std::uint64_t left, right;  ///< lanes still uncertified left and right of the sample
 };
 
-/// One sample at t of window w: per active row the gaps, radii (g − slack)/V, contact, uncovered lanes.
+/// One sample at t of window w: per active row the gaps, radii (g − slack)/V, contact, uncovered
+/// lanes.
 template <class RowGap>
-__attribute__((always_inline)) inline WindowStep window_step(const Window& w, double t, double slack,
-                                                            std::uint32_t rows, const double* inv_speed,
-                                                            RowGap row) noexcept {
+__attribute__((always_inline)) inline WindowStep window_step(const Window& w, double t,
+                                                             double slack, std::uint32_t rows,
+                                                             const double* inv_speed,
+                                                             RowGap row) noexcept {
   const V8i lane_index = {0, 1, 2, 3, 4, 5, 6, 7};
   V8 r_lanes = splat8(kInf);
   unsigned contact = 0;
@@ -310,8 +327,10 @@ __attribute__((always_inline)) inline WindowStep window_step(const Window& w, do
     contact |= on & CELLSCHED_MASK8(lt8(g, splat8(kContactTolerance)));
     const V8i on_lanes = bit_mask(((V8i{} + static_cast<long long>(on)) >> lane_index) & 1);
     r_lanes = min8(r_lanes, select8(on_lanes, rad, splat8(kInf)));
-    left |= static_cast<std::uint64_t>(on & CELLSCHED_MASK8(gt8(splat8(t) - rad, splat8(w.a)))) << (i * kRowWidth);
-    right |= static_cast<std::uint64_t>(on & CELLSCHED_MASK8(lt8(splat8(t) + rad, splat8(w.b)))) << (i * kRowWidth);
+    left |= static_cast<std::uint64_t>(on & CELLSCHED_MASK8(gt8(splat8(t) - rad, splat8(w.a))))
+            << (i * kRowWidth);
+    right |= static_cast<std::uint64_t>(on & CELLSCHED_MASK8(lt8(splat8(t) + rad, splat8(w.b))))
+             << (i * kRowWidth);
   }
   double r_min = r_lanes[0];
   for (int j = 1; j < kRowWidth; ++j) r_min = min2(r_min, r_lanes[j]);
@@ -320,8 +339,8 @@ __attribute__((always_inline)) inline WindowStep window_step(const Window& w, do
 
 /// Pushes the parts of w that the sample at t leaves uncertified, right first (left is taken next).
 __attribute__((always_inline)) inline void push_children(const Window& w, double t,
-                                                        const WindowStep& step, Window* stack,
-                                                        int& top) noexcept {
+                                                         const WindowStep& step, Window* stack,
+                                                         int& top) noexcept {
   const double left_end = min2(t - step.r_min, w.b), right_start = max2(t + step.r_min, w.a);
   if (right_start < w.b && step.right) stack[top++] = {right_start, w.b, step.right};
   if (left_end > w.a && step.left) stack[top++] = {w.a, left_end, step.left};
@@ -335,11 +354,9 @@ __attribute__((always_inline)) inline V8 row_speeds(const ArmMotion& B) noexcept
 }
 
 /// Broad phase (one arm standing still): the lanes that may touch in [lo, hi]; fills all of `gap`.
-__attribute__((always_inline)) inline std::uint64_t broad_phase_lanes(const ArmMotion& A,
-                                                                     const ArmMotion& B,
-                                                                     const double* reach, double lo,
-                                                                     double hi, double slack, V8 vb,
-                                                                     double* gap) noexcept {
+__attribute__((always_inline)) inline std::uint64_t broad_phase_lanes(
+    const ArmMotion& A, const ArmMotion& B, const double* reach, double lo, double hi, double slack,
+    V8 vb, double* gap) noexcept {
   const double ha = max2(A.ref_time - lo, hi - A.ref_time);
   const double hb = max2(B.ref_time - lo, hi - B.ref_time);
   // One arm stands still, so the reference positions are those of a real instant: lane (i, j)
@@ -350,31 +367,33 @@ __attribute__((always_inline)) inline std::uint64_t broad_phase_lanes(const ArmM
   std::uint64_t active = 0;
   for (int i = 0; i < kLinks; ++i) {
     const V8 bound = load8(gap + lane(i, 0)) - splat8(slack) - splat8(A.speed[i] * ha) - vb * hb;
-    active |= static_cast<std::uint64_t>(CELLSCHED_MASK8(lt8(bound, V8{})) & 0x1Fu) << (i * kRowWidth);
+    active |= static_cast<std::uint64_t>(CELLSCHED_MASK8(lt8(bound, V8{})) & 0x1Fu)
+              << (i * kRowWidth);
   }
   return active;
 }
 
 /// 1 / (V_A,i + V_B,j) per lane, 1e300 where neither link moves.
 __attribute__((always_inline)) inline void inverse_speeds(const ArmMotion& A, V8 vb,
-                                                         double* inv_speed) noexcept {
+                                                          double* inv_speed) noexcept {
   for (int i = 0; i < kLinks; ++i) {
     const V8 v = splat8(A.speed[i]) + vb;
     const V8i moving = gt8(v, V8{});
-    store8(inv_speed + lane(i, 0), select8(moving, 1.0 / select8(moving, v, splat8(1.0)), splat8(1e300)));
+    store8(inv_speed + lane(i, 0),
+           select8(moving, 1.0 / select8(moving, v, splat8(1.0)), splat8(1e300)));
   }
 }
 
 /// The broad phase's gaps as the first sample of the window on the stack (one arm moving).
 __attribute__((always_inline)) inline bool first_sample(const ArmMotion& A, const ArmMotion& B,
-                                                       const double* gap, const double* inv_speed,
-                                                       double slack, Window* stack,
-                                                       int& top) noexcept {
+                                                        const double* gap, const double* inv_speed,
+                                                        double slack, Window* stack,
+                                                        int& top) noexcept {
   // The gaps are those of a real instant: the moving arm's reference time, maybe outside [lo, hi].
   const Window w = stack[--top];
   const double t = A.moving ? A.ref_time : B.ref_time;
-  const WindowStep step = window_step(w, t, slack, active_rows(w.active), inv_speed,
-                                      StoredGaps{gap});
+  const WindowStep step =
+      window_step(w, t, slack, active_rows(w.active), inv_speed, StoredGaps{gap});
   if (step.contact && t >= w.a && t <= w.b) {
     CELLSCHED_STAT(contact++);
     return true;
@@ -389,9 +408,9 @@ __attribute__((always_inline)) inline bool first_sample(const ArmMotion& A, cons
 
 /// Samples the two windows on top of the stack side by side (their chains overlap); true: contact.
 __attribute__((always_inline)) inline bool sample_two(const ArmMotion& A, const ArmMotion& B,
-                                                     const double* reach, const double* inv_speed,
-                                                     ArmPoints* pa, ArmPoints* pb, Window* stack,
-                                                     int& top) noexcept {
+                                                      const double* reach, const double* inv_speed,
+                                                      ArmPoints* pa, ArmPoints* pb, Window* stack,
+                                                      int& top) noexcept {
   const Window w1 = stack[--top];  // the earlier window
   const Window w2 = stack[--top];
   CELLSCHED_STAT(samples += 2);
@@ -401,10 +420,10 @@ __attribute__((always_inline)) inline bool sample_two(const ArmMotion& A, const 
   prepare_segments(pa[0], pb[0], sg1);
   prepare_segments(pa[1], pb[1], sg2);
   const std::uint32_t rows1 = active_rows(w1.active), rows2 = active_rows(w2.active);
-  const WindowStep s1 = window_step(w1, t[0], kDistanceSlack, rows1, inv_speed,
-                                    SampledGaps{&sg1, reach});
-  const WindowStep s2 = window_step(w2, t[1], kDistanceSlack, rows2, inv_speed,
-                                    SampledGaps{&sg2, reach});
+  const WindowStep s1 =
+      window_step(w1, t[0], kDistanceSlack, rows1, inv_speed, SampledGaps{&sg1, reach});
+  const WindowStep s2 =
+      window_step(w2, t[1], kDistanceSlack, rows2, inv_speed, SampledGaps{&sg2, reach});
   if (s1.contact || s2.contact) {
     CELLSCHED_STAT(contact++);
     return true;
@@ -416,17 +435,17 @@ __attribute__((always_inline)) inline bool sample_two(const ArmMotion& A, const 
 
 /// Samples the window on top of the stack at its midpoint; true: contact.
 __attribute__((always_inline)) inline bool sample_one(const ArmMotion& A, const ArmMotion& B,
-                                                     const double* reach, const double* inv_speed,
-                                                     ArmPoints* pa, ArmPoints* pb, Window* stack,
-                                                     int& top) noexcept {
+                                                      const double* reach, const double* inv_speed,
+                                                      ArmPoints* pa, ArmPoints* pb, Window* stack,
+                                                      int& top) noexcept {
   const Window w = stack[--top];
   CELLSCHED_STAT(samples++);
   const double t = 0.5 * (w.a + w.b);
   motions_at<1>(A, B, &t, pa, pb);
   Segments sg;
   prepare_segments(pa[0], pb[0], sg);
-  const WindowStep step = window_step(w, t, kDistanceSlack, active_rows(w.active), inv_speed,
-                                      SampledGaps{&sg, reach});
+  const WindowStep step =
+      window_step(w, t, kDistanceSlack, active_rows(w.active), inv_speed, SampledGaps{&sg, reach});
   if (step.contact) {
     CELLSCHED_STAT(contact++);
     return true;
@@ -437,7 +456,7 @@ __attribute__((always_inline)) inline bool sample_one(const ArmMotion& A, const 
 
 /// Is there contact between the two arms somewhere in [lo, hi]? (Broad then narrow phase.)
 bool motions_in_contact(const ArmMotion& A, const ArmMotion& B, const double* reach, double lo,
-                   double hi) {
+                        double hi) {
   // Only the rows of the active lanes are ever read, and the broad phase writes all rows of
   // `gap` before they are read, so neither array needs clearing.
   alignas(64) double gap[kLanes];

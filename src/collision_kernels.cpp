@@ -23,7 +23,9 @@ namespace {
 struct CollisionStats {
   long pairs = 0, broad_out = 0, narrow = 0, samples = 0, contact = 0;
   ~CollisionStats() {
-    std::fprintf(stderr, "collision stats: pairs %ld, dismissed by the broad phase %ld, narrow %ld, samples %ld, contacts %ld\n",
+    std::fprintf(stderr,
+                 "collision stats: pairs %ld, dismissed by the broad phase %ld, narrow %ld, "
+                 "samples %ld, contacts %ld\n",
                  pairs, broad_out, narrow, samples, contact);
   }
 };
@@ -60,10 +62,10 @@ constexpr int kBatchedDepth = 32;
 constexpr int kMaxWindows = 128;
 
 #if CELLSCHED_X86
-// Each kernel level is compiled for its own instruction set, whichever compiler builds it: GCC takes
-// a target pragma, clang a target attribute applied to every function of the region. The feature
-// lists are those of x86-64-v4 and x86-64-v3 less what the kernels have no use for; best_simd_level()
-// tests exactly these features at run time.
+// Each kernel level is compiled for its own instruction set, whichever compiler builds it: GCC
+// takes a target pragma, clang a target attribute applied to every function of the region. The
+// feature lists are those of x86-64-v4 and x86-64-v3 less what the kernels have no use for;
+// best_simd_level() tests exactly these features at run time.
 #define CELLSCHED_V3_FEATURES "avx,avx2,fma,bmi,bmi2,popcnt"
 #define CELLSCHED_V4_FEATURES CELLSCHED_V3_FEATURES ",avx512f,avx512dq,avx512vl,avx512bw,avx512cd"
 #define CELLSCHED_PRAGMA(x) _Pragma(#x)
@@ -72,7 +74,8 @@ constexpr int kMaxWindows = 128;
   CELLSCHED_PRAGMA(clang attribute push(__attribute__((target(features))), apply_to = function))
 #define CELLSCHED_TARGET_POP _Pragma("clang attribute pop")
 #else
-#define CELLSCHED_TARGET_PUSH(features) _Pragma("GCC push_options") CELLSCHED_PRAGMA(GCC target(features))
+#define CELLSCHED_TARGET_PUSH(features) \
+  _Pragma("GCC push_options") CELLSCHED_PRAGMA(GCC target(features))
 #define CELLSCHED_TARGET_POP _Pragma("GCC pop_options")
 #endif
 
@@ -104,40 +107,42 @@ CELLSCHED_TARGET_POP
 // Below AVX-512 an eight-lane vector is worked on as its native parts (two ymm, four xmm), through
 // a union: GCC and clang define reading a member other than the one last written.
 // NOLINTBEGIN(cppcoreguidelines-pro-type-union-access)
-/// name(x, y): op on each of the n parts of x and y, the result read as a V8 (member v) or V8i (member m).
-#define CELLSCHED_PARTS_BINARY(name, Result, member, op, n)                                     \
-  __attribute__((always_inline)) inline Result name(V8 x, V8 y) noexcept {                      \
-    Parts a, b;                                                                                 \
-    a.v = x, b.v = y;                                                                           \
-    for (int k = 0; k < (n); ++k) a.p[k] = op(a.p[k], b.p[k]);                                  \
-    return a.member;                                                                            \
+/// name(x, y): op on each of the n parts of x and y, the result read as a V8 (member v) or V8i
+/// (member m).
+#define CELLSCHED_PARTS_BINARY(name, Result, member, op, n)                \
+  __attribute__((always_inline)) inline Result name(V8 x, V8 y) noexcept { \
+    Parts a, b;                                                            \
+    a.v = x, b.v = y;                                                      \
+    for (int k = 0; k < (n); ++k) a.p[k] = op(a.p[k], b.p[k]);             \
+    return a.member;                                                       \
   }
 #define CELLSCHED_PARTS_OPS(Part, n, sqrt_op, min_op, max_op, gt_op, movemask_op, set1_op, lanes) \
-  union Parts {                                                                                 \
-    V8 v;                                                                                       \
-    V8i m;                                                                                      \
-    Part p[n];                                                                                  \
-  };                                                                                            \
-  __attribute__((always_inline)) inline V8 sqrt8(V8 x) noexcept {                               \
-    Parts a;                                                                                    \
-    a.v = x;                                                                                    \
-    for (int k = 0; k < (n); ++k) a.p[k] = sqrt_op(a.p[k]);                                     \
-    return a.v;                                                                                 \
-  }                                                                                             \
-  __attribute__((always_inline)) inline unsigned mask8(V8i m) noexcept {                        \
-    Parts a;                                                                                    \
-    a.m = m;                                                                                    \
-    unsigned bits = 0;                                                                          \
-    for (int k = 0; k < (n); ++k) bits |= static_cast<unsigned>(movemask_op(a.p[k])) << (k * (lanes)); \
-    return bits;                                                                                \
-  }                                                                                             \
-  CELLSCHED_PARTS_BINARY(min8_parts, V8, v, min_op, n)                                          \
-  CELLSCHED_PARTS_BINARY(max8_parts, V8, v, max_op, n)                                          \
-  CELLSCHED_PARTS_BINARY(gt8_parts, V8i, m, gt_op, n)                                           \
-  __attribute__((always_inline)) inline V8 splat8_parts(double x) noexcept {                    \
-    Parts a;                                                                                    \
-    for (int k = 0; k < (n); ++k) a.p[k] = set1_op(x);                                          \
-    return a.v;                                                                                 \
+  union Parts {                                                                                   \
+    V8 v;                                                                                         \
+    V8i m;                                                                                        \
+    Part p[n];                                                                                    \
+  };                                                                                              \
+  __attribute__((always_inline)) inline V8 sqrt8(V8 x) noexcept {                                 \
+    Parts a;                                                                                      \
+    a.v = x;                                                                                      \
+    for (int k = 0; k < (n); ++k) a.p[k] = sqrt_op(a.p[k]);                                       \
+    return a.v;                                                                                   \
+  }                                                                                               \
+  __attribute__((always_inline)) inline unsigned mask8(V8i m) noexcept {                          \
+    Parts a;                                                                                      \
+    a.m = m;                                                                                      \
+    unsigned bits = 0;                                                                            \
+    for (int k = 0; k < (n); ++k)                                                                 \
+      bits |= static_cast<unsigned>(movemask_op(a.p[k])) << (k * (lanes));                        \
+    return bits;                                                                                  \
+  }                                                                                               \
+  CELLSCHED_PARTS_BINARY(min8_parts, V8, v, min_op, n)                                            \
+  CELLSCHED_PARTS_BINARY(max8_parts, V8, v, max_op, n)                                            \
+  CELLSCHED_PARTS_BINARY(gt8_parts, V8i, m, gt_op, n)                                             \
+  __attribute__((always_inline)) inline V8 splat8_parts(double x) noexcept {                      \
+    Parts a;                                                                                      \
+    for (int k = 0; k < (n); ++k) a.p[k] = set1_op(x);                                            \
+    return a.v;                                                                                   \
   }
 #define CELLSCHED_SQRT8(v) sqrt8(v)
 #define CELLSCHED_MASK8(m) mask8(m)
@@ -169,7 +174,7 @@ CELLSCHED_PARTS_OPS(__m128d, 4, _mm_sqrt_pd, _mm_min_pd, _mm_max_pd, _mm_cmpgt_p
 #undef CELLSCHED_PARTS_OPS
 #undef CELLSCHED_PARTS_BINARY
 // NOLINTEND(cppcoreguidelines-pro-type-union-access)
-#else   // not x86-64: one portable build of the kernels
+#else  // not x86-64: one portable build of the kernels
 namespace isa_base {
 inline V8 sqrt8(V8 v) noexcept {
   for (int j = 0; j < 8; ++j) v[j] = std::sqrt(v[j]);

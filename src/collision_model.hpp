@@ -1,5 +1,6 @@
 // Internal to the collision check (src/collision*.cpp): the model it builds once per Problem, the
-// per-interval arm motion its kernels read, and the kernels' entry points per instruction-set level.
+// per-interval arm motion its kernels read, and the kernels' entry points per instruction-set
+// level.
 #pragma once
 
 #include <array>
@@ -31,7 +32,8 @@ inline constexpr std::uint64_t kValidLanes = make_valid_lanes();
 /// Rows (links of the first arm) with some lane set in `lanes`.
 constexpr std::uint32_t active_rows(std::uint64_t lanes) {
   std::uint32_t rows = 0;
-  for (int i = 0; i < kLinks; ++i) rows |= static_cast<std::uint32_t>(((lanes >> (i * kRowWidth)) & 0xFF) != 0) << i;
+  for (int i = 0; i < kLinks; ++i)
+    rows |= static_cast<std::uint32_t>(((lanes >> (i * kRowWidth)) & 0xFF) != 0) << i;
   return rows;
 }
 
@@ -66,22 +68,22 @@ struct ArmModel {
   double l6 = 0;                           ///< P5's distance from axis 6
   Mat3 base_r = Mat3::Identity();
   Vec3 base_t = Vec3::Zero();
-  double base[12] = {};                    ///< base_r row-major, then base_t (for the hot path)
-  bool yaw_base = false;                   ///< base_r is a turn about z by base_yaw
-  double base_yaw = 0;                     ///< folded into θ1 when yaw_base
-  double wrist_w[3] = {};                  ///< wrist_to_tcp (for the hot path)
-  bool tcp_on_flange_axis = false;         ///< wrist_w has no x or y part
+  double base[12] = {};             ///< base_r row-major, then base_t (for the hot path)
+  bool yaw_base = false;            ///< base_r is a turn about z by base_yaw
+  double base_yaw = 0;              ///< folded into θ1 when yaw_base
+  double wrist_w[3] = {};           ///< wrist_to_tcp (for the hot path)
+  bool tcp_on_flange_axis = false;  ///< wrist_w has no x or y part
   std::array<double, kJoints> sign{}, offset{};
   std::array<double, kLinks> radius{};
 
-  int n_nodes = 0;                 ///< 8N + 1 (home last)
-  std::vector<int> compact;        ///< [node]: compact index of a usable node, or −1
-  std::vector<int> node_of;        ///< [compact index]: node
+  int n_nodes = 0;           ///< 8N + 1 (home last)
+  std::vector<int> compact;  ///< [node]: compact index of a usable node, or −1
+  std::vector<int> node_of;  ///< [compact index]: node
   int n_compact = 0;
-  std::vector<double> theta;       ///< [c·6 + j]: paper angles
-  std::vector<ArmPoints> points;   ///< [c]: link points of the static arm
-  std::vector<MoveBound> moves;    ///< [ca·n_compact + cb], empty when computed on the fly
-  double mid_error = 0;            ///< largest rounding error of the float mid points (m)
+  std::vector<double> theta;      ///< [c·6 + j]: paper angles
+  std::vector<ArmPoints> points;  ///< [c]: link points of the static arm
+  std::vector<MoveBound> moves;   ///< [ca·n_compact + cb], empty when computed on the fly
+  double mid_error = 0;           ///< largest rounding error of the float mid points (m)
 
   /// Paper angles from joint values.
   void angles(const Joints& q, double* t) const noexcept {
@@ -96,12 +98,12 @@ struct ArmModel {
 struct ArmMotion {
   const ArmModel* arm = nullptr;
   bool moving = false;
-  double start = 0, inv_tau = 0;        ///< move start time and 1/τ
-  double theta0[8]{}, dtheta[8]{};      ///< angles and their change (lanes 6, 7: zero)
-  double speed[kLinks]{};               ///< per-link speed bound (0 when static)
-  double ref_time = 0;                  ///< instant of `ref`
-  ArmPoints ref{};                      ///< link points at ref_time (exact when static)
-  double ref_error = 0;                 ///< position error of `ref` (float storage)
+  double start = 0, inv_tau = 0;    ///< move start time and 1/τ
+  double theta0[8]{}, dtheta[8]{};  ///< angles and their change (lanes 6, 7: zero)
+  double speed[kLinks]{};           ///< per-link speed bound (0 when static)
+  double ref_time = 0;              ///< instant of `ref`
+  ArmPoints ref{};                  ///< link points at ref_time (exact when static)
+  double ref_error = 0;             ///< position error of `ref` (float storage)
 };
 
 /// The kernel entry points of one instruction-set level.

@@ -4,10 +4,10 @@
 // 64-byte record. Per robot pair: the static contact table of every pair of nodes, and whether the
 // arms' reach spheres are apart.
 //
-// Speed bounds (per move, per link): the velocity of a point P of the arm is Σ_j θ̇_j z_j × (P − o_j).
-// In the frame turned by θ1, joint 1 moves P by θ̇1·(−y, x, 0) while joints 2 and 3 (parallel axes
-// along y) move it within the x–z plane, so |v| ≤ sqrt((θ̇1·|x|)² + (θ̇1·|y| + |v23|)²) + |v456|,
-// with |x| bounded over the move by the ranges of sin on the joint intervals and |v23| by
+// Speed bounds (per move, per link): the velocity of a point P of the arm is Σ_j θ̇_j z_j × (P −
+// o_j). In the frame turned by θ1, joint 1 moves P by θ̇1·(−y, x, 0) while joints 2 and 3 (parallel
+// axes along y) move it within the x–z plane, so |v| ≤ sqrt((θ̇1·|x|)² + (θ̇1·|y| + |v23|)²) +
+// |v456|, with |x| bounded over the move by the ranges of sin on the joint intervals and |v23| by
 // |θ̇2|·c2 + |θ̇2 + θ̇3|·|P − elbow| (shoulder and elbow turning against each other partly cancel).
 // A point of a segment moves no faster than the faster of its endpoints, so per link
 // V_l = max(S_l, S_{l+1}) with S_k the bound of point P_k.
@@ -65,7 +65,8 @@ float float_up(double v) noexcept {
 
 }  // namespace
 
-void ArmModel::move_speeds(const double* ta, const double* tb, double tau, double* v) const noexcept {
+void ArmModel::move_speeds(const double* ta, const double* tb, double tau,
+                           double* v) const noexcept {
   double w[kJoints];
   for (int j = 0; j < kJoints; ++j) w[j] = tau > 0 ? std::abs(tb[j] - ta[j]) / tau : 0.0;
   double lo2, hi2, lo23, hi23, lo3c, hi3c;
@@ -82,8 +83,10 @@ void ArmModel::move_speeds(const double* ta, const double* tb, double tau, doubl
   const double x4 = max_abs(a1 + std::min(c2 * lo2, c2 * hi2) + std::min(k * lo23, k * hi23),
                             a1 + std::max(c2 * lo2, c2 * hi2) + std::max(k * lo23, k * hi23));
   const double y = std::abs(b);
-  // Distance of P4 from axis 2: |c2·e(θ2) + k·e(θ2 + θ3 + ψ3)| = sqrt(c2² + k² + 2·c2·k·cos(θ3 + ψ3)).
-  const double d24 = std::sqrt(std::max(0.0, c2 * c2 + k * k + 2 * c2 * k * (c2 * k >= 0 ? hi3c : lo3c)));
+  // Distance of P4 from axis 2: |c2·e(θ2) + k·e(θ2 + θ3 + ψ3)| = sqrt(c2² + k² + 2·c2·k·cos(θ3 +
+  // ψ3)).
+  const double d24 =
+      std::sqrt(std::max(0.0, c2 * c2 + k * k + 2 * c2 * k * (c2 * k >= 0 ? hi3c : lo3c)));
   auto combine = [&](double x, double yy, double v23) {
     return std::hypot(w[0] * x, w[0] * yy + v23);
   };
@@ -132,8 +135,8 @@ void load_move_bound(const ArmModel& arm, const Problem& problem, int robot, int
   const RobotTables& t = problem.robot(robot);
   const int a = arm.node_of[ca], b = arm.node_of[cb];
   double err;
-  compute_move_bound(arm, problem.cell().robots[robot].model, t.joints[a], t.joints[b],
-                     t.tau(a, b), mb, err);
+  compute_move_bound(arm, problem.cell().robots[robot].model, t.joints[a], t.joints[b], t.tau(a, b),
+                     mb, err);
 }
 
 namespace {
@@ -160,9 +163,9 @@ void set_geometry(ArmModel& arm, const Robot& robot) {
   // Every link point is Rz(θ1)·(a point that does not depend on θ1), so a base turned about z
   // only adds its yaw to θ1.
   constexpr double kUpright = 1e-12;
-  arm.yaw_base = std::abs(arm.base_r(2, 2) - 1.0) < kUpright && std::abs(arm.base_r(0, 2)) < kUpright &&
-                 std::abs(arm.base_r(1, 2)) < kUpright && std::abs(arm.base_r(2, 0)) < kUpright &&
-                 std::abs(arm.base_r(2, 1)) < kUpright;
+  arm.yaw_base = std::abs(arm.base_r(2, 2) - 1.0) < kUpright &&
+                 std::abs(arm.base_r(0, 2)) < kUpright && std::abs(arm.base_r(1, 2)) < kUpright &&
+                 std::abs(arm.base_r(2, 0)) < kUpright && std::abs(arm.base_r(2, 1)) < kUpright;
   arm.base_yaw = arm.yaw_base ? std::atan2(arm.base_r(1, 0), arm.base_r(0, 0)) : 0.0;
   arm.sign = p.sign_corrections;
   arm.offset = p.offsets;
@@ -210,8 +213,8 @@ double on_the_fly_mid_error(const ArmModel& arm, const OpwParameters& p) {
   for (const ArmPoints& ap : arm.points)
     for (int i = 0; i < kLinkPoints; ++i)
       extent = std::max({extent, std::abs(ap.x[i]), std::abs(ap.y[i]), std::abs(ap.z[i])});
-  const double reach = std::abs(p.a1) + std::abs(p.b) + std::abs(p.c1) + std::abs(p.c2) +
-                       arm.k + arm.l5;
+  const double reach =
+      std::abs(p.a1) + std::abs(p.b) + std::abs(p.c1) + std::abs(p.c2) + arm.k + arm.l5;
   return (extent + reach) * std::ldexp(1.0, -23);
 }
 
@@ -235,7 +238,8 @@ ArmModel make_arm(const Problem& problem, int r) {
 double reach_sphere(const ArmModel& arm, Vec3& centre) {
   centre = arm.base_r * Vec3(0, 0, arm.c1) + arm.base_t;
   const double chain = std::hypot(arm.a1, arm.b) + std::abs(arm.c2) + arm.k + arm.l5;
-  return std::max(std::abs(arm.c1), chain) + *std::max_element(arm.radius.begin(), arm.radius.end());
+  return std::max(std::abs(arm.c1), chain) +
+         *std::max_element(arm.radius.begin(), arm.radius.end());
 }
 
 /// Marks the robot pairs whose reach spheres are apart (they can never touch).
@@ -258,7 +262,8 @@ void fill_lane_reach(CollisionModel& m) {
       auto& reach = m.lane_reach[a * m.n_robots + b];
       for (int i = 0; i < kLinks; ++i)
         for (int j = 0; j < kRowWidth; ++j)
-          reach[lane(i, j)] = m.arms[a].radius[i] + m.arms[b].radius[j < kLinks ? j : 0] + m.clearance;
+          reach[lane(i, j)] =
+              m.arms[a].radius[i] + m.arms[b].radius[j < kLinks ? j : 0] + m.clearance;
     }
   }
 }
@@ -294,7 +299,8 @@ CollisionChecker::CollisionChecker(const Problem& problem, SimdLevel level)
     : problem_(problem), model_(std::make_unique<CollisionModel>()), level_(level) {
   using namespace collision_detail;
   if (static_cast<int>(level) > static_cast<int>(best_simd_level()))
-    throw std::invalid_argument("CollisionChecker: this CPU does not support the requested SIMD level");
+    throw std::invalid_argument(
+        "CollisionChecker: this CPU does not support the requested SIMD level");
   CollisionModel& m = *model_;
   m.n_robots = problem.n_robots();
   m.clearance = problem.cell().collision.clearance;

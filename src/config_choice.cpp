@@ -12,7 +12,8 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-/// Least move time of closed `order` through config c of order[0]; sets `pred` and `last` (−1: none).
+/// Least move time of closed `order` through config c of order[0]; sets `pred` and `last` (−1:
+/// none).
 double closed_layered_path(const RobotTables& t, std::span<const int> order, int c,
                            std::vector<std::array<int, kConfigs>>& pred, int& last) {
   // pred[i][l]: the configuration of visit i − 1 on the best path to configuration l of visit i.

@@ -130,8 +130,8 @@ std::vector<std::string> generate_layouts() {
 Cell generate_cell(int n_points, std::uint64_t seed, const std::string& layout_name) {
   if (n_points < kGenerateMinPoints || n_points > kGenerateMaxPoints)
     throw InputError("generate: the number of points must be in [" +
-                         std::to_string(kGenerateMinPoints) + ", " +
-                         std::to_string(kGenerateMaxPoints) + "], got " + std::to_string(n_points));
+                     std::to_string(kGenerateMinPoints) + ", " +
+                     std::to_string(kGenerateMaxPoints) + "], got " + std::to_string(n_points));
   const Layout& layout = find_layout(layout_name);
 
   Cell cell;

@@ -78,8 +78,9 @@ double segment_distance(const Vec3& p0, const Vec3& p1, const Vec3& q0, const Ve
   // exactly parallel), or where P(s) is closest to the line of Q. For the latter, minimise
   // |u + s·v| with u, v the parts of r and d1 orthogonal to d2: these stay accurate when the lines
   // are nearly parallel, so the result is exact to rounding, unlike the direct solve above.
-  double best = std::min({point_segment_distance(p0, q0, d2, e), point_segment_distance(p1, q0, d2, e),
-                          point_segment_distance(q0, p0, d1, a), point_segment_distance(q1, p0, d1, a)});
+  double best =
+      std::min({point_segment_distance(p0, q0, d2, e), point_segment_distance(p1, q0, d2, e),
+                point_segment_distance(q0, p0, d1, a), point_segment_distance(q1, p0, d1, a)});
   const Vec3 u = r - (f / e) * d2;
   const Vec3 v = d1 - (b / e) * d2;
   const double vv = v.squaredNorm();

@@ -52,9 +52,7 @@ Mat3 r_0c(double theta1, double theta23) noexcept {
   const double s1 = std::sin(theta1), c1 = std::cos(theta1);
   const double s23 = std::sin(theta23), c23 = std::cos(theta23);
   Mat3 r;
-  r << c1 * c23, -s1, c1 * s23,
-       s1 * c23, c1, s1 * s23,
-       -s23, 0.0, c23;
+  r << c1 * c23, -s1, c1 * s23, s1 * c23, c1, s1 * s23, -s23, 0.0, c23;
   return r;
 }
 
@@ -64,9 +62,8 @@ Mat3 r_ce(double t4, double t5, double t6) noexcept {
   const double s5 = std::sin(t5), c5 = std::cos(t5);
   const double s6 = std::sin(t6), c6 = std::cos(t6);
   Mat3 r;
-  r << c4 * c5 * c6 - s4 * s6, -c4 * c5 * s6 - s4 * c6, c4 * s5,
-       s4 * c5 * c6 + c4 * s6, -s4 * c5 * s6 + c4 * c6, s4 * s5,
-       -s5 * c6, s5 * s6, c5;
+  r << c4 * c5 * c6 - s4 * s6, -c4 * c5 * s6 - s4 * c6, c4 * s5, s4 * c5 * c6 + c4 * s6,
+      -s4 * c5 * s6 + c4 * c6, s4 * s5, -s5 * c6, s5 * s6, c5;
   return r;
 }
 
@@ -109,21 +106,35 @@ Pose default_tool() noexcept {
 std::optional<RobotModel> builtin_model(std::string_view name) {
   if (name == "puma560") {
     return make_model("puma560",
-                      {0.0, 0.0203, -0.15005, 0.67183, 0.4318, 0.4318, 0.0, {0, -90, 90, 0, 0, 0},
+                      {0.0,
+                       0.0203,
+                       -0.15005,
+                       0.67183,
+                       0.4318,
+                       0.4318,
+                       0.0,
+                       {0, -90, 90, 0, 0, 0},
                        {1, -1, -1, 1, -1, 1}},
                       {-160, -45, -225, -110, -100, -266}, {160, 225, 45, 170, 100, 266},
                       {110, 87, 138, 306, 292, 329}, true);
   }
   if (name == "abb_irb2400") {
-    return make_model("abb_irb2400",
-                      {0.100, -0.135, 0.0, 0.615, 0.705, 0.755, 0.085, {0, 0, -90, 0, 0, 0},
-                       {1, 1, 1, 1, 1, 1}},
-                      {-180, -100, -60, -200, -120, -400}, {180, 110, 65, 200, 120, 400},
-                      {150, 150, 150, 360, 360, 450}, false);
+    return make_model(
+        "abb_irb2400",
+        {0.100, -0.135, 0.0, 0.615, 0.705, 0.755, 0.085, {0, 0, -90, 0, 0, 0}, {1, 1, 1, 1, 1, 1}},
+        {-180, -100, -60, -200, -120, -400}, {180, 110, 65, 200, 120, 400},
+        {150, 150, 150, 360, 360, 450}, false);
   }
   if (name == "kuka_kr6_r700") {
     return make_model("kuka_kr6_r700",
-                      {0.025, -0.035, 0.0, 0.400, 0.315, 0.365, 0.080, {0, -90, 0, 0, 0, 0},
+                      {0.025,
+                       -0.035,
+                       0.0,
+                       0.400,
+                       0.315,
+                       0.365,
+                       0.080,
+                       {0, -90, 0, 0, 0, 0},
                        {-1, 1, 1, -1, 1, -1}},
                       {-170, -190, -120, -185, -120, -350}, {170, 45, 156, 185, 120, 350},
                       {360, 300, 360, 381, 388, 615}, false);
@@ -131,7 +142,9 @@ std::optional<RobotModel> builtin_model(std::string_view name) {
   return std::nullopt;
 }
 
-std::vector<std::string> builtin_model_names() { return {"puma560", "abb_irb2400", "kuka_kr6_r700"}; }
+std::vector<std::string> builtin_model_names() {
+  return {"puma560", "abb_irb2400", "kuka_kr6_r700"};
+}
 
 std::string_view puma_label(int k) noexcept {
   static constexpr std::string_view labels[kConfigs] = {"run", "rdn", "ldn", "lun",

@@ -19,7 +19,8 @@ double clamp_key(double x) noexcept { return x >= 0.0 ? std::min(x, 1.0) : 0.0; 
 
 void check_tasks(int n_tasks) {
   if (n_tasks < 2)
-    throw std::invalid_argument("random keys: need at least 2 tasks, got " + std::to_string(n_tasks));
+    throw std::invalid_argument("random keys: need at least 2 tasks, got " +
+                                std::to_string(n_tasks));
 }
 
 }  // namespace
@@ -40,7 +41,8 @@ void decode_random_keys(std::span<const double> keys, int n_tasks, Chromosome& o
   std::iota(out.seq.begin(), out.seq.end(), 0);
   // Stable on clamped keys: a strict weak order even with NaN, ties keep index order.
   std::stable_sort(out.seq.begin(), out.seq.end(), [&](int a, int b) {
-    return clamp_key(keys[static_cast<std::size_t>(a)]) < clamp_key(keys[static_cast<std::size_t>(b)]);
+    return clamp_key(keys[static_cast<std::size_t>(a)]) <
+           clamp_key(keys[static_cast<std::size_t>(b)]);
   });
   out.cfg.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
@@ -80,14 +82,14 @@ std::vector<double> encode_random_keys(const Chromosome& c) {
   for (std::size_t i = 0; i < n; ++i) {
     keys[static_cast<std::size_t>(c.seq[i])] = (static_cast<double>(i) + 0.5) / nd;
     if (c.cfg[i] >= kGenes)
-      throw std::invalid_argument("random keys: cfg[" + std::to_string(i) + "] = " +
-                                  std::to_string(c.cfg[i]) + " is not a gene 0…7");
+      throw std::invalid_argument("random keys: cfg[" + std::to_string(i) +
+                                  "] = " + std::to_string(c.cfg[i]) + " is not a gene 0…7");
     keys[n + i] = (c.cfg[i] + 0.5) / kGenes;
   }
   for (std::size_t j = 0; j + 2 < n; ++j) {
     if (c.split[j] > 1)
-      throw std::invalid_argument("random keys: split[" + std::to_string(j) + "] = " +
-                                  std::to_string(c.split[j]) + " is not a bit");
+      throw std::invalid_argument("random keys: split[" + std::to_string(j) +
+                                  "] = " + std::to_string(c.split[j]) + " is not a bit");
     keys[2 * n + j] = (2.0 * c.split[j] + 1.0) / 4.0;
   }
   return keys;

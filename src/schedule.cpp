@@ -65,7 +65,8 @@ Schedule decode(const Problem& problem, const Chromosome& c) {
 }
 
 Chromosome encode(const Problem& problem, const Schedule& s) {
-  if (s.tours.size() != 2) throw std::invalid_argument("encode: the paper chromosome needs two robots");
+  if (s.tours.size() != 2)
+    throw std::invalid_argument("encode: the paper chromosome needs two robots");
   Chromosome c;
   std::size_t n1 = 0;
   for (std::size_t b = 0; b < 2; ++b) {

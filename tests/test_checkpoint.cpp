@@ -41,7 +41,6 @@ namespace {
 using nlohmann::json;
 namespace fs = std::filesystem;
 
-
 // ---------------------------------------------------------------------------------------------
 // The library: Archipelago::restore from the states RunControl::on_checkpoint hands out.
 
@@ -70,7 +69,8 @@ ga::SearchSettings small_options(int threads) {
 /// Everything of a result that must not depend on interruption, thread count or wall clock. The
 /// cache starts empty on resume, so evaluator calls may grow there, but every member is counted
 /// once either way: evaluations + cache_hits agree.
-void expect_same_search(const ga::SearchResult& a, const ga::SearchResult& b, const std::string& at) {
+void expect_same_search(const ga::SearchResult& a, const ga::SearchResult& b,
+                        const std::string& at) {
   SCOPED_TRACE(at);
   EXPECT_EQ(a.best, b.best);
   EXPECT_EQ(a.best_evaluation.objective, b.best_evaluation.objective);
@@ -109,8 +109,8 @@ TEST(Checkpoint, ResumingAtEveryEpochBoundaryGivesTheUninterruptedRun) {
     ga::RunControl control;
     control.checkpoint_due = [](double) { return true; };
     control.on_checkpoint = [&](const json& s) { states.push_back(s); };
-    const ga::SearchResult whole = ga::Archipelago(small_evaluator(), small_options(threads))
-                                       .run(control);
+    const ga::SearchResult whole =
+        ga::Archipelago(small_evaluator(), small_options(threads)).run(control);
     expect_same_search(reference, whole, "checkpointing changes nothing");
     // Boundaries after generations 4, 8, …, 24 (none after the last epoch).
     ASSERT_EQ(states.size(), 6u);
@@ -118,9 +118,9 @@ TEST(Checkpoint, ResumingAtEveryEpochBoundaryGivesTheUninterruptedRun) {
       EXPECT_EQ(states[i]["done"], 4 * static_cast<int>(i + 1));
       for (int resume_threads : {1, 2}) {
         expect_same_search(reference, resume(small_options(resume_threads), states[i]),
-                           "saved with " + std::to_string(threads) + " thread(s) after generation " +
-                               states[i]["done"].dump() + ", resumed with " +
-                               std::to_string(resume_threads));
+                           "saved with " + std::to_string(threads) +
+                               " thread(s) after generation " + states[i]["done"].dump() +
+                               ", resumed with " + std::to_string(resume_threads));
       }
     }
   }
@@ -146,8 +146,9 @@ TEST(Checkpoint, MemeticAndMixedPresetsResumeExactly) {
     ASSERT_EQ(states.size(), 6u);
     for (std::size_t i : {std::size_t{1}, std::size_t{4}}) {
       const ga::SearchResult resumed = resume(o, states[i]);
-      const std::string at = std::string(ga::to_string(presets.front())) + " ×" + std::to_string(presets.size()) +
-                             ", resumed after generation " + states[i]["done"].dump();
+      const std::string at = std::string(ga::to_string(presets.front())) + " ×" +
+                             std::to_string(presets.size()) + ", resumed after generation " +
+                             states[i]["done"].dump();
       expect_same_search(reference, resumed, at);
       EXPECT_EQ(resumed.restarts, reference.restarts) << at;
       EXPECT_EQ(resumed.local_search.accepted, reference.local_search.accepted) << at;
@@ -291,8 +292,12 @@ TEST(Checkpoint, EachStrategyKeepsItsOwnBlock) {
   ga::Island paper(small_evaluator(), p, ga::Rng(6));
   paper.initialise(nullptr, false);
   const json before = paper.save_state();
-  EXPECT_EQ(before["memetic"], json({{"last_improvement", 0}, {"restarts", 0}, {"screened", 0},
-                                     {"checked", 0}, {"accepted", 0}, {"rejected", 0}}));
+  EXPECT_EQ(before["memetic"], json({{"last_improvement", 0},
+                                     {"restarts", 0},
+                                     {"screened", 0},
+                                     {"checked", 0},
+                                     {"accepted", 0},
+                                     {"rejected", 0}}));
   try {
     paper.restore_state(ga::state::Reader(saved));
     ADD_FAILURE() << "a paper island took a memetic island's counters";
@@ -304,9 +309,9 @@ TEST(Checkpoint, EachStrategyKeepsItsOwnBlock) {
 }
 
 TEST(Checkpoint, DoublesAndWordsRoundTripExactly) {
-  for (double v : {0.0, -0.0, 1.0 / 3.0, 1e-310, 1.7976931348623157e308, -2.5,
-                   std::numeric_limits<double>::infinity(),
-                   -std::numeric_limits<double>::infinity()}) {
+  for (double v :
+       {0.0, -0.0, 1.0 / 3.0, 1e-310, 1.7976931348623157e308, -2.5,
+        std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()}) {
     const json text = ga::state::real(v);
     const double back = ga::state::Reader(text).real();
     EXPECT_EQ(std::signbit(back), std::signbit(v)) << text;
@@ -374,9 +379,9 @@ class CheckpointCli : public ::testing::Test {
 };
 
 /// A search of a second or so on case 1 with short epochs.
-const std::vector<std::string> kLongArgs = {"--population", "40",     "--generations",
-                                            "2000",         "--islands", "3",
-                                            "--migration-interval", "5", "--seed", "4"};
+const std::vector<std::string> kLongArgs = {"--population", "40", "--generations",        "2000",
+                                            "--islands",    "3",  "--migration-interval", "5",
+                                            "--seed",       "4"};
 
 std::string joined(const std::vector<std::string>& args) {
   std::string s;
@@ -386,8 +391,9 @@ std::string joined(const std::vector<std::string>& args) {
 
 TEST_F(CheckpointCli, SigintOrSigtermWritesTheCheckpointAndResumingGivesTheUninterruptedResult) {
   const std::string config = config_path("paper_case1.json");
-  const test::CliResult whole = cli("solve '" + config + "'" + joined(kLongArgs) +
-                           " --threads 1 --quiet --out '" + file("whole.json").string() + "'");
+  const test::CliResult whole =
+      cli("solve '" + config + "'" + joined(kLongArgs) + " --threads 1 --quiet --out '" +
+          file("whole.json").string() + "'");
   ASSERT_EQ(whole.exit_code, 0) << whole.err;
   const json reference = json::parse(read_file(file("whole.json")));
   const double wall = reference["search"]["wall_time_s"].get<double>();
@@ -400,8 +406,8 @@ TEST_F(CheckpointCli, SigintOrSigtermWritesTheCheckpointAndResumingGivesTheUnint
       fs::remove(out);
       std::vector<std::string> args = {"solve", config};
       args.insert(args.end(), kLongArgs.begin(), kLongArgs.end());
-      args.insert(args.end(), {"--threads", threads, "--out", out.string(), "--checkpoint",
-                               ckpt.string()});
+      args.insert(args.end(),
+                  {"--threads", threads, "--out", out.string(), "--checkpoint", ckpt.string()});
       const int sig = std::string(threads) == "1" ? SIGINT : SIGTERM;
       const pid_t pid = spawn(args);
       std::this_thread::sleep_for(std::chrono::duration<double>(share * wall));
@@ -415,9 +421,9 @@ TEST_F(CheckpointCli, SigintOrSigtermWritesTheCheckpointAndResumingGivesTheUnint
       EXPECT_EQ(json::parse(read_file(out))["status"], "interrupted");
       // Resume on the other thread count; checkpoints go back to the same file.
       const std::string other = std::string(threads) == "1" ? "2" : "1";
-      const test::CliResult rest = cli("solve '" + config + "'" + joined(kLongArgs) + " --threads " +
-                              other + " --quiet --resume '" + ckpt.string() + "' --out '" +
-                              out.string() + "'");
+      const test::CliResult rest =
+          cli("solve '" + config + "'" + joined(kLongArgs) + " --threads " + other +
+              " --quiet --resume '" + ckpt.string() + "' --out '" + out.string() + "'");
       ASSERT_EQ(rest.exit_code, 0) << rest.err;
       EXPECT_EQ(comparable(json::parse(read_file(out))), comparable(reference))
           << "interrupted after " << share * wall << " s with " << threads << " thread(s)";
@@ -435,10 +441,10 @@ TEST_F(CheckpointCli, KillNineAtAnyMomentLeavesAValidBestSoFar) {
     const fs::path out = file("best.json"), ckpt = file("k.ckpt");
     fs::remove(out);
     fs::remove(ckpt);
-    const pid_t pid = spawn({"solve", config, "--population", "60", "--generations", "100000000",
-                             "--islands", "2", "--migration-interval", "3", "--threads", "2",
-                             "--out", out.string(), "--checkpoint", ckpt.string(),
-                             "--checkpoint-every", "0"});
+    const pid_t pid =
+        spawn({"solve", config, "--population", "60", "--generations", "100000000", "--islands",
+               "2", "--migration-interval", "3", "--threads", "2", "--out", out.string(),
+               "--checkpoint", ckpt.string(), "--checkpoint-every", "0"});
     const int ms = delay_ms(random);
     std::this_thread::sleep_for(std::chrono::milliseconds(ms));
     ::kill(pid, SIGKILL);
@@ -472,8 +478,9 @@ TEST_F(CheckpointCli, BadCheckpointsExitWithCodeTwoAndAClearMessage) {
   const fs::path good = file("good.ckpt");
   // With --checkpoint-every 0 every epoch boundary is saved: the last one, after generation 25,
   // stays behind.
-  const test::CliResult made = cli("solve '" + config + "'" + args + " --checkpoint '" + good.string() +
-                          "' --checkpoint-every 0 --out '" + file("r.json").string() + "'");
+  const test::CliResult made =
+      cli("solve '" + config + "'" + args + " --checkpoint '" + good.string() +
+          "' --checkpoint-every 0 --out '" + file("r.json").string() + "'");
   ASSERT_EQ(made.exit_code, 0) << made.err;
   const std::string text = read_file(good);
   const json doc = json::parse(text);
@@ -525,8 +532,7 @@ TEST_F(CheckpointCli, BadCheckpointsExitWithCodeTwoAndAClearMessage) {
       {write("rng.ckpt", resealed(bad_rng)), "", "/state/islands/0/rng/0: expected \"0x\""},
       {write("generation.ckpt", resealed(bad_generation)), "",
        "/state/islands/0/generation: expected a generation in [25, 30]"},
-      {write("missing.ckpt", resealed(missing)), "",
-       "/state/islands/0: missing \"improvements\""},
+      {write("missing.ckpt", resealed(missing)), "", "/state/islands/0: missing \"improvements\""},
       {write("islands.ckpt", resealed(few_islands)), "",
        "/state/islands: expected 2 elements, got 1"},
       {good.string(), "seed 4", "search.seed was \"0x0000000000000003\", this run has"},
@@ -535,12 +541,12 @@ TEST_F(CheckpointCli, BadCheckpointsExitWithCodeTwoAndAClearMessage) {
   for (const Case& c : cases) {
     const fs::path out = file("never.json");
     // `extra` replaces one setting: "seed 4" runs with --seed 4 (and --generations 30).
-    const std::string settings =
-        c.extra.empty()                     ? args
-        : c.extra.rfind("seed", 0) == 0     ? common + " --" + c.extra + " --generations 30"
-                                            : common + " --seed 3 --" + c.extra;
+    const std::string settings = c.extra.empty() ? args
+                                 : c.extra.rfind("seed", 0) == 0
+                                     ? common + " --" + c.extra + " --generations 30"
+                                     : common + " --seed 3 --" + c.extra;
     const test::CliResult r = cli("solve '" + config + "'" + settings + " --resume '" + c.resume +
-                         "' --out '" + out.string() + "'");
+                                  "' --out '" + out.string() + "'");
     EXPECT_EQ(r.exit_code, 2) << c.resume << c.extra << "\n" << r.err;
     EXPECT_CONTAINS(r.err, c.message);
     EXPECT_TRUE(r.out.empty());
@@ -548,12 +554,12 @@ TEST_F(CheckpointCli, BadCheckpointsExitWithCodeTwoAndAClearMessage) {
   }
   // Another cell: same settings, other tasks.
   const test::CliResult other = cli("solve '" + config_path("paper_case3.json") + "'" + args +
-                           " --resume '" + good.string() + "'");
+                                    " --resume '" + good.string() + "'");
   EXPECT_EQ(other.exit_code, 2);
   EXPECT_CONTAINS(other.err, "the checkpoint belongs to another cell");
   // Unwritable checkpoint paths are refused before the search starts.
   const test::CliResult nodir = cli("solve '" + config + "'" + args + " --checkpoint '" +
-                           file("no/such/dir.ckpt").string() + "'");
+                                    file("no/such/dir.ckpt").string() + "'");
   EXPECT_EQ(nodir.exit_code, 2);
   EXPECT_CONTAINS(nodir.err, "--checkpoint: ");
   EXPECT_CONTAINS(nodir.err, "does not exist");
@@ -562,8 +568,9 @@ TEST_F(CheckpointCli, BadCheckpointsExitWithCodeTwoAndAClearMessage) {
   EXPECT_CONTAINS(negative.err, "--checkpoint-every");
 
   // The good checkpoint itself resumes to the result of the run that wrote it.
-  const test::CliResult resumed = cli("solve '" + config + "'" + args + " --resume '" + good.string() +
-                             "' --out '" + file("again.json").string() + "'");
+  const test::CliResult resumed =
+      cli("solve '" + config + "'" + args + " --resume '" + good.string() + "' --out '" +
+          file("again.json").string() + "'");
   ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
   EXPECT_EQ(comparable(json::parse(read_file(file("again.json")))),
             comparable(json::parse(read_file(file("r.json")))));

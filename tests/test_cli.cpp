@@ -187,7 +187,8 @@ TEST_F(CliTest, BadConfigExitsTwoWithEmptyStdout) {
     "robots": [{"model": "puma560"}, {"model": "puma560", "base": {"xyz": [1.2, 0, 0]}}],
     "tasks": [{"xyz": [0.6, 0, 0.4]}, {"xyz": [0.6, 0]}]
   })");
-  expect_input_error("inspect '" + bad + "'", {bad, "/tasks/1/xyz", "task id 2", "expected 3 numbers, got 2"});
+  expect_input_error("inspect '" + bad + "'",
+                     {bad, "/tasks/1/xyz", "task id 2", "expected 3 numbers, got 2"});
   expect_input_error("inspect --json '" + bad + "'", {bad, "/tasks/1/xyz"});
   const std::string missing = (dir_ / "nope.json").string();
   expect_input_error("inspect '" + missing + "'", {missing});

@@ -32,7 +32,7 @@ class CliTest : public ::testing::Test {
   std::string make_config(int points, int seed) const {
     const std::string path = file("config.json").string();
     const test::CliResult r = cli("generate --points " + std::to_string(points) + " --seed " +
-                         std::to_string(seed) + " --out '" + path + "'");
+                                  std::to_string(seed) + " --out '" + path + "'");
     EXPECT_EQ(r.exit_code, 0) << r.err;
     EXPECT_TRUE(r.out.empty());
     return path;
@@ -90,7 +90,8 @@ TEST_F(CliTest, EvaluateRecomputesEveryDerivedField) {
   const json schedule = hand_schedule(problem);
   write_file(file("schedule.json"), schedule.dump(2));
 
-  const test::CliResult r = cli("evaluate '" + config + "' '" + file("schedule.json").string() + "'");
+  const test::CliResult r =
+      cli("evaluate '" + config + "' '" + file("schedule.json").string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const json result = json::parse(r.out);
   EXPECT_EQ(result["format"], "cellsched.result/1");
@@ -118,7 +119,7 @@ TEST_F(CliTest, EvaluateRecomputesEveryDerivedField) {
   // A result is itself a valid schedule: evaluating it again changes nothing.
   const fs::path out = file("result.json");
   const test::CliResult again = cli("evaluate '" + config + "' '" + file("schedule.json").string() +
-                           "' --out '" + out.string() + "'");
+                                    "' --out '" + out.string() + "'");
   ASSERT_EQ(again.exit_code, 0) << again.err;
   EXPECT_TRUE(again.out.empty());
   EXPECT_EQ(read_file(out), r.out);
@@ -134,15 +135,16 @@ TEST_F(CliTest, EvaluateRejectsATaskVisitedTwice) {
   schedule["robots"][1]["tour"].push_back(schedule["robots"][1]["tour"][2]);
   write_file(file("twice.json"), schedule.dump(2));
   const fs::path out = file("result.json");
-  const test::CliResult r = cli("evaluate '" + config + "' '" + file("twice.json").string() + "' --out '" +
-                       out.string() + "'");
+  const test::CliResult r = cli("evaluate '" + config + "' '" + file("twice.json").string() +
+                                "' --out '" + out.string() + "'");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_TRUE(r.out.empty());
   EXPECT_CONTAINS(r.err,
                   "twice.json: /robots/1/tour/5/task: robot 'right', visit 5: task 8 is visited "
                   "twice (first by robot 'right' at visit 2)");
   EXPECT_FALSE(fs::exists(out)) << "nothing is written on error";
-  const test::CliResult to_stdout = cli("evaluate '" + config + "' '" + file("twice.json").string() + "'");
+  const test::CliResult to_stdout =
+      cli("evaluate '" + config + "' '" + file("twice.json").string() + "'");
   EXPECT_EQ(to_stdout.exit_code, 2);
   EXPECT_TRUE(to_stdout.out.empty());
 }
@@ -150,20 +152,22 @@ TEST_F(CliTest, EvaluateRejectsATaskVisitedTwice) {
 TEST_F(CliTest, EvaluateReportsBadFiles) {
   const std::string config = make_config(6, 2);
   write_file(file("broken.json"), "{\"robots\": [\n  {\"tour\": [}\n]}");
-  const test::CliResult syntax = cli("evaluate '" + config + "' '" + file("broken.json").string() + "'");
+  const test::CliResult syntax =
+      cli("evaluate '" + config + "' '" + file("broken.json").string() + "'");
   EXPECT_EQ(syntax.exit_code, 2);
   EXPECT_TRUE(syntax.out.empty());
   EXPECT_CONTAINS(syntax.err, "broken.json: line 2, column");
 
-  const test::CliResult missing = cli("evaluate '" + config + "' '" + file("nope.json").string() + "'");
+  const test::CliResult missing =
+      cli("evaluate '" + config + "' '" + file("nope.json").string() + "'");
   EXPECT_EQ(missing.exit_code, 2);
   EXPECT_CONTAINS(missing.err, "nope.json: cannot read the file");
 
   const Problem problem(io::load_cell(config));
   write_file(file("schedule.json"), hand_schedule(problem).dump());
   const std::string bad_out = file("no-such-dir/result.json").string();
-  const test::CliResult unwritable = cli("evaluate '" + config + "' '" + file("schedule.json").string() +
-                                "' --out '" + bad_out + "'");
+  const test::CliResult unwritable = cli(
+      "evaluate '" + config + "' '" + file("schedule.json").string() + "' --out '" + bad_out + "'");
   EXPECT_EQ(unwritable.exit_code, 2);
   EXPECT_TRUE(unwritable.out.empty());
   EXPECT_CONTAINS(unwritable.err, bad_out + ": cannot write the file");

@@ -64,7 +64,8 @@ Chromosome random_chromosome(int n, std::mt19937_64& rng) {
 /// Tilts the second robot's base a little (about x and y), as a base on a slope would be, and
 /// gives it a tool whose TCP is off the flange axis.
 void tilt_second_base(Cell& cell) {
-  cell.robots[1].base = cell.robots[1].base * make_pose(Vec3(0.02, -0.01, 0.0), Vec3(0.06, -0.04, 0.0));
+  cell.robots[1].base =
+      cell.robots[1].base * make_pose(Vec3(0.02, -0.01, 0.0), Vec3(0.06, -0.04, 0.0));
   cell.robots[1].model.tool = make_pose(Vec3(0.03, -0.02, 0.11), Vec3(0.0, 0.2, 0.0));
 }
 
@@ -135,7 +136,8 @@ double sampled_distance(const Vec3& p0, const Vec3& p1, const Vec3& q0, const Ve
   double best = 1e300;
   for (int i = 0; i <= n; ++i)
     for (int j = 0; j <= n; ++j)
-      best = std::min(best, ((p0 + (p1 - p0) * (double(i) / n)) - (q0 + (q1 - q0) * (double(j) / n))).norm());
+      best = std::min(
+          best, ((p0 + (p1 - p0) * (double(i) / n)) - (q0 + (q1 - q0) * (double(j) / n))).norm());
   return best;
 }
 
@@ -156,7 +158,12 @@ TEST(LinkPairDistances, SpecialCases) {
   };
   const Case cases[] = {
       {"parallel offset", {0, 0, 0}, {1, 0, 0}, {0.2, 0.3, 0}, {0.8, 0.3, 0}, 0.3},
-      {"parallel shifted past the end", {0, 0, 0}, {1, 0, 0}, {1.5, 0.4, 0}, {2.5, 0.4, 0}, std::hypot(0.5, 0.4)},
+      {"parallel shifted past the end",
+       {0, 0, 0},
+       {1, 0, 0},
+       {1.5, 0.4, 0},
+       {2.5, 0.4, 0},
+       std::hypot(0.5, 0.4)},
       {"collinear overlapping", {0, 0, 0}, {1, 0, 0}, {0.5, 0, 0}, {1.5, 0, 0}, 0.0},
       {"collinear disjoint", {0, 0, 0}, {1, 0, 0}, {1.25, 0, 0}, {2, 0, 0}, 0.25},
       {"antiparallel", {0, 0, 0}, {0, 0, 1}, {0.1, 0, 0.9}, {0.1, 0, 0.1}, 0.1},
@@ -251,7 +258,8 @@ TEST(CollisionChecker, LinkSpeedBoundsHoldAlongMoves) {
         }
       }
       // On average the bounds of the moving links stay within a small factor of the true peak.
-      std::printf("%s robot %d: mean bound / peak speed %.2f\n", layout, b, ratio_sum / ratio_count);
+      std::printf("%s robot %d: mean bound / peak speed %.2f\n", layout, b,
+                  ratio_sum / ratio_count);
       EXPECT_LT(ratio_sum / ratio_count, 2.5) << layout;
     }
   }
@@ -263,30 +271,30 @@ TEST(CollisionChecker, OwnKinematicsMatchesLinkPoints) {
     if (layout == "tilted") tilt_second_base(cell);
     const Problem problem(cell);
     for (SimdLevel level : supported_levels()) {
-    const CollisionChecker checker(problem, level);
-    std::mt19937_64 rng(2);
-    for (int k = 0; k < 20; ++k) {
-      const Schedule s = decode(problem, random_chromosome(problem.n_tasks(), rng));
-      const std::vector<Timeline> tl = build_timelines(problem, s);
-      for (int b = 0; b < 2; ++b) {
-        const Robot& robot = problem.cell().robots[b];
-        const RobotTables& tab = problem.robot(b);
-        for (const TimelineInterval& iv : tl[b]) {
-          for (double f : {0.0, 0.3, 0.5, 0.77, 1.0}) {
-            const double t = iv.start + f * (iv.end - iv.start);
-            const double u = iv.is_static() ? 0.0 : (t - iv.start) / tab.tau(iv.from, iv.to);
-            Joints q;
-            for (int j = 0; j < kJoints; ++j)
-              q[j] = tab.joints[iv.from][j] + u * (tab.joints[iv.to][j] - tab.joints[iv.from][j]);
-            const auto expected = link_points(robot.model, q);
-            const auto got = checker.link_points_at(b, iv, t);
-            for (int i = 0; i < kLinkPoints; ++i)
-              EXPECT_LT((got[i] - robot.base * expected[i]).norm(), 1e-9)
-                  << layout << " point " << i << " SIMD level " << static_cast<int>(level);
+      const CollisionChecker checker(problem, level);
+      std::mt19937_64 rng(2);
+      for (int k = 0; k < 20; ++k) {
+        const Schedule s = decode(problem, random_chromosome(problem.n_tasks(), rng));
+        const std::vector<Timeline> tl = build_timelines(problem, s);
+        for (int b = 0; b < 2; ++b) {
+          const Robot& robot = problem.cell().robots[b];
+          const RobotTables& tab = problem.robot(b);
+          for (const TimelineInterval& iv : tl[b]) {
+            for (double f : {0.0, 0.3, 0.5, 0.77, 1.0}) {
+              const double t = iv.start + f * (iv.end - iv.start);
+              const double u = iv.is_static() ? 0.0 : (t - iv.start) / tab.tau(iv.from, iv.to);
+              Joints q;
+              for (int j = 0; j < kJoints; ++j)
+                q[j] = tab.joints[iv.from][j] + u * (tab.joints[iv.to][j] - tab.joints[iv.from][j]);
+              const auto expected = link_points(robot.model, q);
+              const auto got = checker.link_points_at(b, iv, t);
+              for (int i = 0; i < kLinkPoints; ++i)
+                EXPECT_LT((got[i] - robot.base * expected[i]).norm(), 1e-9)
+                    << layout << " point " << i << " SIMD level " << static_cast<int>(level);
+            }
           }
         }
       }
-    }
     }
   }
 }
@@ -320,7 +328,8 @@ void compare_with_oracle(const Cell& cell, int schedules, std::uint64_t seed, Or
       const int level = static_cast<int>(checker->simd_level());
       for (const IntervalPair& p : lo)
         EXPECT_TRUE(f.count(p)) << cell.name << " schedule " << k << " SIMD level " << level
-                                << ": fast check misses pair (" << p.first << ", " << p.second << ")";
+                                << ": fast check misses pair (" << p.first << ", " << p.second
+                                << ")";
       for (const IntervalPair& p : f)
         EXPECT_TRUE(hi.count(p)) << cell.name << " schedule " << k << " SIMD level " << level
                                  << ": fast check reports pair (" << p.first << ", " << p.second
@@ -343,9 +352,9 @@ TEST(CollisionChecker, NeverMissesOracleContactsNorReportsBeyondTheMargin) {
     bool tilted = false;
   };
   const Setup setups[] = {
-      {"facing", 4, 0.0, 0.0},      {"facing", 5, 0.4, 0.02},   {"facing", 3, 0.3, 0.0},
+      {"facing", 4, 0.0, 0.0},       {"facing", 5, 0.4, 0.02},       {"facing", 3, 0.3, 0.0},
       {"side-by-side", 4, 0.3, 0.0}, {"side-by-side", 5, 0.0, 0.05}, {"mixed", 4, 0.2, 0.0},
-      {"mixed", 5, 0.3, 0.01},      {"facing", 6, 0.2, 0.0},   {"facing", 5, 0.2, 0.01, true},
+      {"mixed", 5, 0.3, 0.01},       {"facing", 6, 0.2, 0.0},        {"facing", 5, 0.2, 0.01, true},
   };
   const int per_cell = std::max(1, total / static_cast<int>(std::size(setups)));
   OracleStats stats;
@@ -426,8 +435,9 @@ TEST(CollisionChecker, RobotsAtTheSamePointAtTheSameTimeCollide) {
 
 TEST(CollisionChecker, RobotPassingThroughAnotherRobotsDwellPointCollides) {
   // Left dwells at X for 20 s; right moves 3 → 2 (= X) → 4 and passes X at one instant.
-  const Problem problem(facing_cell_with({task(1, {0.6, 0.0, 0.4}, 20.0), task(2, {0.6, 0.0, 0.4}),
-                                          task(3, {0.7, -0.35, 0.35}), task(4, {0.7, 0.35, 0.45})}));
+  const Problem problem(
+      facing_cell_with({task(1, {0.6, 0.0, 0.4}, 20.0), task(2, {0.6, 0.0, 0.4}),
+                        task(3, {0.7, -0.35, 0.35}), task(4, {0.7, 0.35, 0.45})}));
   const CollisionChecker checker(problem);
   const Schedule s = make_schedule(problem, {{0}, {2, 1, 3}});
   const std::vector<Timeline> tl = build_timelines(problem, s);
@@ -445,7 +455,8 @@ TEST(CollisionChecker, RobotPassingThroughAnotherRobotsDwellPointCollides) {
 
 TEST(CollisionChecker, StaticOverlapCountsEveryIntervalPair) {
   // Both robots stand at the same point: left dwells 2 s; right dwells 1 s, then rests until T.
-  const Problem problem(facing_cell_with({task(1, {0.6, 0.0, 0.4}, 2.0), task(2, {0.6, 0.0, 0.4}, 1.0)}));
+  const Problem problem(
+      facing_cell_with({task(1, {0.6, 0.0, 0.4}, 2.0), task(2, {0.6, 0.0, 0.4}, 1.0)}));
   const BatchEvaluator eval(problem, true);
   const Schedule s = make_schedule(problem, {{0}, {1}});
   const Evaluation e = eval.evaluate(s);
@@ -468,7 +479,8 @@ TEST(CollisionChecker, ClearanceTurnsNearMissIntoContact) {
     const Robot& r = far.cell().robots[b];
     const Visit& v = s.tours[b].visits[0];
     const auto pts = link_points(r.model, far.robot(b).joints[far.robot(b).node(v.task, v.config)]);
-    for (int l = 0; l < kLinks; ++l) caps[b][l] = {r.base * pts[l], r.base * pts[l + 1], r.model.link_radius[l]};
+    for (int l = 0; l < kLinks; ++l)
+      caps[b][l] = {r.base * pts[l], r.base * pts[l + 1], r.model.link_radius[l]};
   }
   for (const Capsule& a : caps[0])
     for (const Capsule& b : caps[1]) gap = std::min(gap, capsule_distance(a, b));
@@ -532,8 +544,8 @@ TEST(BatchEvaluator, CycleTimesMatchAHandComputation) {
 
 TEST(BatchEvaluator, UnreachableTasksArePenalisedAndLeftOut) {
   // Task 3 is out of the right robot's reach.
-  Cell cell = facing_cell_with({task(1, {0.5, 0.2, 0.35}), task(2, {0.7, -0.2, 0.4}),
-                                task(3, {0.05, 0.45, 0.4})});
+  Cell cell = facing_cell_with(
+      {task(1, {0.5, 0.2, 0.35}), task(2, {0.7, -0.2, 0.4}), task(3, {0.05, 0.45, 0.4})});
   const Problem problem(cell);
   ASSERT_FALSE(problem.robot(1).reachable(2));
   Chromosome c;
@@ -611,8 +623,7 @@ TEST(BatchEvaluator, ConcurrentBatchesAgreeWithOneThread) {
   eval.evaluate(batch, expected);
   std::vector<std::vector<Evaluation>> got(2, std::vector<Evaluation>(batch.size()));
   std::vector<std::thread> threads;
-  for (int t = 0; t < 2; ++t)
-    threads.emplace_back([&, t] { eval.evaluate(batch, got[t]); });
+  for (int t = 0; t < 2; ++t) threads.emplace_back([&, t] { eval.evaluate(batch, got[t]); });
   for (std::thread& th : threads) th.join();
   for (int t = 0; t < 2; ++t)
     for (std::size_t k = 0; k < batch.size(); ++k) expect_same(got[t][k], expected[k]);

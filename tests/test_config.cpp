@@ -122,19 +122,29 @@ TEST_F(ConfigTest, DefaultsAreApplied) {
 TEST_F(ConfigTest, OverridesAreConvertedToRadiansAndMetres) {
   json j = good_config();
   j["robots"][1]["joint_speed_deg_s"] = {90, 80, 120, 300, 290, 320};
-  j["robots"][1]["joint_limits_deg"] = {{-170, 170}, {-50, 230}, {-230, 50}, {-120, 180},
-                                        {-110, 110}, {-270, 270}};
+  j["robots"][1]["joint_limits_deg"] = {{-170, 170}, {-50, 230},  {-230, 50},
+                                        {-120, 180}, {-110, 110}, {-270, 270}};
   j["robots"][1]["tool"] = {{"xyz", {0, 0, 0.12}}, {"rpy_deg", {0, 0, 90}}};
   j["robots"][1]["link_radius_m"] = {0.2, 0.1, 0.09, 0.06, 0.04};
   j["robots"][1]["home_deg"] = {10, 20, -30, 0, 45, 0};
   j["tasks"][0]["dwell_s"] = 0.5;
   j["tasks"][0]["rpy_deg"] = {170, 5, 30};
   j["collision"] = {{"enabled", false}, {"penalty", 2.5}, {"clearance_m", 0.02}};
-  j["search"] = {{"seed", 42}, {"population", 60}, {"generations", 10}, {"crossover_rate", 0.9},
-                 {"mutation_rate", 0.01}, {"seeding_fraction", 0.2}, {"islands", 4},
-                 {"migration_interval", 5}, {"migrants", 3}, {"topology", "fully_connected"},
-                 {"threads", 2}, {"time_limit_s", 1.5}, {"target", 3.0},
-                 {"stall_generations", 50}, {"preset", "paper"}};
+  j["search"] = {{"seed", 42},
+                 {"population", 60},
+                 {"generations", 10},
+                 {"crossover_rate", 0.9},
+                 {"mutation_rate", 0.01},
+                 {"seeding_fraction", 0.2},
+                 {"islands", 4},
+                 {"migration_interval", 5},
+                 {"migrants", 3},
+                 {"topology", "fully_connected"},
+                 {"threads", 2},
+                 {"time_limit_s", 1.5},
+                 {"target", 3.0},
+                 {"stall_generations", 50},
+                 {"preset", "paper"}};
   const io::Config config = io::parse_config(j, "inline.json");
   const Cell& cell = config.cell;
   EXPECT_EQ(cell.name, "test-cell");
@@ -253,7 +263,8 @@ TEST_F(ConfigTest, DirectoryInsteadOfFile) {
 }
 
 TEST_F(ConfigTest, SyntaxErrorNamesLineAndColumn) {
-  const std::string msg = error_of_text("{\n  \"robots\": [\n    {\"model\": \"puma560\",,}\n  ]\n}\n");
+  const std::string msg =
+      error_of_text("{\n  \"robots\": [\n    {\"model\": \"puma560\",,}\n  ]\n}\n");
   EXPECT_HAS(msg, "line 3");
   EXPECT_HAS(msg, "column");
   EXPECT_HAS(msg, "syntax error");
@@ -270,7 +281,8 @@ TEST_F(ConfigTest, NumberOverflow) {
 }
 
 TEST_F(ConfigTest, DuplicateKey) {
-  const std::string msg = error_of_text(R"({"robots": [{"model": "puma560", "model": "puma560"}]})");
+  const std::string msg =
+      error_of_text(R"({"robots": [{"model": "puma560", "model": "puma560"}]})");
   EXPECT_HAS(msg, "/robots/0/model");
   EXPECT_HAS(msg, "duplicate key");
 }
@@ -313,35 +325,56 @@ TEST_F(ConfigTest, WrongTypes) {
   EXPECT_HAS(error_of([](json& j) { j["tasks"][0]["xyz"][1] = "0.2"; }),
              "/tasks/0/xyz/1: task id 1: expected a number, got a string");
   EXPECT_HAS(error_of([](json& j) { j["tasks"][2] = 7; }), "/tasks/2: expected an object");
-  EXPECT_HAS(error_of([](json& j) { j["collision"] = {{"enabled", 1}}; }),
+  EXPECT_HAS(error_of([](json& j) {
+               j["collision"] = {{"enabled", 1}};
+             }),
              "/collision/enabled: expected true or false");
-  EXPECT_HAS(error_of([](json& j) { j["search"] = {{"population", 10.5}}; }),
+  EXPECT_HAS(error_of([](json& j) {
+               j["search"] = {{"population", 10.5}};
+             }),
              "/search/population: expected an integer");
-  EXPECT_HAS(error_of([](json& j) { j["tasks"][1]["id"] = 2.5; }), "/tasks/1/id: expected an integer");
-  EXPECT_HAS(error_of([](json& j) { j["tasks"][1]["id"] = "2"; }), "/tasks/1/id: expected an integer");
+  EXPECT_HAS(error_of([](json& j) { j["tasks"][1]["id"] = 2.5; }),
+             "/tasks/1/id: expected an integer");
+  EXPECT_HAS(error_of([](json& j) { j["tasks"][1]["id"] = "2"; }),
+             "/tasks/1/id: expected an integer");
   EXPECT_HAS(error_of([](json& j) { j["name"] = nullptr; }), "/name: expected a string, got null");
 }
 
 TEST_F(ConfigTest, WrongLengths) {
-  EXPECT_HAS(error_of([](json& j) { j["tasks"][2]["xyz"] = {0.6, 0.1}; }),
+  EXPECT_HAS(error_of([](json& j) {
+               j["tasks"][2]["xyz"] = {0.6, 0.1};
+             }),
              "/tasks/2/xyz: task id 3: expected 3 numbers, got 2");
-  EXPECT_HAS(error_of([](json& j) { j["tasks"][0]["rpy_deg"] = {180, 0, 0, 0}; }),
+  EXPECT_HAS(error_of([](json& j) {
+               j["tasks"][0]["rpy_deg"] = {180, 0, 0, 0};
+             }),
              "/tasks/0/rpy_deg: task id 1: expected 3 numbers, got 4");
-  EXPECT_HAS(error_of([](json& j) { j["robots"][0]["home_deg"] = {0, 0, 0}; }),
+  EXPECT_HAS(error_of([](json& j) {
+               j["robots"][0]["home_deg"] = {0, 0, 0};
+             }),
              "/robots/0/home_deg: expected 6 numbers, got 3");
   EXPECT_HAS(error_of([](json& j) { j["robots"][1]["joint_speed_deg_s"] = {1, 2, 3, 4, 5, 6, 7}; }),
              "/robots/1/joint_speed_deg_s: expected 6 numbers, got 7");
-  EXPECT_HAS(error_of([](json& j) { j["robots"][1]["link_radius_m"] = {0.1, 0.1}; }),
-             "/robots/1/link_radius_m: expected 5 numbers, got 2");
-  EXPECT_HAS(error_of([](json& j) { j["robots"][0]["joint_limits_deg"] = {{-1, 1}}; }),
-             "/robots/0/joint_limits_deg: expected 6 [min, max] pairs, got 1");
   EXPECT_HAS(error_of([](json& j) {
-               j["robots"][0]["joint_limits_deg"] = {{-9, 9}, {-9, 9}, {-9}, {-9, 9}, {-9, 9}, {-9, 9}};
+               j["robots"][1]["link_radius_m"] = {0.1, 0.1};
              }),
-             "/robots/0/joint_limits_deg/2: expected 2 numbers, got 1");
-  EXPECT_HAS(error_of([](json& j) { j["robots"][0]["tool"] = {{"xyz", {0, 0.1}}}; }),
+             "/robots/1/link_radius_m: expected 5 numbers, got 2");
+  EXPECT_HAS(error_of([](json& j) {
+               j["robots"][0]["joint_limits_deg"] = {{-1, 1}};
+             }),
+             "/robots/0/joint_limits_deg: expected 6 [min, max] pairs, got 1");
+  EXPECT_HAS(
+      error_of([](json& j) {
+        j["robots"][0]["joint_limits_deg"] = {{-9, 9}, {-9, 9}, {-9}, {-9, 9}, {-9, 9}, {-9, 9}};
+      }),
+      "/robots/0/joint_limits_deg/2: expected 2 numbers, got 1");
+  EXPECT_HAS(error_of([](json& j) {
+               j["robots"][0]["tool"] = {{"xyz", {0, 0.1}}};
+             }),
              "/robots/0/tool/xyz: expected 3 numbers, got 2");
-  EXPECT_HAS(error_of([](json& j) { j["robots"][0]["base"] = {{"xyz", 0}}; }),
+  EXPECT_HAS(error_of([](json& j) {
+               j["robots"][0]["base"] = {{"xyz", 0}};
+             }),
              "/robots/0/base/xyz: expected an array of 3 numbers, got a number");
 }
 
@@ -370,7 +403,8 @@ TEST_F(ConfigTest, MissingRequiredKeys) {
   EXPECT_HAS(error_of([](json& j) { j.erase("tasks"); }), ": /: missing \"tasks\"");
   EXPECT_HAS(error_of([](json& j) { j["tasks"][1].erase("xyz"); }),
              "/tasks/1: task id 2: missing \"xyz\"");
-  EXPECT_HAS(error_of([](json& j) { j["robots"][1].erase("model"); }), "/robots/1: missing \"model\"");
+  EXPECT_HAS(error_of([](json& j) { j["robots"][1].erase("model"); }),
+             "/robots/1: missing \"model\"");
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -379,7 +413,8 @@ TEST_F(ConfigTest, MissingRequiredKeys) {
 TEST_F(ConfigTest, RobotCountMustBeTwo) {
   EXPECT_HAS(error_of([](json& j) { j["robots"].push_back(j["robots"][0]); }),
              "/robots: expected exactly 2 robots, got 3");
-  EXPECT_HAS(error_of([](json& j) { j["robots"].erase(1); }), "/robots: expected exactly 2 robots, got 1");
+  EXPECT_HAS(error_of([](json& j) { j["robots"].erase(1); }),
+             "/robots: expected exactly 2 robots, got 1");
 }
 
 TEST_F(ConfigTest, DuplicateRobotNames) {
@@ -401,7 +436,8 @@ TEST_F(ConfigTest, DuplicateTaskIds) {
 TEST_F(ConfigTest, FewerThanTwoTasks) {
   EXPECT_HAS(error_of([](json& j) { j["tasks"] = json::array({j["tasks"][0]}); }),
              "/tasks: expected at least 2 tasks, got 1");
-  EXPECT_HAS(error_of([](json& j) { j["tasks"] = json::array(); }), "/tasks: expected at least 2 tasks, got 0");
+  EXPECT_HAS(error_of([](json& j) { j["tasks"] = json::array(); }),
+             "/tasks: expected at least 2 tasks, got 0");
 }
 
 TEST_F(ConfigTest, TooManyTasksRejectedEarly) {
@@ -414,7 +450,8 @@ TEST_F(ConfigTest, TooManyTasksRejectedEarly) {
     FAIL() << "no error";
   } catch (const InputError& e) {
     // The count is checked before any task is read, so the bogus keys are not what it reports.
-    EXPECT_HAS(std::string(e.what()), "huge.json: /tasks: too many tasks: 5000 (at most 1024: the move-time tables");
+    EXPECT_HAS(std::string(e.what()),
+               "huge.json: /tasks: too many tasks: 5000 (at most 1024: the move-time tables");
   }
 }
 
@@ -434,27 +471,32 @@ TEST_F(ConfigTest, ModelAndOpwTogether) {
 TEST_F(ConfigTest, OpwNeedsLimitsAndSpeeds) {
   const auto opw = json::parse(R"({"a1": 0, "a2": 0.02, "b": -0.15, "c1": 0.67, "c2": 0.43,
                                    "c3": 0.43, "c4": 0})");
-  EXPECT_HAS(error_of([&](json& j) { j["robots"][0] = {{"opw", opw}}; }),
+  EXPECT_HAS(error_of([&](json& j) {
+               j["robots"][0] = {{"opw", opw}};
+             }),
              "/robots/0: a robot given by \"opw\" needs \"joint_limits_deg\"");
   EXPECT_HAS(error_of([&](json& j) {
-               j["robots"][0] = {{"opw", opw},
-                                 {"joint_limits_deg", {{-9, 9}, {-9, 9}, {-9, 9}, {-9, 9}, {-9, 9}, {-9, 9}}}};
+               j["robots"][0] = {
+                   {"opw", opw},
+                   {"joint_limits_deg", {{-9, 9}, {-9, 9}, {-9, 9}, {-9, 9}, {-9, 9}, {-9, 9}}}};
              }),
              "needs \"joint_speed_deg_s\"");
   EXPECT_HAS(error_of([&](json& j) {
                json bad = opw;
                bad.erase("c2");
-               j["robots"][0] = {{"opw", bad},
-                                 {"joint_limits_deg", {{-9, 9}, {-9, 9}, {-9, 9}, {-9, 9}, {-9, 9}, {-9, 9}}},
-                                 {"joint_speed_deg_s", {1, 1, 1, 1, 1, 1}}};
+               j["robots"][0] = {
+                   {"opw", bad},
+                   {"joint_limits_deg", {{-9, 9}, {-9, 9}, {-9, 9}, {-9, 9}, {-9, 9}, {-9, 9}}},
+                   {"joint_speed_deg_s", {1, 1, 1, 1, 1, 1}}};
              }),
              "/robots/0/opw: missing \"c2\"");
   EXPECT_HAS(error_of([&](json& j) {
                json bad = opw;
                bad["sign_corrections"] = {1, 1, 0.5, 1, 1, 1};
-               j["robots"][0] = {{"opw", bad},
-                                 {"joint_limits_deg", {{-9, 9}, {-9, 9}, {-9, 9}, {-9, 9}, {-9, 9}, {-9, 9}}},
-                                 {"joint_speed_deg_s", {1, 1, 1, 1, 1, 1}}};
+               j["robots"][0] = {
+                   {"opw", bad},
+                   {"joint_limits_deg", {{-9, 9}, {-9, 9}, {-9, 9}, {-9, 9}, {-9, 9}, {-9, 9}}},
+                   {"joint_speed_deg_s", {1, 1, 1, 1, 1, 1}}};
              }),
              "/robots/0/opw/sign_corrections/2: a sign correction must be 1 or -1");
 }
@@ -468,7 +510,7 @@ TEST_F(ConfigTest, NonPositiveSpeeds) {
 
 TEST_F(ConfigTest, InvertedLimits) {
   EXPECT_HAS(error_of([](json& j) {
-               j["robots"][1]["joint_limits_deg"] = {{-160, 160}, {-45, 225}, {-225, 45},
+               j["robots"][1]["joint_limits_deg"] = {{-160, 160}, {-45, 225},  {-225, 45},
                                                      {170, -110}, {-100, 100}, {-266, 266}};
              }),
              "/robots/1/joint_limits_deg/3: inverted joint limits: min 170 > max -110");
@@ -485,24 +527,38 @@ TEST_F(ConfigTest, NegativeDwell) {
 }
 
 TEST_F(ConfigTest, NonPositiveRadius) {
-  EXPECT_HAS(error_of([](json& j) { j["robots"][0]["link_radius_m"] = {0.1, 0.1, 0.1, 0.1, 0}; }),
+  EXPECT_HAS(error_of([](json& j) {
+               j["robots"][0]["link_radius_m"] = {0.1, 0.1, 0.1, 0.1, 0};
+             }),
              "/robots/0/link_radius_m/4: link radii must be positive, got 0");
 }
 
 TEST_F(ConfigTest, CollisionAndSearchRanges) {
   EXPECT_HAS(error_of([](json& j) { j["collision"] = {{"penalty", -1}}; }), "/collision/penalty");
-  EXPECT_HAS(error_of([](json& j) { j["collision"] = {{"clearance_m", -0.01}}; }),
+  EXPECT_HAS(error_of([](json& j) {
+               j["collision"] = {{"clearance_m", -0.01}};
+             }),
              "/collision/clearance_m");
-  EXPECT_HAS(error_of([](json& j) { j["search"] = {{"population", 1}}; }),
+  EXPECT_HAS(error_of([](json& j) {
+               j["search"] = {{"population", 1}};
+             }),
              "/search/population: expected an integer in [2,");
-  EXPECT_HAS(error_of([](json& j) { j["search"] = {{"crossover_rate", 1.5}}; }),
+  EXPECT_HAS(error_of([](json& j) {
+               j["search"] = {{"crossover_rate", 1.5}};
+             }),
              "/search/crossover_rate: expected a number in [0, 1], got 1.5");
-  EXPECT_HAS(error_of([](json& j) { j["search"] = {{"mutation_rate", -0.1}}; }),
+  EXPECT_HAS(error_of([](json& j) {
+               j["search"] = {{"mutation_rate", -0.1}};
+             }),
              "/search/mutation_rate");
-  EXPECT_HAS(error_of([](json& j) { j["search"] = {{"seeding_fraction", 2}}; }),
+  EXPECT_HAS(error_of([](json& j) {
+               j["search"] = {{"seeding_fraction", 2}};
+             }),
              "/search/seeding_fraction");
   EXPECT_HAS(error_of([](json& j) { j["search"] = {{"islands", 0}}; }), "/search/islands");
-  EXPECT_HAS(error_of([](json& j) { j["search"] = {{"migration_interval", 0}}; }),
+  EXPECT_HAS(error_of([](json& j) {
+               j["search"] = {{"migration_interval", 0}};
+             }),
              "/search/migration_interval");
   EXPECT_HAS(error_of([](json& j) {
                j["search"] = {{"population", 10}, {"migrants", 11}, {"islands", 2}};
@@ -516,28 +572,44 @@ TEST_F(ConfigTest, CollisionAndSearchRanges) {
         return j;
       }(),
       "no-migration.json"));
-  EXPECT_HAS(error_of([](json& j) { j["search"] = {{"preset", "fast"}}; }),
+  EXPECT_HAS(error_of([](json& j) {
+               j["search"] = {{"preset", "fast"}};
+             }),
              "/search/preset: unknown preset \"fast\" (known: paper, memetic)");
-  EXPECT_HAS(error_of([](json& j) { j["search"] = {{"island_presets", {"paper", "greedy"}}}; }),
+  EXPECT_HAS(error_of([](json& j) {
+               j["search"] = {{"island_presets", {"paper", "greedy"}}};
+             }),
              "/search/island_presets/1: unknown preset \"greedy\"");
-  EXPECT_HAS(error_of([](json& j) { j["search"] = {{"topology", "star"}}; }),
+  EXPECT_HAS(error_of([](json& j) {
+               j["search"] = {{"topology", "star"}};
+             }),
              "/search/topology: unknown topology \"star\"");
   EXPECT_HAS(error_of([](json& j) { j["search"] = {{"threads", -1}}; }), "/search/threads");
   EXPECT_HAS(error_of([](json& j) { j["search"] = {{"seed", -3}}; }), "/search/seed");
-  EXPECT_HAS(error_of([](json& j) { j["search"] = {{"time_limit_s", -1}}; }), "/search/time_limit_s");
+  EXPECT_HAS(error_of([](json& j) {
+               j["search"] = {{"time_limit_s", -1}};
+             }),
+             "/search/time_limit_s");
   EXPECT_HAS(error_of([](json& j) { j["search"] = {{"target", -1}}; }), "/search/target");
-  EXPECT_HAS(error_of([](json& j) { j["search"] = {{"stall_generations", -1}}; }),
+  EXPECT_HAS(error_of([](json& j) {
+               j["search"] = {{"stall_generations", -1}};
+             }),
              "/search/stall_generations");
   EXPECT_HAS(error_of([](json& j) { j["search"] = {{"generations", -1}}; }), "/search/generations");
-  EXPECT_HAS(error_of([](json& j) { j["search"] = {{"island_presets", json::array()}}; }),
+  EXPECT_HAS(error_of([](json& j) {
+               j["search"] = {{"island_presets", json::array()}};
+             }),
              "/search/island_presets: expected at least one preset name");
-  EXPECT_HAS(error_of([](json& j) { j["search"] = {{"island_presets", {"paper", 3}}}; }),
+  EXPECT_HAS(error_of([](json& j) {
+               j["search"] = {{"island_presets", {"paper", 3}}};
+             }),
              "/search/island_presets/1: expected a string");
 }
 
 TEST_F(ConfigTest, MemeticPresetSetsItsDefaultsAndGivenFieldsWin) {
   json j = good_config();
-  j["search"] = {{"population", 40}, {"preset", "memetic"}, {"island_presets", {"paper", "memetic"}}};
+  j["search"] = {
+      {"population", 40}, {"preset", "memetic"}, {"island_presets", {"paper", "memetic"}}};
   const ga::SearchSettings s = io::parse_config(j, "memetic.json").search;
   EXPECT_EQ(s.preset, ga::Preset::memetic);
   EXPECT_EQ(s.ga.population, 40) << "given in the config";
@@ -595,9 +667,10 @@ TEST_F(ConfigTest, SchemaListsExactlyTheKeysTheLoaderAccepts) {
   const json schema = json::parse(in);
   EXPECT_EQ(schema["$schema"], "https://json-schema.org/draft/2020-12/schema");
   const json& defs = schema["$defs"];
-  const json opw_robot = {{"opw", {{"zzz", 1}}},
-                          {"joint_limits_deg", {{-9, 9}, {-9, 9}, {-9, 9}, {-9, 9}, {-9, 9}, {-9, 9}}},
-                          {"joint_speed_deg_s", {1, 1, 1, 1, 1, 1}}};
+  const json opw_robot = {
+      {"opw", {{"zzz", 1}}},
+      {"joint_limits_deg", {{-9, 9}, {-9, 9}, {-9, 9}, {-9, 9}, {-9, 9}, {-9, 9}}},
+      {"joint_speed_deg_s", {1, 1, 1, 1, 1, 1}}};
   struct Section {
     const char* name;
     const json& schema_object;
@@ -606,11 +679,20 @@ TEST_F(ConfigTest, SchemaListsExactlyTheKeysTheLoaderAccepts) {
   const std::vector<Section> sections = {
       {"root", schema, [](json& j) { j["zzz"] = 1; }},
       {"robot", defs["robot"], [](json& j) { j["robots"][0]["zzz"] = 1; }},
-      {"pose", defs["pose"], [](json& j) { j["robots"][0]["base"] = {{"zzz", 1}}; }},
+      {"pose", defs["pose"],
+       [](json& j) {
+         j["robots"][0]["base"] = {{"zzz", 1}};
+       }},
       {"opw", defs["opw"], [&](json& j) { j["robots"][0] = opw_robot; }},
       {"task", defs["task"], [](json& j) { j["tasks"][0]["zzz"] = 1; }},
-      {"collision", schema["properties"]["collision"], [](json& j) { j["collision"] = {{"zzz", 1}}; }},
-      {"search", schema["properties"]["search"], [](json& j) { j["search"] = {{"zzz", 1}}; }},
+      {"collision", schema["properties"]["collision"],
+       [](json& j) {
+         j["collision"] = {{"zzz", 1}};
+       }},
+      {"search", schema["properties"]["search"],
+       [](json& j) {
+         j["search"] = {{"zzz", 1}};
+       }},
   };
   for (const Section& sec : sections) {
     SCOPED_TRACE(sec.name);

@@ -38,7 +38,8 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 /// Cycle times that went through different summation orders agree to this (s).
 constexpr double kTimeTol = 1e-9;
 
-// ---- Brute force ---------------------------------------------------------------------------------
+// ---- Brute force
+// ---------------------------------------------------------------------------------
 
 /// Cycle time of a closed tour given as nodes p·8 + k, summed independently of the library.
 double tour_time(const Problem& problem, int robot, const std::vector<int>& nodes) {
@@ -46,7 +47,8 @@ double tour_time(const Problem& problem, int robot, const std::vector<int>& node
   double time = 0.0;
   for (int v : nodes) time += problem.dwell(v / kConfigs);
   if (nodes.size() >= 2)
-    for (std::size_t i = 0; i < nodes.size(); ++i) time += t.tau(nodes[i], nodes[(i + 1) % nodes.size()]);
+    for (std::size_t i = 0; i < nodes.size(); ++i)
+      time += t.tau(nodes[i], nodes[(i + 1) % nodes.size()]);
   return time;
 }
 
@@ -102,7 +104,8 @@ double brute_relaxed(const Problem& problem) {
   for (std::uint32_t s = 1; s <= full; ++s)
     for (int b = 0; b < 2; ++b) f[s][b] = brute_tour(problem, b, s);
   double best = kInf;
-  for (std::uint32_t s0 = 1; s0 < full; ++s0) best = std::min(best, std::max(f[s0][0], f[full ^ s0][1]));
+  for (std::uint32_t s0 = 1; s0 < full; ++s0)
+    best = std::min(best, std::max(f[s0][0], f[full ^ s0][1]));
   return best;
 }
 
@@ -118,8 +121,8 @@ std::uint64_t mix(std::uint64_t h) {
   return h;
 }
 
-int hash_collisions(const std::vector<int>& tour0, const std::vector<int>& tour1, std::uint64_t salt,
-                    int percent) {
+int hash_collisions(const std::vector<int>& tour0, const std::vector<int>& tour1,
+                    std::uint64_t salt, int percent) {
   std::uint64_t h = mix(salt + 1);
   for (int v : tour0) h = mix(h ^ static_cast<std::uint64_t>(v + 1));
   h = mix(h ^ 0xABCDEFULL);
@@ -192,8 +195,8 @@ TEST(HeldKarp, SingleRobotToursMatchBruteForce) {
       const exact::HeldKarp hk(problem, b, 2);
       for (std::uint32_t set = 1; set < 64; ++set) {
         const double brute = brute_tour(problem, b, set);
-        EXPECT_NEAR(hk.tour_time(set), brute, 1e-5 * brute) << "seed " << seed << " robot " << b
-                                                            << " set " << set;
+        EXPECT_NEAR(hk.tour_time(set), brute, 1e-5 * brute)
+            << "seed " << seed << " robot " << b << " set " << set;
         const RobotTour tour = hk.optimal_tour(problem, set);
         ASSERT_EQ(static_cast<int>(tour.visits.size()), std::popcount(set));
         EXPECT_NEAR(tour.cycle_time, brute, kTimeTol) << "seed " << seed << " set " << set;
@@ -272,7 +275,8 @@ TEST(Relaxed, MatchesBruteForceOverAllSplits) {
 TEST(Relaxed, WithDwellAndATaskOnlyOneRobotReaches) {
   // Task 0 pulled next to the left robot, out of the right one's reach: only robot 0 may take it.
   Cell cell = facing(5, 21);
-  for (std::size_t i = 0; i < cell.tasks.size(); ++i) cell.tasks[i].dwell = 0.1 * static_cast<double>(i);
+  for (std::size_t i = 0; i < cell.tasks.size(); ++i)
+    cell.tasks[i].dwell = 0.1 * static_cast<double>(i);
   bool placed = false;
   for (double x = 0.15; x <= 0.45 && !placed; x += 0.02) {
     for (double y = -0.4; y <= 0.4 && !placed; y += 0.05) {
@@ -352,11 +356,11 @@ TEST(Exact, SmallPenaltyMakesACollidingScheduleOptimal) {
 }
 
 TEST(Exact, MatchesBruteForceWithTheRealCollisionModel) {
-  // Brute force: every schedule with T ≤ cap, sorted by T, checked with the evaluator in that order.
+  // Brute force: every schedule with T ≤ cap, sorted by T, checked with the evaluator in that
+  // order.
   int collided_at_relaxed = 0;
-  for (const auto& [n, seed] : std::vector<std::pair<int, std::uint64_t>>{{4, 51}, {4, 52}, {4, 53},
-                                                                          {5, 54}, {5, 55},
-                                                                          {6, 56}, {6, 57}}) {
+  for (const auto& [n, seed] : std::vector<std::pair<int, std::uint64_t>>{
+           {4, 51}, {4, 52}, {4, 53}, {5, 54}, {5, 55}, {6, 56}, {6, 57}}) {
     const Problem problem(facing(n, seed));
     const BatchEvaluator evaluator(problem);
     const double t_star = brute_relaxed(problem);
@@ -377,7 +381,8 @@ TEST(Exact, MatchesBruteForceWithTheRealCollisionModel) {
         for (const auto& [v1, t1] : tours1) all.push_back({std::max(t0, t1), v0, v1});
       });
     }
-    std::stable_sort(all.begin(), all.end(), [](const Candidate& a, const Candidate& b) { return a.T < b.T; });
+    std::stable_sort(all.begin(), all.end(),
+                     [](const Candidate& a, const Candidate& b) { return a.T < b.T; });
     double brute = kInf;
     for (const Candidate& c : all) {
       Schedule s;
@@ -391,7 +396,8 @@ TEST(Exact, MatchesBruteForceWithTheRealCollisionModel) {
     }
     const exact::Result r = exact::solve(problem, quiet_options());
     const std::string what = "N " + std::to_string(n) + " seed " + std::to_string(seed);
-    if (r.relaxed_schedule.tours.size() == 2 && evaluator.evaluate(r.relaxed_schedule).collisions > 0)
+    if (r.relaxed_schedule.tours.size() == 2 &&
+        evaluator.evaluate(r.relaxed_schedule).collisions > 0)
       ++collided_at_relaxed;
     if (brute < kInf) {
       EXPECT_TRUE(r.certified) << what;
@@ -420,7 +426,8 @@ TEST(Exact, BudgetStopsWithAnHonestBound) {
   EXPECT_EQ(r.evaluation.collisions, 1);
   EXPECT_GE(r.lower_bound, r.relaxed_optimum - kTimeTol);
   EXPECT_LE(r.objective_lower_bound, r.evaluation.objective);
-  EXPECT_NEAR(r.evaluation.objective, std::exp(5.0) * r.evaluation.cycle_time, 1e-9 * r.evaluation.objective);
+  EXPECT_NEAR(r.evaluation.objective, std::exp(5.0) * r.evaluation.cycle_time,
+              1e-9 * r.evaluation.objective);
   // The least-E schedule among those checked is the T* one (every one has exactly one collision).
   EXPECT_NEAR(r.evaluation.cycle_time, r.relaxed_optimum, kTimeTol);
   EXPECT_GT(r.schedules_checked, 1u);
@@ -439,7 +446,9 @@ TEST(Exact, ACollisionFreeIncumbentEndsTheSearchAtItsCycleTime) {
   const std::vector<int> free0 = nodes_of(problem, 0, incumbent.tours[0]);
   const std::vector<int> free1 = nodes_of(problem, 1, incumbent.tours[1]);
   o.collisions = [&](const Schedule& s) {
-    return nodes_of(problem, 0, s.tours[0]) == free0 && nodes_of(problem, 1, s.tours[1]) == free1 ? 0 : 1;
+    return nodes_of(problem, 0, s.tours[0]) == free0 && nodes_of(problem, 1, s.tours[1]) == free1
+               ? 0
+               : 1;
   };
   o.incumbents = {incumbent};
   const exact::Result r = exact::solve(problem, o);
@@ -468,7 +477,8 @@ TEST(Exact, DeterministicAcrossThreadCounts) {
   EXPECT_EQ(a.relaxed_optimum, b.relaxed_optimum);
 }
 
-// ---- Limits ---------------------------------------------------------------------------------------
+// ---- Limits
+// ---------------------------------------------------------------------------------------
 
 TEST(Limits, MemoryEstimateCoversTheTablesAndRefusesBeforeAllocating) {
   const Problem problem(facing(8, 91));
@@ -504,7 +514,8 @@ TEST(Limits, EstimateGrowsWithNAndLargeCellsAreRefused) {
   }
 }
 
-// ---- CLI --------------------------------------------------------------------------------------------
+// ---- CLI
+// --------------------------------------------------------------------------------------------
 
 struct CliRun {
   int code;

@@ -113,7 +113,8 @@ TEST(SegmentDistance, CrossingAndSkew) {
   EXPECT_NEAR(segment_distance({-1, 0, 0}, {1, 0, 0}, {0, -1, 2}, {0, 1, 2}), 2.0, kExact);
   // Skew, lines' closest points outside one segment: clamp to an endpoint.
   // Q runs along y at x = 3, z = 1; closest to P = [(−1,0,0), (1,0,0)] is (1,0,0) ↔ (3,0,1).
-  EXPECT_NEAR(segment_distance({-1, 0, 0}, {1, 0, 0}, {3, -1, 1}, {3, 1, 1}), std::sqrt(5.0), kExact);
+  EXPECT_NEAR(segment_distance({-1, 0, 0}, {1, 0, 0}, {3, -1, 1}, {3, 1, 1}), std::sqrt(5.0),
+              kExact);
   // Both clamped: endpoint to endpoint.
   EXPECT_NEAR(segment_distance({0, 0, 0}, {1, 0, 0}, {2, 1, 0}, {2, 3, 0}), std::sqrt(2.0), kExact);
   // T-junction: an endpoint touching the other segment's interior.
@@ -125,10 +126,12 @@ TEST(SegmentDistance, CrossingAndSkew) {
 TEST(SegmentDistance, ParallelCases) {
   // Parallel, overlapping in projection: the line distance.
   EXPECT_NEAR(segment_distance({0, 0, 0}, {4, 0, 0}, {1, 3, 0}, {2, 3, 0}), 3.0, kExact);
-  EXPECT_NEAR(segment_distance({0, 0, 0}, {4, 0, 0}, {2, 3, 4}, {-1, 3, 4}), 5.0, kExact);  // antiparallel
+  EXPECT_NEAR(segment_distance({0, 0, 0}, {4, 0, 0}, {2, 3, 4}, {-1, 3, 4}), 5.0,
+              kExact);  // antiparallel
   // Parallel, disjoint in projection: the gap between the near endpoints.
   EXPECT_NEAR(segment_distance({0, 0, 0}, {1, 0, 0}, {3, 1, 0}, {5, 1, 0}), std::sqrt(5.0), kExact);
-  EXPECT_NEAR(segment_distance({0, 0, 0}, {1, 0, 0}, {-5, 1, 0}, {-3, 1, 0}), std::sqrt(10.0), kExact);
+  EXPECT_NEAR(segment_distance({0, 0, 0}, {1, 0, 0}, {-5, 1, 0}, {-3, 1, 0}), std::sqrt(10.0),
+              kExact);
   expect_symmetric({0, 0, 0}, {4, 0, 0}, {1, 3, 0}, {2, 3, 0}, kExact);
   expect_symmetric({0, 0, 0}, {1, 0, 0}, {3, 1, 0}, {5, 1, 0}, kExact);
 }
@@ -137,7 +140,8 @@ TEST(SegmentDistance, CollinearCases) {
   // Overlapping: 0. Touching at one endpoint: 0. Disjoint: the gap.
   EXPECT_NEAR(segment_distance({0, 0, 0}, {2, 0, 0}, {1, 0, 0}, {3, 0, 0}), 0.0, kExact);
   EXPECT_NEAR(segment_distance({0, 0, 0}, {2, 0, 0}, {3, 0, 0}, {1, 0, 0}), 0.0, kExact);
-  EXPECT_NEAR(segment_distance({0, 0, 0}, {2, 0, 0}, {0.5, 0, 0}, {1.5, 0, 0}), 0.0, kExact);  // contained
+  EXPECT_NEAR(segment_distance({0, 0, 0}, {2, 0, 0}, {0.5, 0, 0}, {1.5, 0, 0}), 0.0,
+              kExact);  // contained
   EXPECT_NEAR(segment_distance({0, 0, 0}, {2, 0, 0}, {2, 0, 0}, {4, 0, 0}), 0.0, kExact);
   EXPECT_NEAR(segment_distance({0, 0, 0}, {1, 1, 1}, {2, 2, 2}, {3, 3, 3}), std::sqrt(3.0), kExact);
   EXPECT_NEAR(segment_distance({0, 0, 0}, {1, 0, 0}, {-3, 0, 0}, {-2, 0, 0}), 2.0, kExact);
@@ -167,16 +171,20 @@ TEST(SegmentDistance, NearlyParallel) {
   for (double eps : {1e-3, 1e-6, 1e-8, 1e-10, 1e-13, 1e-16, 0.0}) {
     // P along x from 0 to 1; Q from (0.25, 1, 0) to (0.75, 1 + ε, 0): the nearest pair is Q's
     // start and P's interior, distance 1.
-    EXPECT_NEAR(segment_distance({0, 0, 0}, {1, 0, 0}, {0.25, 1, 0}, {0.75, 1 + eps, 0}), 1.0, 1e-12)
+    EXPECT_NEAR(segment_distance({0, 0, 0}, {1, 0, 0}, {0.25, 1, 0}, {0.75, 1 + eps, 0}), 1.0,
+                1e-12)
         << eps;
     // Same with a z offset and Q pointing the other way.
-    EXPECT_NEAR(segment_distance({0, 0, 0}, {1, 0, 0}, {0.75, 1 + eps, 2}, {0.25, 1, 2}), std::sqrt(5.0), 1e-12)
+    EXPECT_NEAR(segment_distance({0, 0, 0}, {1, 0, 0}, {0.75, 1 + eps, 2}, {0.25, 1, 2}),
+                std::sqrt(5.0), 1e-12)
         << eps;
     // Disjoint in projection: endpoint gap (1 − 0) along x... P = [0, 1], Q starts at x = 2.
     const double gap = std::hypot(1.0, 1.0);
-    EXPECT_NEAR(segment_distance({0, 0, 0}, {1, 0, 0}, {2, 1, 0}, {3, 1 + eps, 0}), gap, 1e-12) << eps;
+    EXPECT_NEAR(segment_distance({0, 0, 0}, {1, 0, 0}, {2, 1, 0}, {3, 1 + eps, 0}), gap, 1e-12)
+        << eps;
     // Long segments, large coordinates.
-    EXPECT_NEAR(segment_distance({100, 0, 0}, {200, 0, 0}, {120, 0.5, 0}, {180, 0.5 + eps, 0}), 0.5, 1e-9)
+    EXPECT_NEAR(segment_distance({100, 0, 0}, {200, 0, 0}, {120, 0.5, 0}, {180, 0.5 + eps, 0}), 0.5,
+                1e-9)
         << eps;
   }
 }
@@ -225,8 +233,7 @@ TEST(SegmentDistance, RandomSegmentsMatchGoldenSectionOracle) {
         p1 = p0 + random_point(rng, 1e-3);
         q1 = q0 + random_point(rng, 1e-3);
         break;
-      default:
-        break;
+      default: break;
     }
     const double fast = segment_distance(p0, p1, q0, q1);
     const double oracle = golden_section_distance(p0, p1, q0, q1);
@@ -244,7 +251,8 @@ TEST(SegmentDistance, TranslationAndRotationInvariance) {
     const Vec3 shift = random_point(rng, 3.0);
     const Mat3 r = rotation_from_rpy(shift.x(), shift.y() / 2.0, shift.z());
     const double d = segment_distance(p0, p1, q0, q1);
-    EXPECT_NEAR(segment_distance(r * p0 + shift, r * p1 + shift, r * q0 + shift, r * q1 + shift), d, 1e-12);
+    EXPECT_NEAR(segment_distance(r * p0 + shift, r * p1 + shift, r * q0 + shift, r * q1 + shift), d,
+                1e-12);
   }
 }
 
@@ -310,8 +318,8 @@ TEST(Rpy, RotationRoundTripEverywhereIncludingGimbalLock) {
   // that rebuild the same rotation, with pitch in [−π/2, π/2].
   std::mt19937_64 rng(13);
   std::uniform_real_distribution<double> u(-kPi, kPi);
-  const double pitches[] = {kPi / 2, -kPi / 2, kPi / 2 - 1e-13, -kPi / 2 + 1e-11, kPi / 2 - 1e-9,
-                            kPi / 2 - 1e-7, -kPi / 2 + 1e-5, 0.0};
+  const double pitches[] = {kPi / 2,        -kPi / 2,       kPi / 2 - 1e-13, -kPi / 2 + 1e-11,
+                            kPi / 2 - 1e-9, kPi / 2 - 1e-7, -kPi / 2 + 1e-5, 0.0};
   for (int i = 0; i < 4000; ++i) {
     const double p = i % 2 ? pitches[(i / 2) % std::size(pitches)] : u(rng) / 2.0;
     const Mat3 rot = rotation_from_rpy(u(rng), p, u(rng));

@@ -127,9 +127,9 @@ TEST_F(HostileInput, EmptyFile) {
 }
 
 TEST_F(HostileInput, WhitespaceAndGarbage) {
-  for (const std::string& text : {std::string("   \n\t "), std::string("\0\0\0", 3),
-                                 std::string("\xEF\xBB\xBF"), std::string("nul"),
-                                 std::string("{} {}")}) {
+  for (const std::string& text :
+       {std::string("   \n\t "), std::string("\0\0\0", 3), std::string("\xEF\xBB\xBF"),
+        std::string("nul"), std::string("{} {}")}) {
     const std::string path = write("garbage.json", text);
     expect_input_error("inspect " + quote(path), {path});
   }
@@ -240,7 +240,9 @@ TEST_F(HostileInput, NegativeZeroAndUnderflow) {
       [](json& j) { j["robots"][0]["joint_speed_deg_s"] = {-0.0, 87, 138, 306, 292, 329}; },
       {"/robots/0/joint_speed_deg_s/0", "positive"});
   expect_config_error(
-      [](json& j) { j["robots"][1]["link_radius_m"] = {0.1, 0.08, -0.0, 0.05, 0.03}; },
+      [](json& j) {
+        j["robots"][1]["link_radius_m"] = {0.1, 0.08, -0.0, 0.05, 0.03};
+      },
       {"/robots/1/link_radius_m/2", "positive"});
   // 1e-400 underflows to zero: a joint speed of it is refused as not positive.
   std::string tiny = good;
@@ -255,8 +257,9 @@ TEST_F(HostileInput, NegativeZeroAndUnderflow) {
 // Sizes
 
 TEST_F(HostileInput, HugeTaskCountIsRefusedWhileReading) {
-  std::string text = R"({"robots":[{"model":"puma560"},{"model":"puma560","base":{"xyz":[1.2,0,0]}}],)"
-                     R"("tasks":[)";
+  std::string text =
+      R"({"robots":[{"model":"puma560"},{"model":"puma560","base":{"xyz":[1.2,0,0]}}],)"
+      R"("tasks":[)";
   text.reserve(text.size() + 16u * kHugeTaskCount);
   for (int i = 0; i < kHugeTaskCount; ++i) text += i ? ",{\"xyz\":[1,0,0]}" : "{\"xyz\":[1,0,0]}";
   text += "]}";
@@ -291,7 +294,8 @@ TEST_F(HostileInput, TaskCountsAtAndOverTheLimit) {
                        {at_4096, "/tasks: too many tasks", "at most 1024", "1 GiB"});
   expect_input_error("evaluate " + quote(at_4096) + " " + quote(good_schedule_file()),
                      {at_4096, "too many tasks"});
-  expect_input_error("generate --seed 1 --points 4096", {"number of points", "[2, 1024], got 4096"});
+  expect_input_error("generate --seed 1 --points 4096",
+                     {"number of points", "[2, 1024], got 4096"});
   expect_config_error([](json& j) { j = config_with_tasks(kMaxTasks + 1); },
                       {"/tasks", "too many tasks", "at most 1024"});
   // Exactly at the limit the config loads (the tables it implies fit in kMaxMoveTablesBytes).
@@ -314,18 +318,24 @@ TEST_F(HostileInput, TaskCountsAtAndOverTheLimit) {
     (void)io::parse_cell(config_with_tasks(5000), "built.json");
     ADD_FAILURE() << "5000 tasks accepted";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("too many tasks: 5000 (at most 1024: the move-time tables"),
-              std::string::npos)
+    EXPECT_NE(
+        std::string(e.what()).find("too many tasks: 5000 (at most 1024: the move-time tables"),
+        std::string::npos)
         << e.what();
   }
 }
 
 TEST_F(HostileInput, HugeSearchIsRefusedBeforeAllocating) {
   expect_config_error(
-      [](json& j) { j["search"] = {{"population", 1000000}, {"islands", 4096}}; },
+      [](json& j) {
+        j["search"] = {{"population", 1000000}, {"islands", 4096}};
+      },
       {"/search", "search is too large", "genes"});
-  expect_config_error([](json& j) { j["search"] = {{"population", 1e12}}; },
-                      {"/search/population", "[2, 1000000]"});
+  expect_config_error(
+      [](json& j) {
+        j["search"] = {{"population", 1e12}};
+      },
+      {"/search/population", "[2, 1000000]"});
   expect_config_error([](json& j) { j["search"] = {{"islands", 1e9}}; }, {"/search/islands"});
   expect_config_error([](json& j) { j["search"] = {{"threads", -1}}; }, {"/search/threads"});
 }
@@ -355,8 +365,7 @@ TEST_F(HostileInput, HugeScheduleArrays) {
   std::string path = write("long.json", schedule_with_tour(visits).dump());
   expect_input_error("evaluate " + quote(facing_pumas()) + " " + quote(path),
                      {path, "/robots/0/tour/1", "visited twice"});
-  path = write("config.json",
-               schedule_with_tour(json::array({visit(1, 1099511627776ULL)})).dump());
+  path = write("config.json", schedule_with_tour(json::array({visit(1, 1099511627776ULL)})).dump());
   expect_input_error("evaluate " + quote(facing_pumas()) + " " + quote(path),
                      {"/robots/0/tour/0/config"});
   path = write("task.json", schedule_with_tour(json::array({visit(1e300, 0)})).dump());
@@ -424,31 +433,45 @@ TEST_F(HostileInput, HugePenaltyGivesANumberNotNull) {
 // Geometry that cannot be served
 
 TEST_F(HostileInput, TaskAtTheBaseOrigin) {
-  expect_config_error([](json& j) { j["tasks"][1]["xyz"] = {0, 0, 0}; },
-                      {"/tasks/1", "task id 2", "inside the base column of robot left"});
-  expect_config_error([](json& j) { j["tasks"][0]["xyz"] = {1.2, 0.05, 0.3}; },
-                      {"/tasks/0", "task id 1", "inside the base column of robot right"});
+  expect_config_error(
+      [](json& j) {
+        j["tasks"][1]["xyz"] = {0, 0, 0};
+      },
+      {"/tasks/1", "task id 2", "inside the base column of robot left"});
+  expect_config_error(
+      [](json& j) {
+        j["tasks"][0]["xyz"] = {1.2, 0.05, 0.3};
+      },
+      {"/tasks/0", "task id 1", "inside the base column of robot right"});
   // On top of the column (inside its rounded end at the shoulder height c1 = 0.672 m).
-  expect_config_error([](json& j) { j["tasks"][2]["xyz"] = {0, 0, 0.70}; },
-                      {"/tasks/2", "inside the base column of robot left"});
+  expect_config_error(
+      [](json& j) {
+        j["tasks"][2]["xyz"] = {0, 0, 0.70};
+      },
+      {"/tasks/2", "inside the base column of robot left"});
 }
 
 TEST_F(HostileInput, ZeroJointSpeeds) {
-  expect_config_error(
-      [](json& j) { j["robots"][0]["joint_speed_deg_s"] = {0, 0, 0, 0, 0, 0}; },
-      {"/robots/0/joint_speed_deg_s/0", "joint speeds must be positive, got 0"});
+  expect_config_error([](json& j) { j["robots"][0]["joint_speed_deg_s"] = {0, 0, 0, 0, 0, 0}; },
+                      {"/robots/0/joint_speed_deg_s/0", "joint speeds must be positive, got 0"});
   expect_config_error(
       [](json& j) { j["robots"][1]["joint_speed_deg_s"] = {110, 87, 138, 306, 292, 0}; },
       {"/robots/1/joint_speed_deg_s/5", "positive"});
   expect_config_error(
       [](json& j) {
-        j["robots"][0] = {{"name", "left"},
-                          {"opw",
-                           {{"a1", 0}, {"a2", 0.0203}, {"b", -0.15005}, {"c1", 0.67183},
-                            {"c2", 0.4318}, {"c3", 0.4318}, {"c4", 0}}},
-                          {"joint_limits_deg", {{-160, 160}, {-45, 225}, {-225, 45}, {-110, 170},
-                                                {-100, 100}, {-266, 266}}},
-                          {"joint_speed_deg_s", {110, 87, 0, 306, 292, 329}}};
+        j["robots"][0] = {
+            {"name", "left"},
+            {"opw",
+             {{"a1", 0},
+              {"a2", 0.0203},
+              {"b", -0.15005},
+              {"c1", 0.67183},
+              {"c2", 0.4318},
+              {"c3", 0.4318},
+              {"c4", 0}}},
+            {"joint_limits_deg",
+             {{-160, 160}, {-45, 225}, {-225, 45}, {-110, 170}, {-100, 100}, {-266, 266}}},
+            {"joint_speed_deg_s", {110, 87, 0, 306, 292, 329}}};
       },
       {"/robots/0/joint_speed_deg_s/2", "positive"});
 }
@@ -483,11 +506,17 @@ TEST_F(HostileInput, SpeedsAndDwellsThatWouldMakeTheCycleTimeInfinite) {
 }
 
 TEST_F(HostileInput, BothRobotsAtTheSameBase) {
-  expect_config_error([](json& j) { j["robots"][1]["base"] = {{"xyz", {0, 0, 0}}}; },
-                      {"/robots/1/base", "robots left and right stand too close", "overlapping"});
+  expect_config_error(
+      [](json& j) {
+        j["robots"][1]["base"] = {{"xyz", {0, 0, 0}}};
+      },
+      {"/robots/1/base", "robots left and right stand too close", "overlapping"});
   // Columns of radius 0.1 m whose axes are 0.15 m apart overlap too.
-  expect_config_error([](json& j) { j["robots"][1]["base"] = {{"xyz", {0.15, 0, 0}}}; },
-                      {"robots left and right", "overlapping"});
+  expect_config_error(
+      [](json& j) {
+        j["robots"][1]["base"] = {{"xyz", {0.15, 0, 0}}};
+      },
+      {"robots left and right", "overlapping"});
   // 0.25 m apart leaves a 0.05 m gap: refused with a 0.1 m clearance, accepted without.
   expect_config_error(
       [](json& j) {
@@ -508,7 +537,7 @@ TEST_F(HostileInput, BothRobotsAtTheSameBase) {
 TEST_F(HostileInput, NonUtf8Names) {
   const std::string good = good_config().dump();
   for (const std::string& bad : {std::string("\xFF"), std::string("\xC0\xAF"),
-                                std::string("\xED\xA0\x80"), std::string("caf\xE9")}) {
+                                 std::string("\xED\xA0\x80"), std::string("caf\xE9")}) {
     std::string text = good;
     text.replace(text.find("\"left\""), 6, "\"" + bad + "\"");
     const std::string path = write("latin1.json", text);
@@ -517,7 +546,8 @@ TEST_F(HostileInput, NonUtf8Names) {
   // A lone surrogate escape is not a character either.
   std::string text = good;
   text.replace(text.find("\"left\""), 6, "\"\\ud800\"");
-  expect_input_error("inspect " + quote(write("surrogate.json", text)), {"syntax error", "surrogate"});
+  expect_input_error("inspect " + quote(write("surrogate.json", text)),
+                     {"syntax error", "surrogate"});
   // A NUL escaped in a name is allowed by JSON and harmless.
   text = good;
   text.replace(text.find("\"left\""), 6, "\"le\\u0000ft\"");
@@ -572,8 +602,13 @@ TEST_F(HostileInput, UnwritableOut) {
   const std::string missing_dir = (dir_ / "no" / "such" / "dir" / "out.json").string();
   const std::string existing_file = write("existing.json", "{}");
   const std::string below_file = existing_file + "/out.json";
-  const std::vector<std::string> outs = {"/proc/x/y", "/proc/cellsched.json", missing_dir,
-                                         dir_.path().string(), "/dev/null/x", below_file, "."};
+  const std::vector<std::string> outs = {"/proc/x/y",
+                                         "/proc/cellsched.json",
+                                         missing_dir,
+                                         dir_.path().string(),
+                                         "/dev/null/x",
+                                         below_file,
+                                         "."};
   for (const std::string& command : commands) {
     for (const std::string& out : outs)
       expect_input_error(command + " --out " + quote(out), {out, "cannot write"});
@@ -617,7 +652,8 @@ std::vector<fs::path> files_under(const fs::path& dir) {
 TEST(FuzzInputs, ConfigsAreLoadedOrRefusedWithInputError) {
   const fs::path root(CELLSCHED_SOURCE_DIR);
   std::size_t n = 0;
-  for (const fs::path& dir : {root / "fuzz" / "corpus" / "config", root / "fuzz" / "regressions" / "config"}) {
+  for (const fs::path& dir :
+       {root / "fuzz" / "corpus" / "config", root / "fuzz" / "regressions" / "config"}) {
     for (const fs::path& p : files_under(dir)) {
       ++n;
       try {
@@ -633,7 +669,8 @@ TEST(FuzzInputs, SchedulesAreReadOrRefusedWithInputError) {
   const fs::path root(CELLSCHED_SOURCE_DIR);
   std::vector<std::unique_ptr<Problem>> problems;
   for (const char* name : {"facing_pumas.json", "mixed_cell.json"})
-    problems.push_back(std::make_unique<Problem>(io::load_cell((root / "configs" / name).string())));
+    problems.push_back(
+        std::make_unique<Problem>(io::load_cell((root / "configs" / name).string())));
   std::size_t n = 0, accepted = 0;
   for (const fs::path& dir :
        {root / "fuzz" / "corpus" / "schedule", root / "fuzz" / "regressions" / "schedule"}) {

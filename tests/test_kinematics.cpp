@@ -124,10 +124,12 @@ Pose dh_link(double theta, double d, double a, double alpha) {
 /// base raised by the 26.45 in pedestal as MODEL.md specifies. Returns the flange (= wrist centre,
 /// d6 = 0).
 Pose puma_dh_fk(const Joints& q) {
-  struct Row { double d, a, alpha; };
-  static constexpr Row rows[kJoints] = {{0, 0, kPi / 2},      {0, 0.4318, 0},
-                                        {0.15005, 0.0203, -kPi / 2}, {0.4318, 0, kPi / 2},
-                                        {0, 0, -kPi / 2},     {0, 0, 0}};
+  struct Row {
+    double d, a, alpha;
+  };
+  static constexpr Row rows[kJoints] = {
+      {0, 0, kPi / 2},      {0, 0.4318, 0},   {0.15005, 0.0203, -kPi / 2},
+      {0.4318, 0, kPi / 2}, {0, 0, -kPi / 2}, {0, 0, 0}};
   Pose t = Pose::Identity();
   t.translate(Vec3(0, 0, kPumaPedestal));
   for (int j = 0; j < kJoints; ++j) t = t * dh_link(q[j], rows[j].d, rows[j].a, rows[j].alpha);
@@ -135,7 +137,10 @@ Pose puma_dh_fk(const Joints& q) {
 }
 
 /// One URDF revolute joint: fixed origin (no rotation in these files) then rotation about axis.
-struct UrdfJoint { Vec3 origin; Vec3 axis; };
+struct UrdfJoint {
+  Vec3 origin;
+  Vec3 axis;
+};
 
 Pose urdf_chain(const UrdfJoint (&chain)[kJoints], const Joints& q) {
   Pose t = Pose::Identity();
@@ -151,9 +156,9 @@ Pose urdf_chain(const UrdfJoint (&chain)[kJoints], const Joints& q) {
 /// along it, so flange = tool0 · Ry(90°).
 Pose abb2400_urdf_fk(const Joints& q) {
   static const UrdfJoint chain[kJoints] = {
-      {{0, 0, 0}, Vec3::UnitZ()},         {{0.1, 0, 0.615}, Vec3::UnitY()},
-      {{0, 0, 0.705}, Vec3::UnitY()},     {{0.258, 0, 0.135}, Vec3::UnitX()},
-      {{0.497, 0, 0}, Vec3::UnitY()},     {{0.085, 0, 0}, Vec3::UnitX()}};
+      {{0, 0, 0}, Vec3::UnitZ()},     {{0.1, 0, 0.615}, Vec3::UnitY()},
+      {{0, 0, 0.705}, Vec3::UnitY()}, {{0.258, 0, 0.135}, Vec3::UnitX()},
+      {{0.497, 0, 0}, Vec3::UnitY()}, {{0.085, 0, 0}, Vec3::UnitX()}};
   Pose t = urdf_chain(chain, q);
   t.rotate(rot_y(kPi / 2));
   return t;
@@ -163,9 +168,9 @@ Pose abb2400_urdf_fk(const Joints& q) {
 /// (github.com/ros-industrial/kuka_experimental); its tool0 = flange · Ry(90°) is the OPW flange.
 Pose kr6_urdf_fk(const Joints& q) {
   static const UrdfJoint chain[kJoints] = {
-      {{0, 0, 0.4}, -Vec3::UnitZ()},      {{0.025, 0, 0}, Vec3::UnitY()},
-      {{0.315, 0, 0}, Vec3::UnitY()},     {{0, 0, 0.035}, -Vec3::UnitX()},
-      {{0.365, 0, 0}, Vec3::UnitY()},     {{0.080, 0, 0}, -Vec3::UnitX()}};
+      {{0, 0, 0.4}, -Vec3::UnitZ()},  {{0.025, 0, 0}, Vec3::UnitY()},
+      {{0.315, 0, 0}, Vec3::UnitY()}, {{0, 0, 0.035}, -Vec3::UnitX()},
+      {{0.365, 0, 0}, Vec3::UnitY()}, {{0.080, 0, 0}, -Vec3::UnitX()}};
   Pose t = urdf_chain(chain, q);
   t.rotate(rot_y(kPi / 2));
   return t;
@@ -189,7 +194,8 @@ std::optional<Joints> puma_paul_zhang(const Pose& flange, std::string_view confi
   Joints q{};
   const double r = std::hypot(px, py);
   if (r < std::abs(d3)) return std::nullopt;
-  q[0] = left ? std::atan2(py, px) + kPi - std::asin(d3 / r) : std::atan2(py, px) + std::asin(d3 / r);
+  q[0] =
+      left ? std::atan2(py, px) + kPi - std::asin(d3 / r) : std::atan2(py, px) + std::asin(d3 / r);
   double n2 = up ? 1.0 : -1.0;
   if (left) n2 = -n2;
   const double v114 = px * std::cos(q[0]) + py * std::sin(q[0]);
@@ -202,8 +208,8 @@ std::optional<Joints> puma_paul_zhang(const Pose& flange, std::string_view confi
   q[2] = std::atan2(a3, d4) - std::atan2(num, den);
   // Wrist: R36 = (A1·A2·A3)ᵀ·R = Rz(q4)·Ry(−q5)·Rz(q6); ZYZ Euler angles (φ, ϑ, ψ), ϑ ≥ 0 unless
   // flipped, and q5 = −ϑ because the PUMA's α4 is +90°.
-  const Pose t13 = dh_link(q[0], 0, 0, kPi / 2) * dh_link(q[1], 0, a2, 0) *
-                   dh_link(q[2], d3, a3, -kPi / 2);
+  const Pose t13 =
+      dh_link(q[0], 0, 0, kPi / 2) * dh_link(q[1], 0, a2, 0) * dh_link(q[2], d3, a3, -kPi / 2);
   const Mat3 w = t13.linear().transpose() * flange.linear();
   const double phi = flip ? std::atan2(-w(1, 2), -w(0, 2)) : std::atan2(w(1, 2), w(0, 2));
   const double sp = std::sin(phi), cp = std::cos(phi);
@@ -221,7 +227,8 @@ std::optional<Joints> puma_paul_zhang(const Pose& flange, std::string_view confi
 // Built-in models.
 
 TEST(BuiltinModels, NamesAndValuesFollowModelMd) {
-  EXPECT_EQ(builtin_model_names(), (std::vector<std::string>{"puma560", "abb_irb2400", "kuka_kr6_r700"}));
+  EXPECT_EQ(builtin_model_names(),
+            (std::vector<std::string>{"puma560", "abb_irb2400", "kuka_kr6_r700"}));
   EXPECT_FALSE(builtin_model("irb6600").has_value());
   for (const char* name : kModels) {
     const auto m = builtin_model(name);
@@ -275,8 +282,9 @@ TEST(ForwardOracle, TcpIsFlangeTimesTool) {
   m.tool = make_pose(Vec3(0.01, -0.02, 0.15), Vec3(0.1, -0.2, 0.3));
   const Joints q = {0.3, -1.1, 0.7, 0.4, -0.9, 2.0};
   EXPECT_LT(pose_error(fk_tcp(m, q), fk_flange(m, q) * m.tool), kOracleTol);
-  EXPECT_LT(pose_error(fk_tcp(model("puma560"), q), fk_flange(model("puma560"), q) * default_tool()),
-            kOracleTol);
+  EXPECT_LT(
+      pose_error(fk_tcp(model("puma560"), q), fk_flange(model("puma560"), q) * default_tool()),
+      kOracleTol);
 }
 
 TEST(ForwardOracle, PaperAnglesApplySignsAndOffsets) {
@@ -315,7 +323,8 @@ TEST(InverseRoundTrip, EveryValidSolutionReproducesThePoseAndQIsAmongThem) {
           // Smallest-magnitude representative inside the limits.
           for (double shift : {-2.0 * kPi, 2.0 * kPi}) {
             const double alt = sol[j] + shift;
-            if (alt >= m.joint_min[j] && alt <= m.joint_max[j] && std::abs(alt) < std::abs(sol[j]) - 1e-12) {
+            if (alt >= m.joint_min[j] && alt <= m.joint_max[j] &&
+                std::abs(alt) < std::abs(sol[j]) - 1e-12) {
               ++bad_representative;
             }
           }
@@ -330,15 +339,15 @@ TEST(InverseRoundTrip, EveryValidSolutionReproducesThePoseAndQIsAmongThem) {
         worst_q_sample = q;
       }
     }
-    std::printf("%-14s %ld samples: worst pose error %.2e, worst |q - nearest solution| %.2e rad\n", name,
-                n, worst_pose, worst_q);
+    std::printf("%-14s %ld samples: worst pose error %.2e, worst |q - nearest solution| %.2e rad\n",
+                name, n, worst_pose, worst_q);
     EXPECT_LE(worst_pose, kPoseTol) << name;
     EXPECT_LE(worst_limit, kLimitSlack) << name;
     EXPECT_EQ(bad_representative, 0) << name;
     EXPECT_EQ(missing, 0) << name << ": worst joint distance " << worst_q << " at q = ("
-                          << worst_q_sample[0] << ", " << worst_q_sample[1] << ", " << worst_q_sample[2]
-                          << ", " << worst_q_sample[3] << ", " << worst_q_sample[4] << ", "
-                          << worst_q_sample[5] << ")";
+                          << worst_q_sample[0] << ", " << worst_q_sample[1] << ", "
+                          << worst_q_sample[2] << ", " << worst_q_sample[3] << ", "
+                          << worst_q_sample[4] << ", " << worst_q_sample[5] << ")";
   }
 }
 
@@ -389,7 +398,7 @@ TEST(InverseIndexOrder, SmallPerturbationsKeepEachSolutionAtItsIndex) {
   constexpr double kStep = 1e-4;        // rad on every joint of q
   constexpr double kContinuity = 0.02;  // rad: far below the gap between distinct branches
   constexpr double kMinWristSin = 0.1;  // skip near the wrist singularity, where θ4, θ6 spin fast
-  constexpr double kMinBranchGap = 0.2; // skip poses where two branches nearly meet
+  constexpr double kMinBranchGap = 0.2;  // skip poses where two branches nearly meet
   std::mt19937_64 rng(4242);
   for (const char* name : kModels) {
     const RobotModel m = model(name);
@@ -400,7 +409,10 @@ TEST(InverseIndexOrder, SmallPerturbationsKeepEachSolutionAtItsIndex) {
       // Conditioning filter on the unperturbed pose.
       bool ok = true;
       for (int k = 0; k < kConfigs && ok; ++k) {
-        if (!all_finite(a[k])) { ok = false; break; }
+        if (!all_finite(a[k])) {
+          ok = false;
+          break;
+        }
         const Joints t = paper_angles(m.opw, a[k]);
         ok = std::abs(std::sin(t[4])) > kMinWristSin;
         for (int l = 0; l < k && ok; ++l) ok = joint_distance(a[k], a[l]) > kMinBranchGap;
@@ -412,7 +424,8 @@ TEST(InverseIndexOrder, SmallPerturbationsKeepEachSolutionAtItsIndex) {
       ++checked;
       for (int k = 0; k < kConfigs; ++k) {
         ASSERT_TRUE(all_finite(b[k])) << name << " sample " << i << " config " << k;
-        EXPECT_LT(joint_distance(a[k], b[k]), kContinuity) << name << " sample " << i << " config " << k;
+        EXPECT_LT(joint_distance(a[k], b[k]), kContinuity)
+            << name << " sample " << i << " config " << k;
       }
       // The normalised, limit-checked solutions keep their index too.
       const IkSolutions sa = ik(m, fk_tcp(m, q)), sb = ik(m, fk_tcp(m, qp));
@@ -479,8 +492,8 @@ TEST(PumaLabels, MatchCorkePaulZhangSolutions) {
       ASSERT_LT(pose_error(puma_dh_fk(*oracle), f), 1e-8) << "oracle " << puma_label(k);
       const Joints t = paper_angles(puma.opw, raw[k]);
       if (std::abs(std::sin(t[4])) < 1e-6) continue;  // θ4, θ6 split arbitrary at the singularity
-      EXPECT_LT(joint_distance(raw[k], *oracle), 1e-8) << "sample " << i << " config " << k << " "
-                                                       << puma_label(k);
+      EXPECT_LT(joint_distance(raw[k], *oracle), 1e-8)
+          << "sample " << i << " config " << k << " " << puma_label(k);
       ++compared;
     }
   }
@@ -495,7 +508,8 @@ TEST(PumaLabels, SemanticsOnSamplePoses) {
   for (const Joints& q : raw) ASSERT_TRUE(all_finite(q));
   // Shoulder: r* and l* differ in q1 by roughly π − 2·asin(d3/r) (lefty/righty).
   for (int k : {0, 1, 4, 5}) {
-    for (int l : {2, 3, 6, 7}) EXPECT_GT(std::abs(wrap(raw[k][0] - raw[l][0])), 1.0) << k << " " << l;
+    for (int l : {2, 3, 6, 7})
+      EXPECT_GT(std::abs(wrap(raw[k][0] - raw[l][0])), 1.0) << k << " " << l;
   }
   // 'run' vs 'lun': same elbow and wrist letters, different shoulder.
   EXPECT_GT(std::abs(wrap(raw[0][0] - raw[3][0])), 1.0);
@@ -545,10 +559,10 @@ TEST(NormaliseJoints, HandPickedCases) {
     ASSERT_TRUE(ok);
     EXPECT_NEAR(q[5], -100 * kDeg, 1e-12);
   }
-  EXPECT_FALSE(norm(deg(170, 0, 0, 0, 0, 0)).first);    // q1 ±160°: 170° and −190° both outside
-  EXPECT_FALSE(norm(deg(0, 0, 0, 0, 101, 0)).first);    // q5 ±100°
-  EXPECT_FALSE(norm(deg(0, 0, 90, 0, 0, 0)).first);     // q3 −225…45: 90° and −270° outside
-  EXPECT_FALSE(norm(deg(0, -100, 0, 0, 0, 0)).first);   // q2 −45…225: −100°, 260° outside
+  EXPECT_FALSE(norm(deg(170, 0, 0, 0, 0, 0)).first);  // q1 ±160°: 170° and −190° both outside
+  EXPECT_FALSE(norm(deg(0, 0, 0, 0, 101, 0)).first);  // q5 ±100°
+  EXPECT_FALSE(norm(deg(0, 0, 90, 0, 0, 0)).first);   // q3 −225…45: 90° and −270° outside
+  EXPECT_FALSE(norm(deg(0, -100, 0, 0, 0, 0)).first);  // q2 −45…225: −100°, 260° outside
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const double inf = std::numeric_limits<double>::infinity();
   EXPECT_FALSE(norm({0, 0, 0, nan, 0, 0}).first);
@@ -581,7 +595,8 @@ TEST(NormaliseJoints, MatchesBruteForceOverRepresentatives) {
         double best = std::numeric_limits<double>::quiet_NaN();
         for (int n = -6; n <= 6; ++n) {
           const double c = q[j] + 2.0 * kPi * n;
-          if (c >= m.joint_min[j] && c <= m.joint_max[j] && !(std::abs(c) >= std::abs(best))) best = c;
+          if (c >= m.joint_min[j] && c <= m.joint_max[j] && !(std::abs(c) >= std::abs(best)))
+            best = c;
         }
         if (std::isnan(best)) expect_ok = false;
         expect[j] = best;
@@ -648,7 +663,8 @@ TEST(InverseSingular, WristFoldedTheta5Pi) {
 TEST(InverseSingular, OutOfReachHasNoSolutionAndNoNaNLeak) {
   for (const char* name : kModels) {
     const RobotModel m = model(name);
-    for (const Vec3& p : {Vec3(5, 0, 0), Vec3(0, 5, 1), Vec3(-3, 3, 3), Vec3(0, 0, 5), Vec3(0, 0, -5)}) {
+    for (const Vec3& p :
+         {Vec3(5, 0, 0), Vec3(0, 5, 1), Vec3(-3, 3, 3), Vec3(0, 0, 5), Vec3(0, 0, -5)}) {
       for (const Vec3& rpy : {Vec3(kPi, 0, 0), Vec3(0.3, -0.2, 1.0)}) {
         const IkSolutions s = ik(m, make_pose(p, rpy));
         for (int k = 0; k < kConfigs; ++k) {
@@ -676,7 +692,8 @@ TEST(InverseSingular, PosesNearTheReachBoundaryNeverLeakNaN) {
         for (int k = 0; k < kConfigs; ++k) {
           if (!s.valid[k]) continue;
           ASSERT_TRUE(all_finite(s.joints[k]));
-          EXPECT_LE(pose_error(fk_tcp(m, s.joints[k]), tcp), kPoseTol) << name << " r " << r << " z " << z;
+          EXPECT_LE(pose_error(fk_tcp(m, s.joints[k]), tcp), kPoseTol)
+              << name << " r " << r << " z " << z;
         }
       }
     }
@@ -771,8 +788,9 @@ TEST(InverseSingular, ElbowFullyStretched) {
 
 TEST(InverseSingular, NamedPumaPosesAreSolved) {
   const RobotModel puma = model("puma560");
-  for (const Joints& q : {Joints{0, 0, 0, 0, 0, 0}, Joints{0, kPi / 2, -kPi / 2, 0, 0, 0},
-                          Joints{0, 0, -kPi / 2, 0, 0, 0}, Joints{0, kPi / 4, kPi, 0, kPi / 4, 0}}) {
+  for (const Joints& q :
+       {Joints{0, 0, 0, 0, 0, 0}, Joints{0, kPi / 2, -kPi / 2, 0, 0, 0},
+        Joints{0, 0, -kPi / 2, 0, 0, 0}, Joints{0, kPi / 4, kPi, 0, kPi / 4, 0}}) {
     const Pose tcp = fk_tcp(puma, q);
     const IkSolutions s = ik(puma, tcp);
     bool found = false;
@@ -804,7 +822,8 @@ TEST(LinkPoints, ContractGeometry) {
       EXPECT_NEAR(pts[2].z(), p.c1, kOracleTol);
       EXPECT_NEAR((pts[3] - pts[2]).norm(), p.c2, kOracleTol);
       EXPECT_NEAR((pts[4] - pts[3]).norm(), std::hypot(p.a2, p.c3), kOracleTol);
-      EXPECT_LT((pts[4] - (flange.translation() - p.c4 * flange.linear().col(2))).norm(), kOracleTol);
+      EXPECT_LT((pts[4] - (flange.translation() - p.c4 * flange.linear().col(2))).norm(),
+                kOracleTol);
       EXPECT_LT((pts[5] - fk_tcp(m, q).translation()).norm(), kOracleTol);
       // MODEL.md formulas for P2 and P3 in terms of the paper angles.
       const Joints t = paper_angles(p, q);

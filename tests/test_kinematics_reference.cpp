@@ -58,7 +58,8 @@ Joints from_deg(Joints d) {
 /// Largest per-joint difference, each taken modulo 2π.
 double max_joint_gap(const Joints& a, const Joints& b) {
   double gap = 0.0;
-  for (int j = 0; j < kJoints; ++j) gap = std::max(gap, std::abs(std::remainder(a[j] - b[j], 2 * kPi)));
+  for (int j = 0; j < kJoints; ++j)
+    gap = std::max(gap, std::abs(std::remainder(a[j] - b[j], 2 * kPi)));
   return gap;
 }
 
@@ -68,7 +69,8 @@ double max_pose_gap(const Pose& a, const Pose& b) {
                   (a.linear() - b.linear()).cwiseAbs().maxCoeff());
 }
 
-Mat3 rows(double a, double b, double c, double d, double e, double f, double g, double h, double i) {
+Mat3 rows(double a, double b, double c, double d, double e, double f, double g, double h,
+          double i) {
   Mat3 r;
   r << a, b, c, d, e, f, g, h, i;
   return r;
@@ -132,10 +134,10 @@ const std::vector<UrdfJoint>& irb2400_chain() {
 /// (identity) and flange-tool0 with rpy (0, radians(90), 0).
 const std::vector<UrdfJoint>& kr6r700sixx_chain() {
   static const std::vector<UrdfJoint> chain = {
-      {{0, 0, 0.4}, {0, 0, 0}, Vec3(0, 0, -1)},   {{0.025, 0, 0}, {0, 0, 0}, Vec3(0, 1, 0)},
-      {{0.315, 0, 0}, {0, 0, 0}, Vec3(0, 1, 0)},  {{0, 0, 0.035}, {0, 0, 0}, Vec3(-1, 0, 0)},
-      {{0.365, 0, 0}, {0, 0, 0}, Vec3(0, 1, 0)},  {{0.080, 0, 0}, {0, 0, 0}, Vec3(-1, 0, 0)},
-      {{0, 0, 0}, {0, 0, 0}, std::nullopt},       {{0, 0, 0}, {0, kPi / 2, 0}, std::nullopt}};
+      {{0, 0, 0.4}, {0, 0, 0}, Vec3(0, 0, -1)},  {{0.025, 0, 0}, {0, 0, 0}, Vec3(0, 1, 0)},
+      {{0.315, 0, 0}, {0, 0, 0}, Vec3(0, 1, 0)}, {{0, 0, 0.035}, {0, 0, 0}, Vec3(-1, 0, 0)},
+      {{0.365, 0, 0}, {0, 0, 0}, Vec3(0, 1, 0)}, {{0.080, 0, 0}, {0, 0, 0}, Vec3(-1, 0, 0)},
+      {{0, 0, 0}, {0, 0, 0}, std::nullopt},      {{0, 0, 0}, {0, kPi / 2, 0}, std::nullopt}};
   return chain;
 }
 
@@ -194,12 +196,24 @@ TEST(ReferencePuma560, CorkeNamedPosesFkIndexAndLabel) {
   };
   const Mat3 tool_along_x = rows(0, 0, 1, 0, 1, 0, -1, 0, 0);
   const Named poses[] = {
-      {"qz", from_deg({0, 0, 0, 0, 0, 0}), Mat3::Identity(),
-       {0.4521, -0.15005, 0.4318 + kPedestal}, 1, "rdn"},
-      {"qr", from_deg({0, 90, -90, 0, 0, 0}), Mat3::Identity(),
-       {0.0203, -0.15005, 0.8636 + kPedestal}, 0, "run"},
-      {"qs", from_deg({0, 0, -90, 0, 0, 0}), tool_along_x,
-       {0.8636, -0.15005, kPedestal - 0.0203}, 0, "run"},
+      {"qz",
+       from_deg({0, 0, 0, 0, 0, 0}),
+       Mat3::Identity(),
+       {0.4521, -0.15005, 0.4318 + kPedestal},
+       1,
+       "rdn"},
+      {"qr",
+       from_deg({0, 90, -90, 0, 0, 0}),
+       Mat3::Identity(),
+       {0.0203, -0.15005, 0.8636 + kPedestal},
+       0,
+       "run"},
+      {"qs",
+       from_deg({0, 0, -90, 0, 0, 0}),
+       tool_along_x,
+       {0.8636, -0.15005, kPedestal - 0.0203},
+       0,
+       "run"},
   };
   const RobotModel puma = builtin("puma560");
   for (const Named& n : poses) {
@@ -244,14 +258,17 @@ TEST(ReferencePuma560, JointLimitsAreMdlPuma560s) {
 // ROS-Industrial URDFs: our FK flange is their tool0.
 
 TEST(ReferenceUrdf, Irb2400AndKr6FkMatchTheUrdfChains) {
-  const Joints samples[] = {
-      from_deg({0, 0, 0, 0, 0, 0}),           from_deg({10, 20, 30, 0, 0, 0}),
-      from_deg({30, -40, 50, 60, -70, 80}),   from_deg({-120, -60, 40, -150, 100, -300}),
-      from_deg({165, 20, -50, 170, -20, 340}), from_deg({-90, 5, -10, 45, 90, 180})};
+  const Joints samples[] = {from_deg({0, 0, 0, 0, 0, 0}),
+                            from_deg({10, 20, 30, 0, 0, 0}),
+                            from_deg({30, -40, 50, 60, -70, 80}),
+                            from_deg({-120, -60, 40, -150, 100, -300}),
+                            from_deg({165, 20, -50, 170, -20, 340}),
+                            from_deg({-90, 5, -10, 45, 90, 180})};
   const RobotModel abb = builtin("abb_irb2400"), kuka = builtin("kuka_kr6_r700");
   for (const Joints& q : samples) {
     EXPECT_LT(max_pose_gap(fk_flange(abb, q), as_pose(urdf_fk(irb2400_chain(), q))), kExactTol);
-    EXPECT_LT(max_pose_gap(fk_flange(kuka, q), as_pose(urdf_fk(kr6r700sixx_chain(), q))), kExactTol);
+    EXPECT_LT(max_pose_gap(fk_flange(kuka, q), as_pose(urdf_fk(kr6r700sixx_chain(), q))),
+              kExactTol);
   }
 }
 
@@ -295,7 +312,8 @@ TEST(ReferenceOpw, Kr6R700AtPointTwoRadOnEveryJoint) {
   const Mat3 r = rows(-0.5965795, 0.000371195, 0.8025539, -0.2724458, 0.9405218, -0.202958,
                       -0.7548948, -0.3397331, -0.5609949);
   EXPECT_LT((f.linear() - r).cwiseAbs().maxCoeff(), kFloatTol);
-  EXPECT_LT((f.translation() - Vec3(0.7341169, -0.1520347, 0.182639)).cwiseAbs().maxCoeff(), kFloatTol);
+  EXPECT_LT((f.translation() - Vec3(0.7341169, -0.1520347, 0.182639)).cwiseAbs().maxCoeff(),
+            kFloatTol);
   const IkSolutions s = ik(kuka, fk_tcp(kuka, q));
   int found = 0;
   for (int k = 0; k < kConfigs; ++k) {
@@ -379,9 +397,11 @@ TEST(ReferenceWristSingularity, RoundTripFoldsTheta4IntoTheta6) {
         const Pose tcp = fk_tcp(m, q);
         const IkSolutions s = ik(m, tcp);
         ASSERT_TRUE(s.valid[*k]) << name << " sample " << i;
-        EXPECT_LT(max_pose_gap(fk_tcp(m, s.joints[*k]), tcp), kIkPoseTol) << name << " sample " << i;
+        EXPECT_LT(max_pose_gap(fk_tcp(m, s.joints[*k]), tcp), kIkPoseTol)
+            << name << " sample " << i;
         const Joints t = paper_angles(m.opw, q), a = paper_angles(m.opw, s.joints[*k]);
-        for (int j = 0; j < 3; ++j) EXPECT_NEAR(std::remainder(a[j] - t[j], 2 * kPi), 0.0, kIkJointTol);
+        for (int j = 0; j < 3; ++j)
+          EXPECT_NEAR(std::remainder(a[j] - t[j], 2 * kPi), 0.0, kIkJointTol);
         EXPECT_EQ(a[3], 0.0);
         EXPECT_LT(std::abs(a[4]), kSingularSin);
         EXPECT_NEAR(std::remainder(a[5] - (t[3] + t[5]), 2 * kPi), 0.0, kIkJointTol) << name;

@@ -201,7 +201,8 @@ TEST(LocalSearch, ExactEvaluationNeverWorseAndLocallyOptimal) {
 }
 
 TEST(LocalSearch, AddsNoCollisionsAndRespectsTheBudget) {
-  const Problem problem(io::load_cell(std::string(CELLSCHED_SOURCE_DIR) + "/configs/paper_case1.json"));
+  const Problem problem(
+      io::load_cell(std::string(CELLSCHED_SOURCE_DIR) + "/configs/paper_case1.json"));
   const BatchEvaluator evaluator(problem);
   ga::LocalSearch search(evaluator);
   ga::Rng rng(3);
@@ -218,7 +219,8 @@ TEST(LocalSearch, AddsNoCollisionsAndRespectsTheBudget) {
 }
 
 TEST(LocalSearch, HandsUnreachableTasksToTheRobotThatReachesThem) {
-  const Problem problem(io::load_cell(std::string(CELLSCHED_SOURCE_DIR) + "/configs/mixed_cell.json"));
+  const Problem problem(
+      io::load_cell(std::string(CELLSCHED_SOURCE_DIR) + "/configs/mixed_cell.json"));
   const BatchEvaluator evaluator(problem);
   ga::LocalSearch search(evaluator);
   ga::Rng rng(8);

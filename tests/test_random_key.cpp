@@ -56,9 +56,9 @@ TEST(RandomKey, DimensionIsThreeNMinusTwo) {
 }
 
 TEST(RandomKey, KnownAnswer) {
-  const std::vector<double> keys{0.9, 0.1, 0.5, 0.3,        // seq keys: argsort 1, 3, 2, 0
-                                 0.0, 0.124, 0.125, 1.0,    // genes 0, 0, 1, 7 (1.0 clamped)
-                                 0.49, 0.5};                // split bits 0, 1
+  const std::vector<double> keys{0.9,  0.1,   0.5,   0.3,  // seq keys: argsort 1, 3, 2, 0
+                                 0.0,  0.124, 0.125, 1.0,  // genes 0, 0, 1, 7 (1.0 clamped)
+                                 0.49, 0.5};               // split bits 0, 1
   const Chromosome c = decode_random_keys(keys, 4);
   EXPECT_EQ(c.seq, (std::vector<int>{1, 3, 2, 0}));
   EXPECT_EQ(c.cfg, (std::vector<std::uint8_t>{0, 0, 1, 7}));
@@ -70,7 +70,8 @@ TEST(RandomKey, TiesKeepIndexOrderAndOutOfRangeKeysAreClamped) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const double inf = std::numeric_limits<double>::infinity();
   // seq keys: 0.5, NaN (→ 0), −3 (→ 0), +inf (→ 1), 0.5: ties 1, 2 and 0, 4 keep index order.
-  const std::vector<double> keys{0.5, nan, -3.0, inf, 0.5,  -1.0, 2.0, nan, 0.999, 0.5,  nan, inf, -inf};
+  const std::vector<double> keys{0.5, nan,   -3.0, inf, 0.5, -1.0, 2.0,
+                                 nan, 0.999, 0.5,  nan, inf, -inf};
   const Chromosome c = decode_random_keys(keys, 5);
   EXPECT_EQ(c.seq, (std::vector<int>{1, 2, 0, 4, 3}));
   EXPECT_EQ(c.cfg, (std::vector<std::uint8_t>{0, 7, 0, 7, 4}));
@@ -92,8 +93,11 @@ TEST(RandomKey, RandomKeysAlwaysGiveAValidChromosome) {
     for (double& k : keys) {
       const auto kind = rng.below(20);
       // Mostly uniform keys; some exact bounds, repeated values and out-of-range values.
-      k = kind == 0 ? 0.0 : kind == 1 ? 1.0 : kind == 2 ? 0.5 : kind == 3 ? 3.0 * rng.uniform() - 1.0
-                                                                    : rng.uniform();
+      k = kind == 0   ? 0.0
+          : kind == 1 ? 1.0
+          : kind == 2 ? 0.5
+          : kind == 3 ? 3.0 * rng.uniform() - 1.0
+                      : rng.uniform();
     }
     const Chromosome c = decode_random_keys(keys, n);
     expect_valid(c, n);
@@ -109,10 +113,11 @@ TEST(RandomKey, EveryChromosomeOfThreeTasksIsReachable) {
   do {
     for (int genes = 0; genes < 8 * 8 * 8; ++genes) {
       for (std::uint8_t bit = 0; bit < 2; ++bit) {
-        Chromosome c{seq,
-                     {static_cast<std::uint8_t>(genes % 8), static_cast<std::uint8_t>(genes / 8 % 8),
-                      static_cast<std::uint8_t>(genes / 64)},
-                     {bit}};
+        Chromosome c{
+            seq,
+            {static_cast<std::uint8_t>(genes % 8), static_cast<std::uint8_t>(genes / 8 % 8),
+             static_cast<std::uint8_t>(genes / 64)},
+            {bit}};
         const std::vector<double> keys = encode_random_keys(c);
         for (double k : keys) ASSERT_TRUE(k > 0.0 && k < 1.0);
         ASSERT_EQ(decode_random_keys(keys, 3), c);

@@ -520,11 +520,11 @@ TEST(Files, CheckingAnOutputPathRemovesOnlyStaleTemporaryFilesOfThatPath) {
   make(".out.json.tmp.x" + dead + ".0", true);   // not our pattern: kept
   make(".out.json.tmp." + dead, true);           // not our pattern: kept
   io::check_output_path((dir.path() / "out.json").string());
-  EXPECT_EQ(dir.entries(), (std::set<std::string>{"out.json", ".out.json.tmp." + dead + ".1",
-                                                  ".out.json.tmp." + own + ".5", ".out.json.tmp.1.0",
-                                                  ".other.json.tmp." + dead + ".0",
-                                                  ".out.json.tmp.x" + dead + ".0",
-                                                  ".out.json.tmp." + dead}));
+  EXPECT_EQ(dir.entries(),
+            (std::set<std::string>{"out.json", ".out.json.tmp." + dead + ".1",
+                                   ".out.json.tmp." + own + ".5", ".out.json.tmp.1.0",
+                                   ".other.json.tmp." + dead + ".0",
+                                   ".out.json.tmp.x" + dead + ".0", ".out.json.tmp." + dead}));
   EXPECT_EQ(slurp(dir.path() / "out.json"), "{\"partial\": ") << "the target itself is untouched";
 }
 

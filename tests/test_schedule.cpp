@@ -11,13 +11,13 @@
 namespace cellsched {
 namespace {
 
-
 /// Two PUMA 560s facing each other 1.2 m apart, with a few tasks in between.
 Cell facing_cell(int n_tasks, double dwell) {
   Cell cell;
   cell.name = "test";
   Robot left{"left", *builtin_model("puma560"), Pose::Identity(), {}};
-  Robot right{"right", *builtin_model("puma560"), make_pose({1.2, 0, 0}, {0, 0, std::numbers::pi}), {}};
+  Robot right{
+      "right", *builtin_model("puma560"), make_pose({1.2, 0, 0}, {0, 0, std::numbers::pi}), {}};
   cell.robots = {left, right};
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> x(0.45, 0.75), y(-0.3, 0.3), z(0.3, 0.6);
@@ -83,7 +83,8 @@ TEST(Decode, SplitsSequenceAndComputesCycleTimes) {
       EXPECT_EQ(tour.visits[i].config, t.resolve[t.node(c.seq[pos], c.cfg[pos])]);
       if (i > 0) {
         const Visit& prev = tour.visits[i - 1];
-        time += t.tau(t.node(prev.task, prev.config), t.node(tour.visits[i].task, tour.visits[i].config));
+        time += t.tau(t.node(prev.task, prev.config),
+                      t.node(tour.visits[i].task, tour.visits[i].config));
       }
       EXPECT_DOUBLE_EQ(tour.visits[i].arrive, time);
       time += problem.dwell(tour.visits[i].task);

@@ -127,7 +127,8 @@ TEST_F(SolveCli, PaperPresetOnCaseTwoIsConfirmedByEvaluate) {
               static_cast<std::size_t>(std::stoi(islands)));
     EXPECT_EQ(r["search"]["evaluations"].get<long>() + r["search"]["cache_hits"].get<long>(),
               std::stol(islands) * 150 * 401);
-    const test::CliResult check = cli("evaluate '" + config + "' '" + file("result.json").string() + "'");
+    const test::CliResult check =
+        cli("evaluate '" + config + "' '" + file("result.json").string() + "'");
     ASSERT_EQ(check.exit_code, 0) << check.err;
     const json e = json::parse(check.out);
     EXPECT_EQ(e["objective"], r["objective"]);
@@ -155,7 +156,8 @@ TEST_F(SolveCli, ByteIdenticalForOneTwoAndEightThreads) {
 }
 
 TEST_F(SolveCli, MemeticAndMixedPresetsByteIdenticalForOneTwoAndEightThreads) {
-  for (const std::string presets : {"--preset memetic", "--preset memetic --island-presets paper,memetic"}) {
+  for (const std::string presets :
+       {"--preset memetic", "--preset memetic --island-presets paper,memetic"}) {
     const std::string args = shell_quote(config_path("paper_case3.json")) + " " + presets +
                              " --islands 3 --population 10 --generations 6 --migration-interval 3 "
                              "--migrants 3 --seed 4 --quiet --threads ";
@@ -167,10 +169,11 @@ TEST_F(SolveCli, MemeticAndMixedPresetsByteIdenticalForOneTwoAndEightThreads) {
     EXPECT_EQ(one["search"]["preset"], "memetic");
     EXPECT_GT(one["search"]["local_search"]["accepted"].get<long long>(), 0);
   }
-  const json mixed = solve(shell_quote(config_path("paper_case1.json")) +
-                               " --island-presets paper,memetic --islands 2 --population 10 --migrants 3 "
-                               "--generations 3 --quiet",
-                           "mixed.json");
+  const json mixed =
+      solve(shell_quote(config_path("paper_case1.json")) +
+                " --island-presets paper,memetic --islands 2 --population 10 --migrants 3 "
+                "--generations 3 --quiet",
+            "mixed.json");
   EXPECT_EQ(mixed["search"]["island_presets"], json({"paper", "memetic"}));
 }
 
@@ -184,17 +187,17 @@ TEST_F(SolveCli, MemeticFromTheConfigAndWithEveryStoppingRule) {
   EXPECT_EQ(r["search"]["population"], 25) << "the preset's default population";
   EXPECT_EQ(r["search"]["generations"], 5) << "a field given in the config wins over the preset";
   // Stopping rules and seeding work as for the paper preset.
-  const json target = solve(shell_quote(config_path("paper_case1.json")) +
-                                " --preset memetic --target 100 --quiet",
-                            "target.json");
+  const json target =
+      solve(shell_quote(config_path("paper_case1.json")) + " --preset memetic --target 100 --quiet",
+            "target.json");
   EXPECT_EQ(target["status"], "target_reached");
   const json timed = solve(shell_quote(config_path("paper_case1.json")) +
                                " --preset memetic --generations 100000000 --time-limit 0.3 --quiet",
                            "timed.json");
   EXPECT_EQ(timed["status"], "time_limit");
-  const json stalled = solve(shell_quote(config_path("paper_case1.json")) +
-                                 " --preset memetic --stall 2 --quiet",
-                             "stalled.json");
+  const json stalled =
+      solve(shell_quote(config_path("paper_case1.json")) + " --preset memetic --stall 2 --quiet",
+            "stalled.json");
   EXPECT_EQ(stalled["status"], "stalled");
   const fs::path csv = file("memetic_history.csv");
   const json seeded = solve(shell_quote(config_path("paper_case1.json")) + " --preset memetic " +
@@ -237,7 +240,8 @@ TEST_F(SolveCli, StdoutHistoryCsvAndQuiet) {
 }
 
 TEST_F(SolveCli, StoppingRulesSetTheStatus) {
-  const std::string config = shell_quote(config_path("paper_case1.json")) + " --population 20 --quiet ";
+  const std::string config =
+      shell_quote(config_path("paper_case1.json")) + " --population 20 --quiet ";
   const json target = solve(config + "--target 1e300");
   EXPECT_EQ(target["status"], "target_reached");
   EXPECT_EQ(target["search"]["generations"], 0);
@@ -269,7 +273,8 @@ TEST_F(SolveCli, SigintAndSigtermWriteTheBestSoFarAndExit130) {
 }
 
 TEST_F(SolveCli, SeedFromAPreviousResult) {
-  const std::string config = shell_quote(config_path("paper_case2.json")) + " --population 40 --quiet ";
+  const std::string config =
+      shell_quote(config_path("paper_case2.json")) + " --population 40 --quiet ";
   const json first = solve(config + "--generations 30 --seed 3", "first.json");
   // Generation 0 of an unrelated seed already holds the previous best (10 % of it are copies).
   const json seeded =
@@ -295,7 +300,8 @@ TEST_F(SolveCli, BadInputExitsWithCodeTwoAndNothingOnStdout) {
        "--crossover-rate: expected a number in [0, 1], got 2"},
       // A value the command line makes wrong, of a key it did not give, names the config's key.
       {"solve " + config + " --islands 2 --population 10",
-       config_path("paper_case1.json") + ": /search/migrants: 15 exceed the population of an island (10)"},
+       config_path("paper_case1.json") +
+           ": /search/migrants: 15 exceed the population of an island (10)"},
       {"solve " + config + " --islands 2 --migrants 500 --population 20", "--migrants: 500 exceed"},
       {"solve " + config + " --topology star", "--topology"},
       {"solve " + config + " --preset fancy", "--preset"},
@@ -314,9 +320,9 @@ TEST_F(SolveCli, BadInputExitsWithCodeTwoAndNothingOnStdout) {
     EXPECT_FALSE(fs::exists(out)) << c.args;
   }
   // A result of another cell does not seed this one.
-  const json other =
-      solve(shell_quote(config_path("paper_case2.json")) + " --population 10 --generations 1 --quiet",
-            "case2.json");
+  const json other = solve(
+      shell_quote(config_path("paper_case2.json")) + " --population 10 --generations 1 --quiet",
+      "case2.json");
   const test::CliResult wrong =
       cli("solve " + config + " --seed-from '" + file("case2.json").string() + "'");
   EXPECT_EQ(wrong.exit_code, 2) << wrong.err;
@@ -326,7 +332,8 @@ TEST_F(SolveCli, BadInputExitsWithCodeTwoAndNothingOnStdout) {
   cell["search"]["islands"] = 2;
   cell["search"]["migrants"] = 15;
   std::ofstream(file("two_islands.json")) << cell.dump();
-  const test::CliResult small = cli("solve '" + file("two_islands.json").string() + "' --population 10");
+  const test::CliResult small =
+      cli("solve '" + file("two_islands.json").string() + "' --population 10");
   EXPECT_EQ(small.exit_code, 2);
   EXPECT_TRUE(small.out.empty());
   EXPECT_CONTAINS(small.err,

@@ -87,8 +87,8 @@ class TempDir {
 inline CliResult run_program(const std::string& program, const std::string& args,
                              const fs::path& scratch) {
   const fs::path out = scratch / ".run-stdout", err = scratch / ".run-stderr";
-  const std::string command = shell_quote(program) + " " + args + " >" +
-                              shell_quote(out.string()) + " 2>" + shell_quote(err.string());
+  const std::string command = shell_quote(program) + " " + args + " >" + shell_quote(out.string()) +
+                              " 2>" + shell_quote(err.string());
   const int status = std::system(command.c_str());
   CliResult r;
   r.exit_code = status != -1 && WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -129,8 +129,10 @@ inline nlohmann::json two_pumas_config(const std::string& name) {
 }  // namespace cellsched::test
 
 /// Expects `text` (anything a std::string can be made of) to contain `part`.
-#define EXPECT_CONTAINS(text, part) \
-  EXPECT_NE(std::string(text).find(part), std::string::npos) << "missing \"" << (part) << "\" in:\n" << (text)
+#define EXPECT_CONTAINS(text, part)                          \
+  EXPECT_NE(std::string(text).find(part), std::string::npos) \
+      << "missing \"" << (part) << "\" in:\n"                \
+      << (text)
 
 namespace cellsched::test {
 /// Runs `cellsched ARGS` (see run_program). CMakeLists.txt builds the binary before every test

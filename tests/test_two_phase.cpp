@@ -74,10 +74,10 @@ BrutePlan brute_phase1(const Problem& problem) {
     }
     const double la = brute_length(problem, a), lb = brute_length(problem, b);
     const BrutePlan cand{u, std::max(la, lb), la + lb};
-    const bool better =
-        cand.unreachable != best.unreachable ? cand.unreachable < best.unreachable
-        : std::abs(cand.longest - best.longest) > kLengthTol ? cand.longest < best.longest
-                                                             : cand.total < best.total - kLengthTol;
+    const bool better = cand.unreachable != best.unreachable ? cand.unreachable < best.unreachable
+                        : std::abs(cand.longest - best.longest) > kLengthTol
+                            ? cand.longest < best.longest
+                            : cand.total < best.total - kLengthTol;
     if (better) best = cand;
   }
   return best;
@@ -113,7 +113,8 @@ double brute_configs(const Problem& problem, int robot, const std::vector<int>& 
   std::function<void(std::size_t)> go = [&](std::size_t i) {
     if (i == order.size()) {
       double time = dwell;
-      for (std::size_t k = 0; k < nodes.size(); ++k) time += t.tau(nodes[k], nodes[(k + 1) % nodes.size()]);
+      for (std::size_t k = 0; k < nodes.size(); ++k)
+        time += t.tau(nodes[k], nodes[(k + 1) % nodes.size()]);
       best = std::min(best, time);
       return;
     }
@@ -136,9 +137,11 @@ TEST(Phase1, ExactMatchesBruteForceOverSplitsAndOrders) {
       expect_valid_plan(problem, plan);
       const BrutePlan brute = brute_phase1(problem);
       EXPECT_NEAR(plan.longest(), brute.longest, kLengthTol) << "N " << n << " seed " << seed;
-      EXPECT_NEAR(plan.length[0] + plan.length[1], brute.total, 1e-9) << "N " << n << " seed " << seed;
+      EXPECT_NEAR(plan.length[0] + plan.length[1], brute.total, 1e-9)
+          << "N " << n << " seed " << seed;
       // Each tour is itself optimal for its set.
-      for (int b = 0; b < 2; ++b) EXPECT_NEAR(plan.length[b], brute_length(problem, plan.tours[b]), kLengthTol);
+      for (int b = 0; b < 2; ++b)
+        EXPECT_NEAR(plan.length[b], brute_length(problem, plan.tours[b]), kLengthTol);
     }
   }
 }
@@ -178,7 +181,8 @@ TEST(Phase1, HeuristicIsValidAndNeverBeatsTheExactSplit) {
       if (h.longest() <= e.longest() + 1e-9) ++matched;
     }
   }
-  std::printf("[ info ] heuristic phase 1 matched the exact longest tour in %d of %d cells\n", matched, cases);
+  std::printf("[ info ] heuristic phase 1 matched the exact longest tour in %d of %d cells\n",
+              matched, cases);
   EXPECT_GE(2 * matched, cases);
 }
 
@@ -194,7 +198,8 @@ TEST(Phase2, ConfigurationsAreOptimalForTheFixedTour) {
   std::mt19937_64 rng(17);
   for (std::uint64_t seed : {10, 11, 12}) {
     Cell cell = generate_cell(7, seed, "mixed");
-    for (std::size_t i = 0; i < cell.tasks.size(); ++i) cell.tasks[i].dwell = 0.05 * static_cast<double>(i % 3);
+    for (std::size_t i = 0; i < cell.tasks.size(); ++i)
+      cell.tasks[i].dwell = 0.05 * static_cast<double>(i % 3);
     const Problem problem(cell);
     for (int trial = 0; trial < 6; ++trial) {
       std::vector<int> order(7);
@@ -240,7 +245,8 @@ TEST(TwoPhase, ScheduleFollowsThePlanAndIsNeverBelowTStar) {
   }
 }
 
-// ---- CLI --------------------------------------------------------------------------------------------
+// ---- CLI
+// --------------------------------------------------------------------------------------------
 
 struct CliRun {
   int code;
@@ -254,7 +260,8 @@ CliRun run_cli(const std::string& args) {
                            ::testing::UnitTest::GetInstance()->current_test_info()->name() + "_" +
                            std::to_string(++calls);
   const std::string out = stem + ".out", err = stem + ".err";
-  const int status = std::system((std::string(CELLSCHED_CLI) + " " + args + " >" + out + " 2>" + err).c_str());
+  const int status =
+      std::system((std::string(CELLSCHED_CLI) + " " + args + " >" + out + " 2>" + err).c_str());
   auto slurp = [](const std::string& p) {
     std::ifstream f(p);
     return std::string(std::istreambuf_iterator<char>(f), {});

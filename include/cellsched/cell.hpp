@@ -12,32 +12,32 @@ namespace cellsched {
 /// One arm placed in the world.
 struct Robot {
   std::string name;
-  RobotModel model;                 ///< tool and link radii included
-  Pose base = Pose::Identity();     ///< world ← robot base
-  Joints home{};                    ///< rest pose when the robot is given no reachable task
+  RobotModel model;              ///< tool and link radii included
+  Pose base = Pose::Identity();  ///< world ← robot base
+  Joints home{};                 ///< rest pose when the robot is given no reachable task
 };
 
 /// One task point.
 struct Task {
   int id = 0;
-  Vec3 xyz = Vec3::Zero();          ///< world frame, metres
-  Vec3 rpy = Vec3::Zero();          ///< radians; default (π, 0, 0): tool pointing down
-  double dwell = 0.0;               ///< seconds
+  Vec3 xyz = Vec3::Zero();  ///< world frame, metres
+  Vec3 rpy = Vec3::Zero();  ///< radians; default (π, 0, 0): tool pointing down
+  double dwell = 0.0;       ///< seconds
   Pose pose() const noexcept { return make_pose(xyz, rpy); }
 };
 
 /// Collision model options.
 struct CollisionOptions {
   bool enabled = true;
-  double penalty = 5.0;             ///< ct of Eq. 7
-  double clearance = 0.0;           ///< metres
+  double penalty = 5.0;    ///< ct of Eq. 7
+  double clearance = 0.0;  ///< metres
 };
 
 /// A validated cell.
 struct Cell {
   std::string name;
-  std::vector<Robot> robots;        ///< exactly two for the paper's chromosome
-  std::vector<Task> tasks;          ///< N ≥ 2, unique ids
+  std::vector<Robot> robots;  ///< exactly two for the paper's chromosome
+  std::vector<Task> tasks;    ///< N ≥ 2, unique ids
   CollisionOptions collision;
 
   /// Index of the task with this id, or −1.

@@ -11,11 +11,11 @@ namespace cellsched {
 
 /// What one evaluation yields.
 struct Evaluation {
-  double objective = 0.0;                  ///< E
-  double cycle_time = 0.0;                 ///< T
-  std::array<double, 2> robot_cycle_time{};///< t_β
-  int collisions = 0;                      ///< n_coll
-  int unreachable = 0;                     ///< n_unreach
+  double objective = 0.0;                    ///< E
+  double cycle_time = 0.0;                   ///< T
+  std::array<double, 2> robot_cycle_time{};  ///< t_β
+  int collisions = 0;                        ///< n_coll
+  int unreachable = 0;                       ///< n_unreach
 };
 
 /// Largest objective ever reported: E saturates here rather than overflow (MODEL.md §4).

@@ -23,7 +23,7 @@ using Joints = std::array<double, kJoints>;
 /// The seven OPW parameters plus the mapping θ = q·sign − offset to the paper's angles.
 struct OpwParameters {
   double a1 = 0, a2 = 0, b = 0, c1 = 0, c2 = 0, c3 = 0, c4 = 0;
-  std::array<double, kJoints> offsets{};           ///< radians
+  std::array<double, kJoints> offsets{};  ///< radians
   std::array<double, kJoints> sign_corrections{1, 1, 1, 1, 1, 1};
 };
 
@@ -31,12 +31,12 @@ struct OpwParameters {
 struct RobotModel {
   std::string name;
   OpwParameters opw;
-  std::array<double, kJoints> joint_min{};        ///< radians
-  std::array<double, kJoints> joint_max{};        ///< radians
-  std::array<double, kJoints> joint_speed{};      ///< rad/s, all > 0
-  Pose tool = Pose::Identity();                   ///< flange → TCP
+  std::array<double, kJoints> joint_min{};                               ///< radians
+  std::array<double, kJoints> joint_max{};                               ///< radians
+  std::array<double, kJoints> joint_speed{};                             ///< rad/s, all > 0
+  Pose tool = Pose::Identity();                                          ///< flange → TCP
   std::array<double, kLinks> link_radius{0.10, 0.08, 0.07, 0.05, 0.03};  ///< metres
-  bool has_puma_labels = false;                   ///< configuration labels run, rdn, … apply
+  bool has_puma_labels = false;  ///< configuration labels run, rdn, … apply
 };
 
 /// The built-in model of that name (`puma560`, `abb_irb2400`, `kuka_kr6_r700`), if any.
@@ -61,9 +61,9 @@ std::array<Vec3, kLinkPoints> link_points(const RobotModel& m, const Joints& q) 
 
 /// All eight IK solutions of a TCP pose in contract index order; invalid ones are marked.
 struct IkSolutions {
-  std::array<Joints, kConfigs> joints{};  ///< normalised into the limits when valid
-  std::array<bool, kConfigs> valid{};     ///< real and inside the joint limits
-  std::array<bool, kConfigs> reachable{}; ///< real (before the joint-limit check)
+  std::array<Joints, kConfigs> joints{};   ///< normalised into the limits when valid
+  std::array<bool, kConfigs> valid{};      ///< real and inside the joint limits
+  std::array<bool, kConfigs> reachable{};  ///< real (before the joint-limit check)
 };
 
 /// Raw, unnormalised OPW solutions of a flange pose (θ4 = 0 at a singular wrist); NaN if not real.

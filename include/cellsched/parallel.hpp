@@ -72,9 +72,10 @@ void parallel_for_range(const Range& range, const Body& body, Partitioner&&... p
 /// tbb::parallel_for(first, last, f): f(i) for every i in [first, last).
 template <class Index, class F>
 void parallel_for_index(Index first, Index last, const F& f) {
-  parallel_for_range(tbb::blocked_range<Index>(first, last), [&](const tbb::blocked_range<Index>& r) {
-    for (Index i = r.begin(); i != r.end(); ++i) f(i);
-  });
+  parallel_for_range(tbb::blocked_range<Index>(first, last),
+                     [&](const tbb::blocked_range<Index>& r) {
+                       for (Index i = r.begin(); i != r.end(); ++i) f(i);
+                     });
 }
 
 }  // namespace cellsched

@@ -29,17 +29,18 @@ inline constexpr std::uint8_t kNoConfig = 0xFF;
 /// Per-robot tables. A node is (task p, config k) with index p·8 + k; node N·8 is the home pose.
 struct RobotTables {
   int n_tasks = 0;
-  std::vector<std::uint8_t> valid;        ///< [p·8 + k]: configuration k valid at task p
-  std::vector<std::uint8_t> resolve;      ///< [p·8 + g]: configuration chosen by gene g, or kNoConfig
-  std::vector<Joints> joints;             ///< [node]: joint values (rad); home at index N·8
-  std::vector<double> move_time;          ///< [from_node·(8N) + to_node]: τ between task nodes (s)
-  std::vector<std::uint8_t> n_valid;      ///< [p]: number of valid configurations at task p
+  std::vector<std::uint8_t> valid;    ///< [p·8 + k]: configuration k valid at task p
+  std::vector<std::uint8_t> resolve;  ///< [p·8 + g]: configuration chosen by gene g, or kNoConfig
+  std::vector<Joints> joints;         ///< [node]: joint values (rad); home at index N·8
+  std::vector<double> move_time;      ///< [from_node·(8N) + to_node]: τ between task nodes (s)
+  std::vector<std::uint8_t> n_valid;  ///< [p]: number of valid configurations at task p
 
   int node(int task, int config) const noexcept { return task * kConfigs + config; }
   int home_node() const noexcept { return n_tasks * kConfigs; }
   bool reachable(int task) const noexcept { return n_valid[task] > 0; }
   double tau(int from_node, int to_node) const noexcept {
-    return move_time[static_cast<std::size_t>(from_node) * (static_cast<std::size_t>(n_tasks) * kConfigs) +
+    return move_time[static_cast<std::size_t>(from_node) *
+                         (static_cast<std::size_t>(n_tasks) * kConfigs) +
                      static_cast<std::size_t>(to_node)];
   }
 };

@@ -11,32 +11,32 @@ namespace cellsched {
 
 /// Paper encoding for two robots: task permutation, a 3-bit gene per position, N − 2 split bits.
 struct Chromosome {
-  std::vector<int> seq;                ///< task indices 0…N−1
-  std::vector<std::uint8_t> cfg;       ///< genes 0…7, cfg[i] belongs to seq[i]
-  std::vector<std::uint8_t> split;     ///< N − 2 bits (0/1)
+  std::vector<int> seq;             ///< task indices 0…N−1
+  std::vector<std::uint8_t> cfg;    ///< genes 0…7, cfg[i] belongs to seq[i]
+  std::vector<std::uint8_t> split;  ///< N − 2 bits (0/1)
 
-  int n1() const noexcept;             ///< tasks of robot 1: N1 = ones(split) + 1
+  int n1() const noexcept;  ///< tasks of robot 1: N1 = ones(split) + 1
   bool operator==(const Chromosome&) const = default;
 };
 
 /// One visit of a tour.
 struct Visit {
-  int task = 0;          ///< task index (not id)
-  int config = 0;        ///< configuration index 0…7
-  double arrive = 0.0;   ///< arrival time (s) from the cycle start; the dwell starts here
+  int task = 0;         ///< task index (not id)
+  int config = 0;       ///< configuration index 0…7
+  double arrive = 0.0;  ///< arrival time (s) from the cycle start; the dwell starts here
 };
 
 /// One robot's closed tour. The return to the first visit is implied.
 struct RobotTour {
-  std::vector<Visit> visits;               ///< reachable tasks, in visiting order
-  std::vector<int> unreachable_tasks;      ///< assigned tasks this robot cannot reach
-  double cycle_time = 0.0;                 ///< t_β: moves + dwells (Eq. 4)
+  std::vector<Visit> visits;           ///< reachable tasks, in visiting order
+  std::vector<int> unreachable_tasks;  ///< assigned tasks this robot cannot reach
+  double cycle_time = 0.0;             ///< t_β: moves + dwells (Eq. 4)
 };
 
 /// A decoded schedule: one tour per robot, in config order.
 struct Schedule {
   std::vector<RobotTour> tours;
-  double cycle_time() const noexcept;      ///< T = max_β t_β (Eq. 5)
+  double cycle_time() const noexcept;  ///< T = max_β t_β (Eq. 5)
 };
 
 /// Decodes a chromosome (MODEL.md §5), with arrival times and t_β filled in.

@@ -41,13 +41,13 @@ void require_finite(const std::vector<double>& v, std::string_view option) {
   for (std::size_t i = 0; i < v.size(); ++i)
     if (!std::isfinite(v[i]))
       throw InputError(std::string(option) + ": value " + std::to_string(i + 1) +
-                           " is not a finite number");
+                       " is not a finite number");
 }
 
 void require_count(const std::vector<double>& v, std::size_t n, std::string_view option) {
   if (v.size() != n)
     throw InputError(std::string(option) + ": expected " + std::to_string(n) + " numbers, got " +
-                         std::to_string(v.size()));
+                     std::to_string(v.size()));
 }
 
 }  // namespace
@@ -70,13 +70,13 @@ RobotModel builtin_model_or_throw(const std::string& name, std::string_view opti
   if (auto m = builtin_model(name)) return *m;
   std::string known;
   for (const std::string& n : builtin_model_names()) known += (known.empty() ? "" : ", ") + n;
-  throw InputError(std::string(option) + ": unknown model \"" + name + "\" (known: " + known +
-                       ")");
+  throw InputError(std::string(option) + ": unknown model \"" + name + "\" (known: " + known + ")");
 }
 
 void ToolOptions::add_to(CLI::App& sub) {
-  sub.add_option("--tool-xyz", xyz, "Tool centre point in the flange frame (m), replacing the "
-                                    "default 0.10 m along the flange z axis")
+  sub.add_option("--tool-xyz", xyz,
+                 "Tool centre point in the flange frame (m), replacing the "
+                 "default 0.10 m along the flange z axis")
       ->expected(3);
   sub.add_option("--tool-rpy-deg", rpy_deg, "Tool orientation in the flange frame (deg)")
       ->expected(3);
@@ -85,8 +85,8 @@ void ToolOptions::add_to(CLI::App& sub) {
 void ToolOptions::apply(RobotModel& m) const {
   if (xyz.empty() && rpy_deg.empty()) return;
   const Vec3 t = xyz.empty() ? Vec3(m.tool.translation()) : vec3_from(xyz, "--tool-xyz");
-  const Vec3 r = rpy_deg.empty() ? Vec3(Vec3::Zero())
-                                 : Vec3(vec3_from(rpy_deg, "--tool-rpy-deg") * kDegToRad);
+  const Vec3 r =
+      rpy_deg.empty() ? Vec3(Vec3::Zero()) : Vec3(vec3_from(rpy_deg, "--tool-rpy-deg") * kDegToRad);
   m.tool = make_pose(t, r);
 }
 

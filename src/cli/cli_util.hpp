@@ -23,7 +23,6 @@ namespace cellsched::cli {
 /// JSON that keeps keys in insertion order, so output reads in a sensible order.
 using Json = nlohmann::ordered_json;
 
-
 /// [x, y, z].
 Json vec3_json(const Vec3& v);
 /// {"xyz": [3], "rotation": [[3] ×3] (row-major), "rpy_deg": [3]}.

@@ -34,7 +34,7 @@ struct ExactOptions {
 std::size_t parse_bytes(const std::string& text) {
   auto fail = [&](const std::string& why) -> std::size_t {
     throw InputError("--max-memory: \"" + text + "\" " + why +
-                         " (give bytes, or a number with K, M, G or T, e.g. 8G)");
+                     " (give bytes, or a number with K, M, G or T, e.g. 8G)");
   };
   std::size_t used = 0;
   double value = 0;
@@ -47,15 +47,22 @@ std::size_t parse_bytes(const std::string& text) {
   if (unit.size() >= 2 && (unit.substr(1) == "B" || unit.substr(1) == "iB"))
     unit = unit.substr(0, 1);
   double scale = 1;
-  if (unit.empty() || unit == "B") scale = 1;
-  else if (unit == "K" || unit == "k") scale = 1024.0;
-  else if (unit == "M" || unit == "m") scale = 1024.0 * 1024;
-  else if (unit == "G" || unit == "g") scale = 1024.0 * 1024 * 1024;
-  else if (unit == "T" || unit == "t") scale = 1024.0 * 1024 * 1024 * 1024;
-  else return fail("has an unknown unit");
+  if (unit.empty() || unit == "B")
+    scale = 1;
+  else if (unit == "K" || unit == "k")
+    scale = 1024.0;
+  else if (unit == "M" || unit == "m")
+    scale = 1024.0 * 1024;
+  else if (unit == "G" || unit == "g")
+    scale = 1024.0 * 1024 * 1024;
+  else if (unit == "T" || unit == "t")
+    scale = 1024.0 * 1024 * 1024 * 1024;
+  else
+    return fail("has an unknown unit");
   if (!std::isfinite(value) || value <= 0) return fail("is not a positive size");
   const double bytes = value * scale;
-  if (bytes >= static_cast<double>(std::numeric_limits<std::size_t>::max())) return fail("is too large");
+  if (bytes >= static_cast<double>(std::numeric_limits<std::size_t>::max()))
+    return fail("is too large");
   return static_cast<std::size_t>(bytes);
 }
 
@@ -85,7 +92,8 @@ void run_exact(const ExactOptions& o) {
 
   const exact::Result r =
       o.relaxed_only ? exact::relaxed_optimum(problem, opts) : exact::solve(problem, opts);
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
   io::ResultInfo info;
   switch (r.stop) {
@@ -121,8 +129,9 @@ void run_exact(const ExactOptions& o) {
 void register_exact(CLI::App& app, Outcome& outcome) {
   auto opts = std::make_shared<ExactOptions>();
   CLI::App* sub = app.add_subcommand(
-      "exact", "Relaxed optimum T* (Held-Karp, collisions ignored) and the exact optimum under the "
-               "collision model (schedules enumerated in increasing cycle time from T*)");
+      "exact",
+      "Relaxed optimum T* (Held-Karp, collisions ignored) and the exact optimum under the "
+      "collision model (schedules enumerated in increasing cycle time from T*)");
   sub->add_option("CONFIG", opts->config, "Cell config (JSON)")->required();
   sub->add_option("--out", opts->out, "Write the result to this file instead of stdout");
   sub->add_option("--budget", opts->budget_s,
@@ -130,7 +139,8 @@ void register_exact(CLI::App& app, Outcome& outcome) {
                   "schedule found and the proven lower bound are reported");
   sub->add_option("--max-memory", opts->max_memory,
                   "Memory for the tables and the search, e.g. 8G (default), 512M or bytes");
-  sub->add_option("--threads", opts->threads, "Worker threads (default: the config's; 0 = all cores)");
+  sub->add_option("--threads", opts->threads,
+                  "Worker threads (default: the config's; 0 = all cores)");
   sub->add_flag("--relaxed-only", opts->relaxed_only,
                 "Stop at T*: write the relaxed optimum schedule with its real collision count");
   sub->callback([opts, &outcome] {

@@ -42,8 +42,9 @@ void run_ik(const IkOptions& o) {
 void register_ik(CLI::App& app, Outcome& outcome) {
   auto opts = std::make_shared<IkOptions>();
   CLI::App* sub = app.add_subcommand(
-      "ik", "Inverse kinematics: the eight solutions for a TCP pose in the base frame, in the "
-            "contract's configuration order (invalid ones marked)");
+      "ik",
+      "Inverse kinematics: the eight solutions for a TCP pose in the base frame, in the "
+      "contract's configuration order (invalid ones marked)");
   sub->add_option("--model", opts->model, "Built-in model (puma560, abb_irb2400, kuka_kr6_r700)")
       ->required();
   sub->add_option("--xyz", opts->xyz, "TCP position (m)")->expected(3)->required();

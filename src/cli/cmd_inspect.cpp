@@ -84,7 +84,8 @@ struct ReachTable {
 ReachTable reach_table(const Cell& cell) {
   const std::size_t n_robots = cell.robots.size(), n_tasks = cell.tasks.size();
   ReachTable t{std::vector<std::vector<Reach>>(n_tasks, std::vector<Reach>(n_robots)),
-               std::vector<RobotSummary>(n_robots), {}};
+               std::vector<RobotSummary>(n_robots),
+               {}};
   for (std::size_t p = 0; p < n_tasks; ++p) {
     std::vector<std::string> reached_by;
     for (std::size_t b = 0; b < n_robots; ++b) {
@@ -179,7 +180,8 @@ void task_text(std::ostream& out, const Cell& cell, const ReachTable& t, std::si
     bool first = true;
     for (int k = 0; k < kConfigs; ++k) {
       if (!re.ik.valid[k]) continue;
-      out << "  " << pad(first ? r.name : "", name_w) << k << ' ' << pad(config_label(r.model, k), 4);
+      out << "  " << pad(first ? r.name : "", name_w) << k << ' '
+          << pad(config_label(r.model, k), 4);
       for (double x : re.ik.joints[k]) out << angle_text(x * kRadToDeg);
       out << '\n';
       first = false;

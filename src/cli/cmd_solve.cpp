@@ -224,11 +224,12 @@ void SolveRun::prepare() {
   // Checkpoints go to --checkpoint, or back to the file resumed from.
   checkpoint_path_ = o_.checkpoint.empty() ? o_.resume : o_.checkpoint;
   if (!checkpoint_path_.empty()) require_writable(checkpoint_path_, "--checkpoint");
-  log_->info("solve {}: {} tasks, preset {}, {} island(s) × {} members, {} generations, seed {}{}{}",
-             o_.config, problem_.n_tasks(), ga::to_string(settings_.preset), settings_.islands,
-             settings_.ga.population, settings_.stopping.generations, settings_.seed,
-             seed_ ? ", seeded from " + o_.seed_from : std::string(),
-             o_.resume.empty() ? std::string() : ", resumed from " + o_.resume);
+  log_->info(
+      "solve {}: {} tasks, preset {}, {} island(s) × {} members, {} generations, seed {}{}{}",
+      o_.config, problem_.n_tasks(), ga::to_string(settings_.preset), settings_.islands,
+      settings_.ga.population, settings_.stopping.generations, settings_.seed,
+      seed_ ? ", seeded from " + o_.seed_from : std::string(),
+      o_.resume.empty() ? std::string() : ", resumed from " + o_.resume);
 }
 
 /// Resuming: the checkpoint must be of this cell and these settings; its state must fit them.
@@ -251,10 +252,10 @@ void SolveRun::write_checkpoint(const nlohmann::json& state) {
         io::checkpoint_to_json(config_.cell, archipelago_->settings(), seeded_from_, state);
     const std::string text = doc.dump() + "\n";
     io::write_text_atomically(checkpoint_path_, text);
-    log_->debug("checkpoint at generation {} written to {} ({} bytes, {:.1f} ms)",
-                state.value("done", 0), checkpoint_path_, text.size(),
-                std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
-                    .count());
+    log_->debug(
+        "checkpoint at generation {} written to {} ({} bytes, {:.1f} ms)", state.value("done", 0),
+        checkpoint_path_, text.size(),
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   } catch (const InputError& error) {
     log_->warn("checkpoint not saved (the search goes on): {}", error.what());
   }
@@ -333,8 +334,8 @@ std::string setting_help(const ga::Setting& row) {
 }
 
 /// The value names `--help` shows, by SettingType.
-constexpr std::string_view kTypeNames[] = {"INT", "UINT", "NUMBER", "PRESET", "PRESET,…",
-                                           "TOPOLOGY"};
+constexpr std::string_view kTypeNames[] = {"INT",    "UINT",     "NUMBER",
+                                           "PRESET", "PRESET,…", "TOPOLOGY"};
 
 void add_setting_options(CLI::App& sub, SolveOptions& o) {
   o.settings.reserve(ga::settings_table().size());
@@ -362,11 +363,13 @@ void register_solve(CLI::App& app, Outcome& outcome) {
   sub->add_option("--checkpoint", opts->checkpoint,
                   "Save the whole search state to this file (atomically) at epoch boundaries, at "
                   "most every --checkpoint-every seconds, and on SIGINT/SIGTERM");
-  sub->add_option("--checkpoint-every", opts->checkpoint_every_s,
-                  "Seconds between checkpoints (taken at the next epoch boundary; 0 = every epoch)");
-  sub->add_option("--resume", opts->resume,
-                  "Continue the run saved in this checkpoint (same config and search options; the "
-                  "thread count may differ); checkpoints go back to it unless --checkpoint is given");
+  sub->add_option(
+      "--checkpoint-every", opts->checkpoint_every_s,
+      "Seconds between checkpoints (taken at the next epoch boundary; 0 = every epoch)");
+  sub->add_option(
+      "--resume", opts->resume,
+      "Continue the run saved in this checkpoint (same config and search options; the "
+      "thread count may differ); checkpoints go back to it unless --checkpoint is given");
   sub->add_option("--seed-from", opts->seed_from,
                   "Seed 10 % (seeding_fraction) of each initial population from this result");
   sub->add_option("--history", opts->history_csv, "Also write the per-generation history as CSV");

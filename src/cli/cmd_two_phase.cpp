@@ -27,7 +27,7 @@ void run_two_phase(const TwoPhaseOptions& o) {
   const Problem problem(cell);
   if (problem.n_robots() != 2)
     throw InputError(o.config + ": /robots: the two-phase method needs exactly two robots, got " +
-                         std::to_string(problem.n_robots()));
+                     std::to_string(problem.n_robots()));
   const two_phase::Result r = two_phase::solve(problem);
   io::ResultInfo info;
   info.search = {{"solver", "two-phase"},
@@ -43,8 +43,9 @@ void run_two_phase(const TwoPhaseOptions& o) {
 void register_two_phase(CLI::App& app, Outcome& outcome) {
   auto opts = std::make_shared<TwoPhaseOptions>();
   CLI::App* sub = app.add_subcommand(
-      "two-phase", "The two-phase baseline: Cartesian split and tours first (exact for N <= 12), "
-                   "then the best configurations for those tours; E evaluated with collisions");
+      "two-phase",
+      "The two-phase baseline: Cartesian split and tours first (exact for N <= 12), "
+      "then the best configurations for those tours; E evaluated with collisions");
   sub->add_option("CONFIG", opts->config, "Cell config (JSON)")->required();
   sub->add_option("--out", opts->out, "Write the result to this file instead of stdout");
   sub->callback([opts, &outcome] {

@@ -30,9 +30,9 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
 
   Outcome outcome = Outcome::done;
-  for (auto* register_command : {register_fk, register_ik, register_inspect, register_generate,
-                                 register_evaluate, register_solve, register_exact,
-                                 register_two_phase})
+  for (auto* register_command :
+       {register_fk, register_ik, register_inspect, register_generate, register_evaluate,
+        register_solve, register_exact, register_two_phase})
     register_command(app, outcome);
 
   try {

@@ -146,12 +146,13 @@ void ProgressLog::operator()(const ga::EpochReport& e) {
   const bool shown = e.generation == 0 || e.generation >= e.generations ||
                      e.elapsed_s - last_line_s_ >= kProgressInterval_s;
   if (shown) last_line_s_ = e.elapsed_s;
-  log_->log(shown ? spdlog::level::info : spdlog::level::debug,
-            "gen {:>6}/{}  best E {:.4f}  T {:.3f} s  collisions {}  {:.0f} eval/s (cache {:.0f} %)  "
-            "elapsed {}  remaining {}",
-            e.generation, e.generations, e.best->objective, e.best->cycle_time,
-            e.best->collisions, rate, cache_share(e.evaluations, e.cache_hits),
-            duration_text(e.elapsed_s), duration_text(remaining_s(e, time_limit_s_)));
+  log_->log(
+      shown ? spdlog::level::info : spdlog::level::debug,
+      "gen {:>6}/{}  best E {:.4f}  T {:.3f} s  collisions {}  {:.0f} eval/s (cache {:.0f} %)  "
+      "elapsed {}  remaining {}",
+      e.generation, e.generations, e.best->objective, e.best->cycle_time, e.best->collisions, rate,
+      cache_share(e.evaluations, e.cache_hits), duration_text(e.elapsed_s),
+      duration_text(remaining_s(e, time_limit_s_)));
 }
 
 void log_summary(spdlog::logger& log, const Problem& problem, const ga::SearchResult& r,

@@ -129,9 +129,8 @@ void Archipelago::Run::start() {
     islands.push_back(std::make_unique<Island>(
         evaluator_, options_.ga, Rng::stream(options_.seed, static_cast<std::uint64_t>(i)),
         island_preset(options_, i)));
-  arena_.execute([&] {
-    parallel_for_index(0, k, [&](int i) { islands[i]->initialise(seed_, parallel_); });
-  });
+  arena_.execute(
+      [&] { parallel_for_index(0, k, [&](int i) { islands[i]->initialise(seed_, parallel_); }); });
 }
 
 void Archipelago::Run::evolve_epoch() {

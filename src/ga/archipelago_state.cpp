@@ -13,9 +13,9 @@ state::Json history_row_state(const GenerationRecord& g) {
   state::Json island_best = state::Json::array(), island_mean = state::Json::array();
   for (double v : g.island_best) island_best.push_back(state::real(v));
   for (double v : g.island_mean) island_mean.push_back(state::real(v));
-  return {{"generation", g.generation},   {"evaluations", g.evaluations},
-          {"cache_hits", g.cache_hits},   {"best", state::real(g.best)},
-          {"mean", state::real(g.mean)},  {"island_best", std::move(island_best)},
+  return {{"generation", g.generation},           {"evaluations", g.evaluations},
+          {"cache_hits", g.cache_hits},           {"best", state::real(g.best)},
+          {"mean", state::real(g.mean)},          {"island_best", std::move(island_best)},
           {"island_mean", std::move(island_mean)}};
 }
 
@@ -42,12 +42,12 @@ GenerationRecord history_row(const state::Reader& r, int generation, int islands
 std::unique_ptr<Island> restore_island(const BatchEvaluator& evaluator,
                                        const SearchSettings& options, int i,
                                        const state::Reader& ri, int done, int epoch_end) {
-  auto island =
-      std::make_unique<Island>(evaluator, options.ga, Rng(0), island_preset(options, i));
+  auto island = std::make_unique<Island>(evaluator, options.ga, Rng(0), island_preset(options, i));
   island->restore_state(ri);
   if (island->generation() < done || island->generation() > epoch_end)
-    ri.at("generation").fail("expected a generation in [" + std::to_string(done) + ", " +
-                             std::to_string(epoch_end) + "] (the epoch)");
+    ri.at("generation")
+        .fail("expected a generation in [" + std::to_string(done) + ", " +
+              std::to_string(epoch_end) + "] (the epoch)");
   // Its log holds exactly the generations not yet merged into the history.
   const std::vector<IslandGeneration> pending = island->take_log(island->generation());
   if (static_cast<int>(pending.size()) != island->generation() - done)
@@ -55,8 +55,8 @@ std::unique_ptr<Island> restore_island(const BatchEvaluator& evaluator,
                       " generations after " + std::to_string(done));
   island->restore_state(ri);  // puts the log back
   if (island->oldest_improvement() > done)
-    ri.at("improvements").fail("expected the best as of generation " + std::to_string(done) +
-                               " first");
+    ri.at("improvements")
+        .fail("expected the best as of generation " + std::to_string(done) + " first");
   return island;
 }
 

@@ -316,8 +316,8 @@ void Island::restore_state(const state::Reader& r) {
   }
   const std::int64_t done = r.at("evaluations_done").integer(0, kMaxCount);
   const std::int64_t hits = r.at("cache_hits").integer(0, kMaxCount);
-  std::vector<Improvement> improvements = read_improvements(r.at("improvements"), generation,
-                                                            n_tasks_);
+  std::vector<Improvement> improvements =
+      read_improvements(r.at("improvements"), generation, n_tasks_);
   std::vector<IslandGeneration> log = read_log(r.at("log"), generation, done, hits);
   strategy_->restore_state(r.at("memetic"), generation);  // the last check: it commits
 

@@ -34,7 +34,8 @@ void hand_over_unreachable(const Problem& problem, Schedule& s) {
       const int task = from.unreachable_tasks[k];
       if (tb.reachable(task) && from.visits.size() + from.unreachable_tasks.size() > 1) {
         to.visits.push_back({task, 0, 0.0});
-        from.unreachable_tasks.erase(from.unreachable_tasks.begin() + static_cast<std::ptrdiff_t>(k));
+        from.unreachable_tasks.erase(from.unreachable_tasks.begin() +
+                                     static_cast<std::ptrdiff_t>(k));
       } else {
         ++k;
       }
@@ -193,8 +194,8 @@ void LocalSearch::screen_within(int b, const Times now) {
         for (int r = 0; r < (len > 1 ? 2 : 1); ++r) {
           with(or_opt_delta(tab, nodes, i, len, q, r != 0), t0, t1);
           offer(t0, t1,
-                {0, 0, MoveKind::or_opt, static_cast<std::uint8_t>(b), 0, 0, static_cast<std::uint8_t>(r), i,
-                 q, len},
+                {0, 0, MoveKind::or_opt, static_cast<std::uint8_t>(b), 0, 0,
+                 static_cast<std::uint8_t>(r), i, q, len},
                 now);
         }
 }
@@ -221,8 +222,8 @@ void LocalSearch::screen_relocations(const Schedule& s, int a, const Times now) 
         const double t0 = a == 0 ? now.robot[0] + da : now.robot[0] + db;
         const double t1 = a == 0 ? now.robot[1] + db : now.robot[1] + da;
         offer(t0, t1,
-              {0, 0, MoveKind::relocate, static_cast<std::uint8_t>(a), static_cast<std::uint8_t>(l), 0, 0,
-               i, j, 0},
+              {0, 0, MoveKind::relocate, static_cast<std::uint8_t>(a), static_cast<std::uint8_t>(l),
+               0, 0, i, j, 0},
               now);
       }
     }
@@ -254,19 +255,18 @@ void LocalSearch::screen_swaps(const Schedule& s, const Times now) {
       }
       const double dw = problem_.dwell(q) - problem_.dwell(p);
       offer(now.robot[0] + best0 + dw, now.robot[1] + best1 - dw,
-            {0, 0, MoveKind::swap, 0, static_cast<std::uint8_t>(l0), static_cast<std::uint8_t>(l1), 0, i, j,
-             0},
+            {0, 0, MoveKind::swap, 0, static_cast<std::uint8_t>(l0), static_cast<std::uint8_t>(l1),
+             0, i, j, 0},
             now);
     }
   }
 }
 
 void LocalSearch::sort_candidates() {
-  std::stable_sort(candidates_.begin(), candidates_.end(),
-                   [](const Candidate& x, const Candidate& y) {
-                     return x.max_time < y.max_time ||
-                            (x.max_time == y.max_time && x.sum_time < y.sum_time);
-                   });
+  std::stable_sort(
+      candidates_.begin(), candidates_.end(), [](const Candidate& x, const Candidate& y) {
+        return x.max_time < y.max_time || (x.max_time == y.max_time && x.sum_time < y.sum_time);
+      });
 }
 
 Schedule LocalSearch::apply(const Schedule& s, const Candidate& c) const {
@@ -309,11 +309,8 @@ Schedule LocalSearch::apply(const Schedule& s, const Candidate& c) const {
       if (c.reversed) std::reverse(v.begin() + 1, v.end());
       break;
     }
-    case MoveKind::reconfig:
-      out.tours[c.robot].visits[c.i].config = c.config_a;
-      break;
-    default:
-      break;
+    case MoveKind::reconfig: out.tours[c.robot].visits[c.i].config = c.config_a; break;
+    default: break;
   }
   compute_times(problem_, out);
   return out;
@@ -417,8 +414,8 @@ void LocalSearch::screen_repairs(const Evaluation& e) {
         t2[b] += replacement_delta(tab, nodes, i, node);
         ++screened_;
         candidates_.push_back({std::max(t2[0], t2[1]), t2[0] + t2[1], MoveKind::reconfig,
-                               static_cast<std::uint8_t>(b), static_cast<std::uint8_t>(l), 0, 0,
-                               i, 0, 0});
+                               static_cast<std::uint8_t>(b), static_cast<std::uint8_t>(l), 0, 0, i,
+                               0, 0});
       }
     }
   }

@@ -58,9 +58,8 @@ struct Pool {
 std::vector<int> distinct_best_first(const Island& island, const Pool& pool, std::size_t mu) {
   std::vector<int> order(pool.members.size());
   std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
-    return better(pool.evaluations[a], pool.evaluations[b]);
-  });
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int a, int b) { return better(pool.evaluations[a], pool.evaluations[b]); });
   std::vector<int> kept;
   std::unordered_set<std::string> keys;
   std::string key;
@@ -92,7 +91,11 @@ std::vector<double> distance_matrix(const Pool& pool, const std::vector<int>& ke
 class BiasedFitness {
  public:
   BiasedFitness(std::vector<double> dist, std::size_t n, const MemeticSettings& settings)
-      : dist_(std::move(dist)), n_(n), settings_(settings), alive_(n, 1), n_alive_(n),
+      : dist_(std::move(dist)),
+        n_(n),
+        settings_(settings),
+        alive_(n, 1),
+        n_alive_(n),
         contribution_(n) {}
 
   /// Removes members until `mu` are alive; returns which are.
@@ -115,8 +118,7 @@ class BiasedFitness {
         if (alive_[b] && b != a) near_.push_back(dist_[a * n_ + b]);
       const std::size_t c =
           std::min<std::size_t>(near_.size(), static_cast<std::size_t>(settings_.close));
-      std::partial_sort(near_.begin(), near_.begin() + static_cast<std::ptrdiff_t>(c),
-                        near_.end());
+      std::partial_sort(near_.begin(), near_.begin() + static_cast<std::ptrdiff_t>(c), near_.end());
       double sum = 0.0;
       for (std::size_t k = 0; k < c; ++k) sum += near_[k];
       contribution_[a] = c > 0 ? sum / static_cast<double>(c) : 0.0;
@@ -282,12 +284,10 @@ void Memetic::evolve(Island& island, bool parallel) {
 StrategyStats Memetic::stats() const noexcept { return {state_.local_search, state_.restarts}; }
 
 state::Json Memetic::save_state() const {
-  return {{"last_improvement", state_.last_improvement},
-          {"restarts", state_.restarts},
-          {"screened", state_.local_search.screened},
-          {"checked", state_.local_search.checked},
-          {"accepted", state_.local_search.accepted},
-          {"rejected", state_.local_search.rejected}};
+  return {
+      {"last_improvement", state_.last_improvement}, {"restarts", state_.restarts},
+      {"screened", state_.local_search.screened},    {"checked", state_.local_search.checked},
+      {"accepted", state_.local_search.accepted},    {"rejected", state_.local_search.rejected}};
 }
 
 void Memetic::restore_state(const state::Reader& r, int generation) {

@@ -43,7 +43,8 @@ constexpr Setting kTable[] = {
      "Probability that a selected pair is crossed",
      [](SearchSettings& s) { return field_ref(s.ga.crossover_rate); }},
     {"mutation_rate", "--mutation-rate", "mutation_rate", SettingType::number, 0, 1, true,
-     "Mutation probability per gene", [](SearchSettings& s) { return field_ref(s.ga.mutation_rate); }},
+     "Mutation probability per gene",
+     [](SearchSettings& s) { return field_ref(s.ga.mutation_rate); }},
     {"seeding_fraction", "--seeding-fraction", "seeding_fraction", SettingType::number, 0, 1, true,
      "Share of each initial population copied from --seed-from",
      [](SearchSettings& s) { return field_ref(s.ga.seeding_fraction); }},
@@ -79,9 +80,7 @@ std::string number_text(double x) {
   return std::string(buf.data(), r.ptr);
 }
 
-std::string integer_text(double x) {
-  return std::to_string(static_cast<long long>(x));
-}
+std::string integer_text(double x) { return std::to_string(static_cast<long long>(x)); }
 
 std::string list_text(const std::vector<Preset>& list, std::string_view sep) {
   std::string text;
@@ -99,8 +98,7 @@ std::optional<std::string> check_range(const Setting& row, const SearchSettings&
     return check_integer(row, *std::get<int*>(field));
   } else if (row.type == SettingType::number) {
     const double v = *std::get<double*>(field);
-    if (!(v >= row.min && v <= row.max))
-    {
+    if (!(v >= row.min && v <= row.max)) {
       std::string message = "expected a number ";
       if (!std::isinf(row.max)) message += "in ";
       message += setting_range_text(row);
@@ -162,9 +160,7 @@ std::optional<std::string> parse_list_text(std::string_view text, std::vector<Pr
 
 }  // namespace
 
-std::string_view to_string(Preset p) noexcept {
-  return p == Preset::memetic ? "memetic" : "paper";
-}
+std::string_view to_string(Preset p) noexcept { return p == Preset::memetic ? "memetic" : "paper"; }
 
 std::optional<Preset> parse_preset(std::string_view name) noexcept {
   if (name == "paper") return Preset::paper;
@@ -313,7 +309,8 @@ state::Json setting_json(const Setting& row, const SearchSettings& s) {
     case SettingType::preset: return std::string(to_string(*std::get<Preset*>(field)));
     case SettingType::preset_list: {
       state::Json list = state::Json::array();
-      for (Preset p : *std::get<std::vector<Preset>*>(field)) list.push_back(std::string(to_string(p)));
+      for (Preset p : *std::get<std::vector<Preset>*>(field))
+        list.push_back(std::string(to_string(p)));
       return list;
     }
     case SettingType::topology: return std::string(to_string(*std::get<Topology*>(field)));
@@ -347,7 +344,8 @@ state::Json settings_state(const SearchSettings& s) {
       j[std::string(row.key)] = setting_json(row, s);
   }
   state::Json presets = state::Json::array();
-  for (int i = 0; i < s.islands; ++i) presets.push_back(std::string(to_string(island_preset(s, i))));
+  for (int i = 0; i < s.islands; ++i)
+    presets.push_back(std::string(to_string(island_preset(s, i))));
   j["island_presets"] = std::move(presets);
   return j;
 }

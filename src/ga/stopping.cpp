@@ -6,16 +6,11 @@ namespace cellsched::ga {
 
 std::string_view to_string(Status s) noexcept {
   switch (s) {
-    case Status::completed:
-      return "completed";
-    case Status::time_limit:
-      return "time_limit";
-    case Status::target_reached:
-      return "target_reached";
-    case Status::stalled:
-      return "stalled";
-    case Status::interrupted:
-      return "interrupted";
+    case Status::completed: return "completed";
+    case Status::time_limit: return "time_limit";
+    case Status::target_reached: return "target_reached";
+    case Status::stalled: return "stalled";
+    case Status::interrupted: return "interrupted";
   }
   return "completed";
 }
@@ -34,9 +29,8 @@ std::optional<Status> GenerationStop::after_generation(int g, double best) noexc
 }
 
 state::Json GenerationStop::save_state() const {
-  return {{"best", state::real(best_)},
-          {"last_improvement", last_improvement_},
-          {"started", started_}};
+  return {
+      {"best", state::real(best_)}, {"last_improvement", last_improvement_}, {"started", started_}};
 }
 
 void GenerationStop::restore_state(const state::Reader& r) {

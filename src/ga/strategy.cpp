@@ -5,15 +5,12 @@
 
 namespace cellsched::ga {
 
-std::unique_ptr<BreedingStrategy> make_strategy(Preset preset,
-                                                const BatchEvaluator& evaluator,
+std::unique_ptr<BreedingStrategy> make_strategy(Preset preset, const BatchEvaluator& evaluator,
                                                 const GaParameters& parameters) {
   const int n_tasks = evaluator.problem().n_tasks();
   switch (preset) {
-    case Preset::memetic:
-      return std::make_unique<Memetic>(parameters, n_tasks);
-    case Preset::paper:
-      break;
+    case Preset::memetic: return std::make_unique<Memetic>(parameters, n_tasks);
+    case Preset::paper: break;
   }
   return std::make_unique<PaperGa>(parameters, n_tasks);
 }

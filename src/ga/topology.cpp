@@ -13,12 +13,9 @@ std::optional<Topology> parse_topology(std::string_view name) noexcept {
 
 std::string_view to_string(Topology t) noexcept {
   switch (t) {
-    case Topology::ring:
-      return "ring";
-    case Topology::fully_connected:
-      return "fully_connected";
-    case Topology::none:
-      return "none";
+    case Topology::ring: return "ring";
+    case Topology::fully_connected: return "fully_connected";
+    case Topology::none: return "none";
   }
   return "none";
 }
@@ -30,15 +27,12 @@ std::vector<std::vector<int>> migration_sources(Topology t, int islands) {
   if (islands < 2) return sources;
   for (int i = 0; i < islands; ++i) {
     switch (t) {
-      case Topology::ring:
-        sources[i].push_back((i + islands - 1) % islands);
-        break;
+      case Topology::ring: sources[i].push_back((i + islands - 1) % islands); break;
       case Topology::fully_connected:
         for (int j = 0; j < islands; ++j)
           if (j != i) sources[i].push_back(j);
         break;
-      case Topology::none:
-        break;
+      case Topology::none: break;
     }
   }
   return sources;

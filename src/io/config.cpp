@@ -58,7 +58,8 @@ std::size_t utf8_sequence_length(std::string_view s, std::size_t i) {
   if (c < 0x80) return 1;
   std::size_t n;
   unsigned char lo = 0x80, hi = 0xBF;  // range of the second byte (RFC 3629 table)
-  if (c >= 0xC2 && c <= 0xDF) n = 2;
+  if (c >= 0xC2 && c <= 0xDF)
+    n = 2;
   else if (c >= 0xE0 && c <= 0xEF) {
     n = 3;
     if (c == 0xE0) lo = 0xA0;
@@ -120,7 +121,8 @@ OpwParameters read_opw(const Node& n) {
   p.c2 = required("c2");
   p.c3 = required("c3");
   p.c4 = required("c4");
-  if (!(p.c2 > 0)) n["c2"].fail("the upper arm length c2 must be positive, got " + number_text(p.c2));
+  if (!(p.c2 > 0))
+    n["c2"].fail("the upper arm length c2 must be positive, got " + number_text(p.c2));
   if (!(p.c3 > 0)) n["c3"].fail("the forearm length c3 must be positive, got " + number_text(p.c3));
   if (n.has("offsets_deg")) {
     const auto off = n["offsets_deg"].numbers<kJoints>();
@@ -150,8 +152,7 @@ RobotModel read_model(const Node& n) {
   }
   if (!n.has("opw")) n.fail("missing \"model\" (one of " + known_models() + ") or \"opw\"");
   if (!n.has("joint_limits_deg")) n.fail("a robot given by \"opw\" needs \"joint_limits_deg\"");
-  if (!n.has("joint_speed_deg_s"))
-    n.fail("a robot given by \"opw\" needs \"joint_speed_deg_s\"");
+  if (!n.has("joint_speed_deg_s")) n.fail("a robot given by \"opw\" needs \"joint_speed_deg_s\"");
   RobotModel model;
   model.name = "opw";
   model.opw = read_opw(n["opw"]);
@@ -246,8 +247,8 @@ Task read_task(const Node& raw, int index) {
     t.dwell = d.number();
     if (t.dwell < 0) d.fail("dwell time must be ≥ 0, got " + number_text(t.dwell));
     if (t.dwell > kMaxDwellS)
-      d.fail("dwell time " + number_text(t.dwell) + " s is too long (at most " + number_text(kMaxDwellS) +
-             " s, so that cycle times stay finite)");
+      d.fail("dwell time " + number_text(t.dwell) + " s is too long (at most " +
+             number_text(kMaxDwellS) + " s, so that cycle times stay finite)");
   }
   return t;
 }
@@ -300,9 +301,9 @@ void check_task_clear_of_columns(const Node& task_node, const Cell& cell, std::s
     const Capsule column = base_column(r);
     const double d = segment_distance(t.xyz, t.xyz, column.a, column.b);
     if (d >= column.radius) continue;
-    task_node.about_task(t.id)
-        .fail("the task point lies inside the base column of robot " + r.name + " (" + number_text(d) +
-              " m from its axis, column radius " + number_text(column.radius) + " m)");
+    task_node.about_task(t.id).fail(
+        "the task point lies inside the base column of robot " + r.name + " (" + number_text(d) +
+        " m from its axis, column radius " + number_text(column.radius) + " m)");
   }
 }
 
@@ -329,8 +330,8 @@ Config parse_config(const nlohmann::json& j, const std::string& source) {
     Robot r = read_robot(robots[i], static_cast<int>(i));
     if (auto [it, fresh] = robot_names.emplace(r.name, i); !fresh) {
       const Node at = robots[i].has("name") ? robots[i]["name"] : robots[i];
-      at.fail("duplicate robot name \"" + r.name + "\" (also /robots/" + std::to_string(it->second) +
-              ")");
+      at.fail("duplicate robot name \"" + r.name + "\" (also /robots/" +
+              std::to_string(it->second) + ")");
     }
     cell.robots.push_back(std::move(r));
   }
@@ -351,8 +352,8 @@ Config parse_config(const nlohmann::json& j, const std::string& source) {
     Task t = read_task(tasks[i], static_cast<int>(i));
     if (auto [it, fresh] = task_ids.emplace(t.id, i); !fresh) {
       const Node at = tasks[i].has("id") ? tasks[i]["id"] : tasks[i];
-      at.about_task(t.id)
-          .fail("duplicate task id (also /tasks/" + std::to_string(it->second) + ")");
+      at.about_task(t.id).fail("duplicate task id (also /tasks/" + std::to_string(it->second) +
+                               ")");
     }
     cell.tasks.push_back(t);
   }
@@ -361,7 +362,8 @@ Config parse_config(const nlohmann::json& j, const std::string& source) {
   if (root.has("search"))
     config.search = read_search(root["search"], static_cast<int>(cell.tasks.size()));
   check_base_columns(robots, cell);
-  for (std::size_t i = 0; i < cell.tasks.size(); ++i) check_task_clear_of_columns(tasks[i], cell, i);
+  for (std::size_t i = 0; i < cell.tasks.size(); ++i)
+    check_task_clear_of_columns(tasks[i], cell, i);
 
   // MODEL.md §4: a task no robot can reach in any configuration is rejected on load.
   for (std::size_t i = 0; i < cell.tasks.size(); ++i) {
@@ -375,8 +377,8 @@ Config parse_config(const nlohmann::json& j, const std::string& source) {
     if (!reachable) {
       std::vector<std::string> reasons;
       for (const Robot& r : cell.robots) reasons.push_back(unreachable_reason(r, t));
-      tasks[i].about_task(t.id)
-          .fail("no robot can reach this task in any configuration (" + join(reasons, "; ") + ")");
+      tasks[i].about_task(t.id).fail("no robot can reach this task in any configuration (" +
+                                     join(reasons, "; ") + ")");
     }
   }
   return config;

@@ -20,7 +20,6 @@
 #include <system_error>
 #include <vector>
 
-
 namespace cellsched::io {
 
 namespace {
@@ -30,7 +29,6 @@ namespace fs = std::filesystem;
 
 /// Tries at finding an unused temporary name before giving up.
 constexpr int kMaxTempNameTries = 100;
-
 
 /// Builds the document from nlohmann's SAX events, checking as it goes: a key given twice in one
 /// object (nlohmann would keep the last one silently), nesting deeper than kMaxJsonDepth, and the
@@ -65,16 +63,17 @@ class CheckedDomBuilder {
 
   /// Rethrows nlohmann's own exception (parse_error with its byte offset, or out_of_range).
   template <typename Exception>
-  bool parse_error(std::size_t /*position*/, const std::string& /*last_token*/, const Exception& e) {
+  bool parse_error(std::size_t /*position*/, const std::string& /*last_token*/,
+                   const Exception& e) {
     throw e;
   }
 
  private:
   struct Frame {
-    json* value = nullptr;     ///< the open object or array
+    json* value = nullptr;  ///< the open object or array
     std::set<std::string> keys{};
-    std::string key{};         ///< current key of an object
-    json* slot = nullptr;      ///< where the current key's value goes
+    std::string key{};     ///< current key of an object
+    json* slot = nullptr;  ///< where the current key's value goes
   };
 
   /// Stores a value where the document is at; returns where it went. Pointers into an open
@@ -321,7 +320,8 @@ void remove_stale_temps(const std::string& path, const fs::path& dir) noexcept t
     if (!digits) continue;
     pid = std::stol(rest.substr(0, dot));
     if (pid <= 0 || pid == ::getpid()) continue;
-    if (::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;  // alive, or not ours to ask
+    if (::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH)
+      continue;  // alive, or not ours to ask
     std::error_code stat_ec;
     if (!it->is_regular_file(stat_ec) || stat_ec) continue;
     const auto modified = it->last_write_time(stat_ec);

@@ -33,8 +33,8 @@ class Node {
   const std::string& pointer() const noexcept { return pointer_; }
 
   [[noreturn]] void fail(const std::string& what) const {
-    throw InputError(InputLocation{source_, pointer_.empty() ? std::string("/") : pointer_, task_id_},
-                     what);
+    throw InputError(
+        InputLocation{source_, pointer_.empty() ? std::string("/") : pointer_, task_id_}, what);
   }
 
   /// Same node, with the task it belongs to named in every message below it.

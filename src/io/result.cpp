@@ -19,8 +19,8 @@ namespace {
 
 using nlohmann::json;
 
-constexpr std::array<std::string_view, 6> kStatuses = {
-    "completed", "time_limit", "target_reached", "stalled", "interrupted", "running"};
+constexpr std::array<std::string_view, 6> kStatuses = {"completed", "time_limit",  "target_reached",
+                                                       "stalled",   "interrupted", "running"};
 /// Missing tasks named in one message before "…".
 constexpr std::size_t kMaxMissingListed = 10;
 
@@ -181,9 +181,9 @@ Visit read_visit(const Problem& problem, int robot, const json& v, const Where& 
       const double given = number(q[j], wq.at(j));
       const double want = expected[j] * kRadToDeg;
       if (!(std::abs(given - want) <= kJointsMatchToleranceDeg))
-        wq.at(j).fail("joint " + std::to_string(j + 1) + " is " + number_text(given) + " deg but config " +
-                      std::to_string(k) + " of robot " + quoted(r.name) + " at task " +
-                      std::to_string(id) + " has " + number_text(want) + " deg");
+        wq.at(j).fail("joint " + std::to_string(j + 1) + " is " + number_text(given) +
+                      " deg but config " + std::to_string(k) + " of robot " + quoted(r.name) +
+                      " at task " + std::to_string(id) + " has " + number_text(want) + " deg");
     }
   }
   if (v.contains("arrive_s")) number(v["arrive_s"], w.at("arrive_s"));

@@ -46,12 +46,13 @@ std::size_t robot_bytes(const std::vector<int>& nv) noexcept {
   const double sets = std::ldexp(1.0, n);
   int nodes = 0;
   for (int k : nv) nodes += k;
-  const double bytes = values * sizeof(float)                       // D
-                       + sets * (sizeof(std::uint64_t)              // offsets
-                                 + sizeof(double)                   // f(S)
-                                 + sizeof(std::uint32_t))           // sets ordered by size
-                       + double(nodes) * nodes * sizeof(float);     // τ
-  return bytes >= 0x1p62 ? std::numeric_limits<std::size_t>::max() : static_cast<std::size_t>(bytes);
+  const double bytes = values * sizeof(float)                    // D
+                       + sets * (sizeof(std::uint64_t)           // offsets
+                                 + sizeof(double)                // f(S)
+                                 + sizeof(std::uint32_t))        // sets ordered by size
+                       + double(nodes) * nodes * sizeof(float);  // τ
+  return bytes >= 0x1p62 ? std::numeric_limits<std::size_t>::max()
+                         : static_cast<std::size_t>(bytes);
 }
 
 /// "1.50 GiB", "24.0 MiB" or "512 bytes".
@@ -86,7 +87,8 @@ std::size_t dp_memory_bytes(const Problem& problem) noexcept {
     const std::vector<int> nv = config_counts(problem, b);
     if (static_cast<int>(nv.size()) > kMaxTasks) return std::numeric_limits<std::size_t>::max();
     const std::size_t bytes = robot_bytes(nv);
-    if (bytes > std::numeric_limits<std::size_t>::max() - total) return std::numeric_limits<std::size_t>::max();
+    if (bytes > std::numeric_limits<std::size_t>::max() - total)
+      return std::numeric_limits<std::size_t>::max();
     total += bytes;
   }
   return total;
@@ -97,23 +99,23 @@ void check_solvable(const Problem& problem, std::size_t max_memory) {
   const std::string where = "exact" + (name.empty() ? std::string() : " (cell \"" + name + "\")");
   if (problem.n_robots() != 2)
     throw InputError(where + ": the solver splits tasks between exactly two robots, the cell has " +
-                         std::to_string(problem.n_robots()));
+                     std::to_string(problem.n_robots()));
   if (problem.n_tasks() > kMaxTasks)
     throw InputError(where + ": " + std::to_string(problem.n_tasks()) +
-                         " tasks is more than the exact solver handles (at most " +
-                         std::to_string(kMaxTasks) + ")");
+                     " tasks is more than the exact solver handles (at most " +
+                     std::to_string(kMaxTasks) + ")");
   for (int b = 0; b < 2; ++b) {
     bool any = false;
     for (int p = 0; p < problem.n_tasks(); ++p) any = any || problem.robot(b).reachable(p);
     if (!any)
       throw InputError(where + ": robot \"" + problem.cell().robots[b].name +
-                           "\" reaches no task, so every schedule assigns it an unreachable one");
+                       "\" reaches no task, so every schedule assigns it an unreachable one");
   }
   const std::size_t need = dp_memory_bytes(problem);
   if (need > max_memory)
     throw InputError(where + ": the Held-Karp tables for " + std::to_string(problem.n_tasks()) +
-                         " tasks need " + gib(need) + ", more than --max-memory " + gib(max_memory) +
-                         " (raise --max-memory or use fewer tasks)");
+                     " tasks need " + gib(need) + ", more than --max-memory " + gib(max_memory) +
+                     " (raise --max-memory or use fewer tasks)");
 }
 
 namespace {
@@ -136,7 +138,9 @@ class Collisions {
 /// The problem checked and both robots' tables built, with their cost in the result.
 struct Tables {
   Tables(const Problem& problem, const Options& options, Result& result)
-      : t0(Clock::now()), threads(checked_threads(problem, options)), hk0(problem, 0, threads),
+      : t0(Clock::now()),
+        threads(checked_threads(problem, options)),
+        hk0(problem, 0, threads),
         hk1(problem, 1, threads) {
     result.threads = threads;
     result.dp_memory_bytes = hk0.memory_bytes() + hk1.memory_bytes();
@@ -173,7 +177,8 @@ bool is_complete_schedule(const Problem& problem, const Schedule& s) {
   for (int b = 0; b < 2; ++b) {
     const RobotTables& t = problem.robot(b);
     for (const Visit& v : s.tours[b].visits) {
-      if (v.task < 0 || v.task >= problem.n_tasks() || v.config < 0 || v.config >= kConfigs) return false;
+      if (v.task < 0 || v.task >= problem.n_tasks() || v.config < 0 || v.config >= kConfigs)
+        return false;
       if (!t.valid[t.node(v.task, v.config)]) return false;
       ++seen[v.task];
     }
@@ -216,8 +221,9 @@ void assemble(const Problem& problem, const SearchEnd& end, const CollisionCount
   result.schedule = none ? result.relaxed_schedule : end.best.schedule;
   result.evaluation = BatchEvaluator(problem, false).evaluate(result.schedule);
   result.evaluation.collisions = none ? collisions(result.schedule) : end.best.collisions;
-  result.evaluation.objective = penalised_objective(
-      ct, result.evaluation.collisions + result.evaluation.unreachable, result.evaluation.cycle_time);
+  result.evaluation.objective =
+      penalised_objective(ct, result.evaluation.collisions + result.evaluation.unreachable,
+                          result.evaluation.cycle_time);
   result.lower_bound = end.lower_bound;
   // Unchecked schedules have T ≥ lower_bound (so E ≥ lower_bound) or assign an unreachable task
   // (E ≥ e^ct·T_drop); checked ones have E ≥ the written one's.
@@ -225,8 +231,8 @@ void assemble(const Problem& problem, const SearchEnd& end, const CollisionCount
       std::min({end.lower_bound, result.evaluation.objective, end.penalised_bound});
   const bool search_complete =
       result.stop == StopReason::optimal || result.stop == StopReason::exhausted;
-  result.certified = search_complete && result.evaluation.objective <=
-                                            end.penalised_bound * (1 + kObjectiveTolerance);
+  result.certified = search_complete &&
+                     result.evaluation.objective <= end.penalised_bound * (1 + kObjectiveTolerance);
   result.search_time_s = seconds_since(t_search);
 }
 
@@ -236,15 +242,16 @@ Result relaxed_optimum(const Problem& problem, const Options& options) {
   Result r;
   const Tables tables(problem, options, r);
   const SearchEnd end = detail::search_relaxed(tables.input(problem, options, r), r);
-  assemble(problem, end, [](const Schedule&) { return 0; }, tables.t_search, r);
+  assemble(
+      problem, end, [](const Schedule&) { return 0; }, tables.t_search, r);
   // The relaxed schedule with its real collision count: when it has none it is the exact optimum.
   const Collisions collisions(problem, options.collisions);
   r.schedule = r.relaxed_schedule;
   r.evaluation = BatchEvaluator(problem, false).evaluate(r.schedule);
   r.evaluation.collisions = collisions.count()(r.schedule);
-  r.evaluation.objective =
-      penalised_objective(problem.cell().collision.penalty,
-                          r.evaluation.collisions + r.evaluation.unreachable, r.evaluation.cycle_time);
+  r.evaluation.objective = penalised_objective(problem.cell().collision.penalty,
+                                               r.evaluation.collisions + r.evaluation.unreachable,
+                                               r.evaluation.cycle_time);
   r.lower_bound = r.relaxed_optimum;
   r.certified = r.evaluation.collisions == 0 && r.stop == StopReason::optimal &&
                 r.evaluation.objective <= r.objective_lower_bound * (1 + kObjectiveTolerance);

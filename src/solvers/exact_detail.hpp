@@ -45,8 +45,8 @@ struct Incumbent {
 /// How a search ended, besides the counters it wrote into the Result.
 struct SearchEnd {
   Incumbent best;
-  double lower_bound = 0.0;      ///< every unchecked reachable schedule has T at least this (s)
-  double penalised_bound = kInf; ///< e^ct·T_drop: E of every schedule with an unreachable task
+  double lower_bound = 0.0;       ///< every unchecked reachable schedule has T at least this (s)
+  double penalised_bound = kInf;  ///< e^ct·T_drop: E of every schedule with an unreachable task
 };
 
 /// What a search works with: the problem, both robots' tables, the run's clock and limits.
@@ -54,9 +54,9 @@ struct SearchInput {
   const Problem& problem;
   const HeldKarp& hk0;
   const HeldKarp& hk1;
-  Clock::time_point t0;          ///< start of the run (the budget counts from here)
-  double budget_s;               ///< 0 = none
-  std::size_t memory_limit;      ///< bytes of search state allowed besides the tables
+  Clock::time_point t0;      ///< start of the run (the budget counts from here)
+  double budget_s;           ///< 0 = none
+  std::size_t memory_limit;  ///< bytes of search state allowed besides the tables
   int threads;
 };
 

@@ -26,8 +26,10 @@ Schedule make_schedule(const Problem& problem, const std::uint8_t* tour0, int m0
                        const std::uint8_t* tour1, int m1) {
   Schedule s;
   s.tours.resize(2);
-  for (int i = 0; i < m0; ++i) s.tours[0].visits.push_back({tour0[i] / kConfigs, tour0[i] % kConfigs, 0.0});
-  for (int i = 0; i < m1; ++i) s.tours[1].visits.push_back({tour1[i] / kConfigs, tour1[i] % kConfigs, 0.0});
+  for (int i = 0; i < m0; ++i)
+    s.tours[0].visits.push_back({tour0[i] / kConfigs, tour0[i] % kConfigs, 0.0});
+  for (int i = 0; i < m1; ++i)
+    s.tours[1].visits.push_back({tour1[i] / kConfigs, tour1[i] % kConfigs, 0.0});
   compute_times(problem, s);
   return s;
 }
@@ -94,10 +96,10 @@ struct Step {
   std::size_t bytes_before = 0;  ///< its memory before the step
   double t = 0.0;
   int b = 0;
-  int m_new = 0, m_old = 0;      ///< tour sizes of robot b and of the other
+  int m_new = 0, m_old = 0;  ///< tour sizes of robot b and of the other
   const std::vector<std::uint8_t>* others = nullptr;
   std::size_t n_old = 0, n_pairs = 0;
-  double key = kInf;             ///< the split's key after the step
+  double key = kInf;  ///< the split's key after the step
 };
 
 /// Best-first merge of the splits' pair streams; a split opens when the least key reaches it.
@@ -105,7 +107,10 @@ class PairSearch {
  public:
   PairSearch(const Problem& problem, const HeldKarp& hk0, const HeldKarp& hk1,
              std::vector<Split> splits)
-      : problem_(problem), hk0_(hk0), hk1_(hk1), full_(bit(problem.n_tasks()) - 1),
+      : problem_(problem),
+        hk0_(hk0),
+        hk1_(hk1),
+        full_(bit(problem.n_tasks()) - 1),
         splits_(std::move(splits)) {}
 
   /// Opens the splits due; returns the least T of any pair not yet given (+inf: none left).
@@ -219,9 +224,13 @@ class ExactSearch {
  public:
   ExactSearch(const SearchInput& in, const CollisionCount& collisions, SearchEnd start,
               std::vector<Split> splits, Result& result)
-      : in_(in), collisions_(collisions), penalty_(in.problem.cell().collision.penalty),
-        result_(result), end_(std::move(start)),
-        search_(in.problem, in.hk0, in.hk1, std::move(splits)), arena_(in.threads) {}
+      : in_(in),
+        collisions_(collisions),
+        penalty_(in.problem.cell().collision.penalty),
+        result_(result),
+        end_(std::move(start)),
+        search_(in.problem, in.hk0, in.hk1, std::move(splits)),
+        arena_(in.threads) {}
 
   SearchEnd run();
 
@@ -231,9 +240,7 @@ class ExactSearch {
     bool out_of_time = false;  ///< the budget ran out between batches
   };
 
-  bool over_budget() const {
-    return in_.budget_s > 0 && seconds_since(in_.t0) > in_.budget_s;
-  }
+  bool over_budget() const { return in_.budget_s > 0 && seconds_since(in_.t0) > in_.budget_s; }
   std::optional<StopReason> stop_before_step(double lower_bound) const;
   StepEnd check_pairs(const Step& step);
   /// Builds the schedules of pairs [first, first + count) and counts their collisions, in parallel.

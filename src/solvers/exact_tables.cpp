@@ -140,7 +140,8 @@ void HeldKarp::index_tasks(const Problem& problem) {
     first_node_.push_back(static_cast<int>(config_of_.size()));
     for (int k = 0; k < kConfigs; ++k) {
       if (!t.valid[t.node(global_of_[p], k)]) continue;
-      lane_of_[p * kConfigs + k] = static_cast<std::int16_t>(config_of_.size() - first_node_.back());
+      lane_of_[p * kConfigs + k] =
+          static_cast<std::int16_t>(config_of_.size() - first_node_.back());
       config_of_.push_back(static_cast<std::uint8_t>(k));
     }
     dwell_.push_back(problem.dwell(global_of_[p]));
@@ -152,13 +153,15 @@ void HeldKarp::fill_move_times(const RobotTables& t) {
   const int nodes = first_node_.back();
   auto global_node = [&](int v) {
     const int p = static_cast<int>(std::upper_bound(first_node_.begin(), first_node_.end(), v) -
-                                   first_node_.begin()) - 1;
+                                   first_node_.begin()) -
+                  1;
     return t.node(global_of_[p], config_of_[v]);
   };
   tau_.assign(static_cast<std::size_t>(nodes) * nodes, kInfF);
   for (int a = 0; a < nodes; ++a)
     for (int b = 0; b < nodes; ++b)
-      tau_[static_cast<std::size_t>(a) * nodes + b] = static_cast<float>(t.tau(global_node(a), global_node(b)));
+      tau_[static_cast<std::size_t>(a) * nodes + b] =
+          static_cast<float>(t.tau(global_node(a), global_node(b)));
 }
 
 void HeldKarp::allocate_tables() {
@@ -169,7 +172,8 @@ void HeldKarp::allocate_tables() {
     offset_[set] = next;
     const int s = std::countr_zero(set);
     std::uint64_t rows = 0;
-    for (std::uint32_t js = set & ~bit(s); js; js &= js - 1) rows += n_configs(std::countr_zero(js));
+    for (std::uint32_t js = set & ~bit(s); js; js &= js - 1)
+      rows += n_configs(std::countr_zero(js));
     next += rows * n_configs(s);
   }
   path_.assign(next, kInfF);
@@ -183,22 +187,23 @@ void HeldKarp::run_recurrence() {
   const Recurrence recurrence{first_node_.data(), tau_.data(), first_node_.back(), offset_.data(),
                               path_.data()};
   for (int k = 2; k <= n; ++k) {
-    parallel_for_range(tbb::blocked_range<std::size_t>(order.layer_start[k], order.layer_start[k + 1], 64),
-                      [&](const tbb::blocked_range<std::size_t>& r) {
-                        for (std::size_t i = r.begin(); i != r.end(); ++i) {
-                          const std::uint32_t set = by_size[i];
-                          recurrence(set, n_configs(std::countr_zero(set)));
-                        }
-                      });
+    parallel_for_range(
+        tbb::blocked_range<std::size_t>(order.layer_start[k], order.layer_start[k + 1], 64),
+        [&](const tbb::blocked_range<std::size_t>& r) {
+          for (std::size_t i = r.begin(); i != r.end(); ++i) {
+            const std::uint32_t set = by_size[i];
+            recurrence(set, n_configs(std::countr_zero(set)));
+          }
+        });
   }
 }
 
 void HeldKarp::fill_tour_times() {
   parallel_for_range(tbb::blocked_range<std::uint32_t>(0, bit(n_local_), 256),
-                    [&](const tbb::blocked_range<std::uint32_t>& r) {
-                      for (std::uint32_t set = r.begin(); set != r.end(); ++set)
-                        tour_[set] = tour_local(set);
-                    });
+                     [&](const tbb::blocked_range<std::uint32_t>& r) {
+                       for (std::uint32_t set = r.begin(); set != r.end(); ++set)
+                         tour_[set] = tour_local(set);
+                     });
 }
 
 double HeldKarp::tour_local(std::uint32_t set) const noexcept {

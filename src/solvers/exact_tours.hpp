@@ -18,13 +18,17 @@ namespace cellsched::exact::detail {
 class TourStream {
  public:
   TourStream(const Problem& problem, const HeldKarp& hk, int robot, std::uint32_t set)
-      : hk_(hk), tables_(problem.robot(robot)), set_(set), start_(std::countr_zero(set)),
+      : hk_(hk),
+        tables_(problem.robot(robot)),
+        set_(set),
+        start_(std::countr_zero(set)),
         size_(std::popcount(set)) {
     for (std::uint32_t b = set; b; b &= b - 1) dwell_ += problem.dwell(std::countr_zero(b));
     for (int c = 0; c < kConfigs; ++c) {
       if (!tables_.valid[tables_.node(start_, c)]) continue;
       if (size_ == 1) {
-        push({dwell_, bit(start_), kNoParent, node(start_, c), static_cast<std::uint8_t>(c), 1}, dwell_);
+        push({dwell_, bit(start_), kNoParent, node(start_, c), static_cast<std::uint8_t>(c), 1},
+             dwell_);
         continue;
       }
       const double h = hk_.closed_time(set_, c);
@@ -52,7 +56,8 @@ class TourStream {
     heap_.pop_back();
     visits.resize(size_);
     int pos = size_;
-    for (std::uint32_t i = index; i != kNoParent; i = nodes_[i].parent) visits[--pos] = nodes_[i].node;
+    for (std::uint32_t i = index; i != kNoParent; i = nodes_[i].parent)
+      visits[--pos] = nodes_[i].node;
   }
 
   int size() const noexcept { return size_; }
@@ -64,10 +69,10 @@ class TourStream {
   static constexpr std::uint32_t kNoParent = 0xFFFFFFFFu;
 
   struct SearchNode {
-    double g;                  ///< move time so far (complete: cycle time, dwell included)
-    std::uint32_t visited;     ///< tasks visited, start included
+    double g;               ///< move time so far (complete: cycle time, dwell included)
+    std::uint32_t visited;  ///< tasks visited, start included
     std::uint32_t parent;
-    std::uint8_t node;         ///< current task node p·8 + k
+    std::uint8_t node;  ///< current task node p·8 + k
     std::uint8_t start_config;
     std::uint8_t complete;
   };
@@ -128,7 +133,8 @@ class SplitStream {
  public:
   SplitStream(const Problem& problem, const HeldKarp& hk0, const HeldKarp& hk1, std::uint32_t set0,
               std::uint32_t set1)
-      : set0_(set0), streams_{TourStream(problem, hk0, 0, set0), TourStream(problem, hk1, 1, set1)} {}
+      : set0_(set0),
+        streams_{TourStream(problem, hk0, 0, set0), TourStream(problem, hk1, 1, set1)} {}
 
   /// Lower bound on T of every pair not yet yielded; +inf when none is left.
   double key() {

@@ -56,8 +56,9 @@ int count_unreachable(const Problem& problem, int b, std::span<const int> order)
 using SplitKey = std::tuple<int, double, double>;
 
 SplitKey split_key(const Problem& problem, const CartesianPlan& plan) {
-  return {count_unreachable(problem, 0, plan.tours[0]) + count_unreachable(problem, 1, plan.tours[1]),
-          plan.longest(), plan.length[0] + plan.length[1]};
+  return {
+      count_unreachable(problem, 0, plan.tours[0]) + count_unreachable(problem, 1, plan.tours[1]),
+      plan.longest(), plan.length[0] + plan.length[1]};
 }
 
 bool better(const SplitKey& a, const SplitKey& b) {
@@ -113,8 +114,8 @@ void improve(const std::vector<double>& d, int n, std::vector<int>& t) {
       for (int i = 0; i + len <= m; ++i) {
         const int prev = (i - 1 + m) % m, next = (i + len) % m;
         const int first = t[i], last = t[i + len - 1];
-        const double removed = d[t[prev] * n + first] + d[last * n + t[next]] -
-                               d[t[prev] * n + t[next]];
+        const double removed =
+            d[t[prev] * n + first] + d[last * n + t[next]] - d[t[prev] * n + t[next]];
         std::vector<int> rest;
         rest.reserve(m - len);
         for (int k = 0; k < m; ++k)
@@ -129,8 +130,16 @@ void improve(const std::vector<double>& d, int n, std::vector<int>& t) {
           const double base = d[a * n + b];
           const double fwd = d[a * n + first] + d[last * n + b] - base - removed;
           const double rev = d[a * n + last] + d[first * n + b] - base - removed;
-          if (fwd < best) { best = fwd; at = k; reversed = false; }
-          if (rev < best) { best = rev; at = k; reversed = true; }
+          if (fwd < best) {
+            best = fwd;
+            at = k;
+            reversed = false;
+          }
+          if (rev < best) {
+            best = rev;
+            at = k;
+            reversed = true;
+          }
         }
         if (at >= 0) {
           std::vector<int> seg(t.begin() + i, t.begin() + i + len);
@@ -256,7 +265,8 @@ std::vector<int> tasks_along_bases(const Problem& problem) {
   std::vector<int> along(problem.n_tasks());
   std::iota(along.begin(), along.end(), 0);
   std::stable_sort(along.begin(), along.end(), [&](int p, int q) {
-    return (problem.cell().tasks[p].xyz - b0).dot(axis) < (problem.cell().tasks[q].xyz - b0).dot(axis);
+    return (problem.cell().tasks[p].xyz - b0).dot(axis) <
+           (problem.cell().tasks[q].xyz - b0).dot(axis);
   });
   return along;
 }
@@ -270,7 +280,8 @@ std::array<std::vector<int>, 2> split_at(const Problem& problem, const std::vect
   for (int b = 0; b < 2; ++b) {
     for (std::size_t i = 0; i < sets[b].size();) {
       const int p = sets[b][i];
-      if (!problem.robot(b).reachable(p) && problem.robot(1 - b).reachable(p) && sets[b].size() > 1) {
+      if (!problem.robot(b).reachable(p) && problem.robot(1 - b).reachable(p) &&
+          sets[b].size() > 1) {
         sets[1 - b].push_back(p);
         sets[b].erase(sets[b].begin() + static_cast<std::ptrdiff_t>(i));
       } else {
@@ -326,7 +337,6 @@ bool swap_two(const Problem& problem, const std::vector<double>& d, int n, Carte
   }
   return false;
 }
-
 
 }  // namespace
 

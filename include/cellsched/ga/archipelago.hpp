@@ -38,9 +38,9 @@ struct GenerationRecord {
 
 /// What the progress callback sees after each epoch.
 struct EpochReport {
-  int generation = 0;                ///< generations completed
-  int generations = 0;               ///< the generation budget
-  const Evaluation* best = nullptr;  ///< best-ever evaluation
+  int generation = 0;                           ///< generations completed
+  int generations = 0;                          ///< the generation budget
+  const Evaluation* best = nullptr;             ///< best-ever evaluation
   const Chromosome* best_chromosome = nullptr;  ///< its chromosome
   std::int64_t evaluations = 0;
   std::int64_t cache_hits = 0;
@@ -99,10 +99,10 @@ class Archipelago {
   /// The search between two steps of run(): what a checkpoint holds and restore() reads back.
   struct Progress {
     std::vector<std::unique_ptr<Island>> islands;  ///< the islands, each at its own generation
-    std::vector<GenerationRecord> history;          ///< rows 0…done
-    GenerationStop stop;                            ///< the deterministic rules' progress
-    int done = 0;       ///< generations merged into the history
-    int epoch_end = 0;  ///< generation the islands evolve to before the next migration
+    std::vector<GenerationRecord> history;         ///< rows 0…done
+    GenerationStop stop;                           ///< the deterministic rules' progress
+    int done = 0;                                  ///< generations merged into the history
+    int epoch_end = 0;       ///< generation the islands evolve to before the next migration
     double elapsed_s = 0.0;  ///< wall time of the run so far (resumed parts included)
   };
   /// One call of run() (archipelago_run.cpp).

@@ -19,9 +19,9 @@ struct IslandGeneration {
 
 /// A strict improvement of an island's best-ever chromosome.
 struct Improvement {
-  int generation = 0;       ///< generation it was found in
-  Chromosome chromosome;    ///< the chromosome
-  Evaluation evaluation;    ///< its evaluation
+  int generation = 0;     ///< generation it was found in
+  Chromosome chromosome;  ///< the chromosome
+  Evaluation evaluation;  ///< its evaluation
 };
 
 }  // namespace cellsched::ga

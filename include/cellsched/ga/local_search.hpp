@@ -35,10 +35,10 @@ double replacement_delta(const RobotTables& t, std::span<const int> nodes, int i
 
 /// Counters of one improve() call (or a sum of them).
 struct LocalSearchStats {
-  std::int64_t screened = 0;      ///< moves whose time change was computed
-  std::int64_t checked = 0;       ///< candidates evaluated in full (collisions)
-  std::int64_t accepted = 0;      ///< moves taken
-  std::int64_t rejected = 0;      ///< candidates refused for adding collisions
+  std::int64_t screened = 0;  ///< moves whose time change was computed
+  std::int64_t checked = 0;   ///< candidates evaluated in full (collisions)
+  std::int64_t accepted = 0;  ///< moves taken
+  std::int64_t rejected = 0;  ///< candidates refused for adding collisions
   LocalSearchStats& operator+=(const LocalSearchStats& o) noexcept;
 };
 
@@ -63,7 +63,7 @@ class LocalSearch {
   /// The neighbourhoods (the meaning of a candidate's fields is at each value in the .cpp).
   enum class MoveKind : std::uint8_t { two_opt, or_opt, relocate, swap, rotate, reconfig };
   struct Candidate {
-    double max_time = 0, sum_time = 0;   ///< screened (T, t_1 + t_2)
+    double max_time = 0, sum_time = 0;  ///< screened (T, t_1 + t_2)
     MoveKind kind = MoveKind::two_opt;  ///< which neighbourhood
     std::uint8_t robot = 0;             ///< the robot moved from (or reversed)
     std::uint8_t config_a = 0, config_b = 0;

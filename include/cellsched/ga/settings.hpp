@@ -40,7 +40,7 @@ struct GaParameters {
 /// Every setting of a search (the config's `search` block with the command line applied).
 struct SearchSettings {
   std::uint64_t seed = 1;
-  Preset preset = Preset::paper;      ///< sets the defaults of the GA parameters and budget
+  Preset preset = Preset::paper;       ///< sets the defaults of the GA parameters and budget
   std::vector<Preset> island_presets;  ///< island i runs [i mod size]; empty: `preset`
   GaParameters ga;
   int islands = 1;
@@ -71,8 +71,8 @@ enum class SettingType {
 };
 
 /// A reference to the field a setting describes.
-using SettingRef = std::variant<int*, double*, std::uint64_t*, Preset*, std::vector<Preset>*,
-                                Topology*>;
+using SettingRef =
+    std::variant<int*, double*, std::uint64_t*, Preset*, std::vector<Preset>*, Topology*>;
 
 /// One row of the settings table.
 struct Setting {
@@ -80,10 +80,10 @@ struct Setting {
   std::string_view flag;        ///< `solve` option
   std::string_view result_key;  ///< key in the result's `search` block
   SettingType type;
-  double min = 0;               ///< least value (integer, number)
-  double max = 0;               ///< greatest value (integer, number)
-  bool decides_result = true;   ///< part of a checkpoint's settings (all but threads)
-  std::string_view help;        ///< one line, for --help and the docs
+  double min = 0;                        ///< least value (integer, number)
+  double max = 0;                        ///< greatest value (integer, number)
+  bool decides_result = true;            ///< part of a checkpoint's settings (all but threads)
+  std::string_view help;                 ///< one line, for --help and the docs
   SettingRef (*field)(SearchSettings&);  ///< the field this row describes
 };
 

@@ -19,7 +19,6 @@ namespace cellsched::ga::state {
 
 using Json = nlohmann::json;
 
-
 /// A double as C99 hex-float text ("0x1.8p+1", "-0x0p+0", "inf", "-inf", "nan"): exact.
 Json real(double v);
 /// A 64-bit word as "0x" and 16 hex digits.

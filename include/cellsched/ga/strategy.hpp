@@ -36,8 +36,7 @@ class BreedingStrategy {
 };
 
 /// The strategy of a preset, for islands with these parameters on this evaluator's problem.
-std::unique_ptr<BreedingStrategy> make_strategy(Preset preset,
-                                                const BatchEvaluator& evaluator,
+std::unique_ptr<BreedingStrategy> make_strategy(Preset preset, const BatchEvaluator& evaluator,
                                                 const GaParameters& parameters);
 
 }  // namespace cellsched::ga

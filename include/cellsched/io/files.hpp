@@ -35,8 +35,8 @@ struct TopLevelArrayLimit {
 
 /// What read_json_file accepts besides valid JSON.
 struct JsonFileLimits {
-  std::uintmax_t max_bytes = kMaxJsonFileBytes;     ///< larger files are refused unread
-  std::string_view kind = {};                       ///< "a cell config", named when too large
+  std::uintmax_t max_bytes = kMaxJsonFileBytes;  ///< larger files are refused unread
+  std::string_view kind = {};                    ///< "a cell config", named when too large
   std::optional<TopLevelArrayLimit> array = std::nullopt;  ///< checked while parsing
 };
 

@@ -32,8 +32,8 @@ struct Options {
   std::size_t max_memory = kDefaultMaxMemory;  ///< DP tables + search state (bytes)
   int threads = 0;                             ///< 0 = all cores
   CollisionCount collisions;                   ///< empty = the cell's BatchEvaluator
-  std::vector<Schedule> incumbents;            ///< known schedules (the GA's); incomplete ones ignored
-  bool use_two_phase_incumbent = true;         ///< add the two-phase schedule to the incumbents
+  std::vector<Schedule> incumbents;     ///< known schedules (the GA's); incomplete ones ignored
+  bool use_two_phase_incumbent = true;  ///< add the two-phase schedule to the incumbents
 };
 
 /// Bytes the Held–Karp tables of both robots need for this problem (computed before allocating).
@@ -53,7 +53,8 @@ class HeldKarp {
   /// f_β(S) (s): least closed-tour cycle time over S (0: empty S; +inf: an unreachable task in S).
   double tour_time(std::uint32_t set) const noexcept;
   /// D[S][j][l][c] (s, moves only); +inf where no such path exists. Requires j ∈ S, j ≠ min(S).
-  float path_time(std::uint32_t set, int last_task, int last_config, int start_config) const noexcept;
+  float path_time(std::uint32_t set, int last_task, int last_config,
+                  int start_config) const noexcept;
   /// Least closed-tour move time over S that starts at min(S) in configuration c (no dwell).
   double closed_time(std::uint32_t set, int start_config) const noexcept;
   /// One optimal closed tour over S (visits from min(S)), times filled; empty when none exists.
@@ -82,7 +83,9 @@ class HeldKarp {
   void trace_back(std::uint32_t local_set, int lane, int j, int v_j,
                   std::vector<Visit>& reversed) const;
   std::uint32_t to_local(std::uint32_t set) const noexcept;
-  int n_configs(int local_task) const noexcept { return first_node_[local_task + 1] - first_node_[local_task]; }
+  int n_configs(int local_task) const noexcept {
+    return first_node_[local_task + 1] - first_node_[local_task];
+  }
   /// τ between two valid nodes.
   float move_time(int from, int to) const noexcept {
     return tau_[static_cast<std::size_t>(from) * first_node_.back() + to];
@@ -95,10 +98,10 @@ class HeldKarp {
   int robot_ = 0;
   int n_local_ = 0;
   std::uint32_t reachable_ = 0;
-  std::vector<int> local_of_;          ///< [global task]: local index or −1
-  std::vector<int> global_of_;         ///< [local task]: global task index
-  std::vector<int> first_node_;        ///< [local task]: its first valid node; [n] = node count
-  std::vector<std::uint8_t> config_of_;///< [valid node]: configuration index
+  std::vector<int> local_of_;            ///< [global task]: local index or −1
+  std::vector<int> global_of_;           ///< [local task]: global task index
+  std::vector<int> first_node_;          ///< [local task]: its first valid node; [n] = node count
+  std::vector<std::uint8_t> config_of_;  ///< [valid node]: configuration index
   std::vector<std::int16_t> lane_of_;  ///< [local task · 8 + k]: index of k among V(task), or −1
   std::vector<float> tau_;             ///< [valid node · nodes + valid node]: τ
   std::vector<double> dwell_;          ///< [local task]
@@ -119,22 +122,22 @@ std::string to_string(StopReason r);
 
 /// What exact::solve yields.
 struct Result {
-  Schedule schedule;             ///< the written schedule (least E found)
-  Evaluation evaluation;         ///< its E, T, n_coll, n_unreach
-  Schedule relaxed_schedule;     ///< a schedule attaining T* (collisions ignored)
-  double relaxed_optimum = 0;    ///< T* (s)
-  double lower_bound = 0;        ///< every reachable schedule with T below this collides (s)
+  Schedule schedule;                 ///< the written schedule (least E found)
+  Evaluation evaluation;             ///< its E, T, n_coll, n_unreach
+  Schedule relaxed_schedule;         ///< a schedule attaining T* (collisions ignored)
+  double relaxed_optimum = 0;        ///< T* (s)
+  double lower_bound = 0;            ///< every reachable schedule with T below this collides (s)
   double objective_lower_bound = 0;  ///< proven lower bound on E over all schedules
-  bool certified = false;        ///< the written schedule is proven optimal in E
+  bool certified = false;            ///< the written schedule is proven optimal in E
   StopReason stop = StopReason::optimal;
-  std::uint64_t schedules_checked = 0;   ///< complete schedules whose collisions were counted
-  std::uint64_t tours_enumerated = 0;    ///< closed tours (one start, one direction) generated
-  std::uint64_t partitions_opened = 0;   ///< task splits whose tours were enumerated
-  std::size_t dp_memory_bytes = 0;       ///< Held–Karp tables, both robots
-  std::size_t search_memory_bytes = 0;   ///< peak search state
-  double dp_time_s = 0;                  ///< wall time of the tables
-  double search_time_s = 0;              ///< wall time of the enumeration
-  int threads = 0;                       ///< worker threads used
+  std::uint64_t schedules_checked = 0;  ///< complete schedules whose collisions were counted
+  std::uint64_t tours_enumerated = 0;   ///< closed tours (one start, one direction) generated
+  std::uint64_t partitions_opened = 0;  ///< task splits whose tours were enumerated
+  std::size_t dp_memory_bytes = 0;      ///< Held–Karp tables, both robots
+  std::size_t search_memory_bytes = 0;  ///< peak search state
+  double dp_time_s = 0;                 ///< wall time of the tables
+  double search_time_s = 0;             ///< wall time of the enumeration
+  int threads = 0;                      ///< worker threads used
 };
 
 /// T* only: the tables and the best partition (collisions ignored). Exact in double precision.

@@ -19,15 +19,15 @@ inline constexpr int kExactMaxTasks = 12;
 
 /// Phase 1 result: per robot a closed visiting order from its lowest task (canonical direction).
 struct CartesianPlan {
-  std::array<std::vector<int>, 2> tours;   ///< task indices in visiting order
-  std::array<double, 2> length{};          ///< closed Euclidean tour lengths (m)
-  bool exact = false;                      ///< phase 1 solved to optimality
+  std::array<std::vector<int>, 2> tours;  ///< task indices in visiting order
+  std::array<double, 2> length{};         ///< closed Euclidean tour lengths (m)
+  bool exact = false;                     ///< phase 1 solved to optimality
   double longest() const noexcept { return std::max(length[0], length[1]); }
 };
 
 /// Phase 2 for one robot (shared with the memetic decoder, config_choice.hpp).
-using cellsched::ConfigPlan;
 using cellsched::choose_configs;
+using cellsched::ConfigPlan;
 
 /// Closed Euclidean tour length through the task positions in this order (0 for one task).
 double tour_length(const Problem& problem, std::span<const int> order);
@@ -45,7 +45,7 @@ Schedule schedule(const Problem& problem, const CartesianPlan& plan);
 /// What two_phase::solve yields.
 struct Result {
   Schedule schedule;
-  Evaluation evaluation;                   ///< E with collisions (per the cell's collision.enabled)
+  Evaluation evaluation;  ///< E with collisions (per the cell's collision.enabled)
   CartesianPlan plan;
   double wall_time_s = 0;
 };

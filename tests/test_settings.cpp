@@ -49,7 +49,7 @@ TEST(Settings, EveryRowIsOneDistinctField) {
     EXPECT_EQ(find_setting(row.key), &row);
   }
   EXPECT_EQ(find_setting("populaton"), nullptr);
-  // Every field of SearchSettings is in the table (sizeof changes when one is added).
+  // One row per field of SearchSettings: a new field needs its row (and this count).
   EXPECT_EQ(keys.size(), 16u);
 }
 
@@ -196,7 +196,9 @@ TEST(Settings, TheSchemaDescribesTheTable) {
         break;
       case SettingType::seed: EXPECT_EQ(p["type"], "integer") << key; break;
     }
-    if (p.contains("default")) EXPECT_EQ(p["default"], setting_json(row, defaults)) << key;
+    if (p.contains("default")) {
+      EXPECT_EQ(p["default"], setting_json(row, defaults)) << key;
+    }
   }
 }
 

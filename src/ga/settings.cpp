@@ -82,6 +82,16 @@ std::string number_text(double x) {
 
 std::string integer_text(double x) { return std::to_string(static_cast<long long>(x)); }
 
+/// "[lo, hi]" (built by appending: GCC 12 warns falsely on a chain of + here, -Wrestrict).
+std::string interval_text(const std::string& lo, const std::string& hi) {
+  std::string text = "[";
+  text += lo;
+  text += ", ";
+  text += hi;
+  text += "]";
+  return text;
+}
+
 std::string list_text(const std::vector<Preset>& list, std::string_view sep) {
   std::string text;
   for (Preset p : list) {
@@ -210,8 +220,8 @@ std::optional<SettingError> validate(const SearchSettings& s, int n_tasks) {
 
 std::optional<std::string> check_integer(const Setting& row, long long v) {
   if (v < row.min || v > row.max)
-    return "expected an integer in [" + integer_text(row.min) + ", " + integer_text(row.max) +
-           "], got " + std::to_string(v);
+    return "expected an integer in " + interval_text(integer_text(row.min), integer_text(row.max)) +
+           ", got " + std::to_string(v);
   return std::nullopt;
 }
 
@@ -263,12 +273,11 @@ std::optional<std::string> parse_setting_text(const Setting& row, std::string_vi
 
 std::string setting_range_text(const Setting& row) {
   switch (row.type) {
-    case SettingType::integer:
-      return "[" + integer_text(row.min) + ", " + integer_text(row.max) + "]";
+    case SettingType::integer: return interval_text(integer_text(row.min), integer_text(row.max));
     case SettingType::seed: return "[0, 2^64 − 1]";
     case SettingType::number:
       if (std::isinf(row.max)) return "≥ " + number_text(row.min);
-      return "[" + number_text(row.min) + ", " + number_text(row.max) + "]";
+      return interval_text(number_text(row.min), number_text(row.max));
     case SettingType::preset: return preset_names();
     case SettingType::preset_list: return "non-empty list of " + preset_names();
     case SettingType::topology: return topology_names();

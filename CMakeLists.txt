@@ -84,6 +84,8 @@ if(TARGET CLI11::CLI11)
   target_link_libraries(cellsched PRIVATE CLI11::CLI11)
 endif()
 set_target_properties(cellsched PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+# `cellsched report`: the page's files and three.js embedded at build time.
+include(${PROJECT_SOURCE_DIR}/cmake/report.cmake)
 
 if(CELLSCHED_BUILD_TESTS)
   enable_testing()

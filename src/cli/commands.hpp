@@ -30,6 +30,9 @@ void register_exact(CLI::App& app);
 /// `two-phase CONFIG [--out RESULT.json]`: the paper's two-phase baseline.
 void register_two_phase(CLI::App& app);
 
+/// `report RESULT.json --config CELL.json [--out report.html]`: the self-contained HTML report.
+void register_report(CLI::App& app);
+
 /// `solve CONFIG [--out RESULT.json] [search options]`: the paper's GA on the island model.
 void register_solve(CLI::App& app);
 

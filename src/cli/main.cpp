@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
   cellsched::cli::register_solve(app);
   cellsched::cli::register_exact(app);
   cellsched::cli::register_two_phase(app);
+  cellsched::cli::register_report(app);
 
   try {
     app.parse(argc, argv);

@@ -16,6 +16,11 @@ packages=(cmake ninja-build g++ libeigen3-dev libtbb-dev libspdlog-dev nlohmann-
 # Installing and packaging (cmake/install.cmake, cmake/package.cmake and their tests): the man
 # page (help2man), the .deb's computed Depends (dpkg-shlibdeps), the pkg-config consumer.
 packages+=(help2man dpkg-dev pkgconf)
+# The HTML report (`cellsched report`): three.js, inlined at build time (cmake/report.cmake), and
+# its browser tests (tests/browser): headless chromium driven by playwright-core under Node.js.
+packages+=(libjs-three chromium)
+command -v node >/dev/null || packages+=(nodejs)
+command -v npm >/dev/null || packages+=(npm)
 build=1
 for arg in "$@"; do
   case "$arg" in
@@ -36,6 +41,14 @@ if ((${#missing[@]})); then
   [ "$(id -u)" -eq 0 ] || sudo_cmd="sudo"
   $sudo_cmd apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $sudo_cmd apt-get install -y -qq "${missing[@]}" >/dev/null
+fi
+# playwright-core for the browser tests, exactly as tests/browser/package-lock.json pins it (it
+# drives /usr/bin/chromium and downloads no browser).
+browser_tests="$root/tests/browser"
+if [ ! -d "$browser_tests/node_modules/playwright-core" ] ||
+   [ "$browser_tests/package-lock.json" -nt "$browser_tests/node_modules/.package-lock.json" ]; then
+  echo "setup: npm ci in tests/browser" >&2
+  (cd "$browser_tests" && npm ci --no-audit --no-fund --loglevel=error >/dev/null)
 fi
 ((build)) || exit 0
 

@@ -40,12 +40,13 @@ target_include_directories(cellsched PRIVATE ${CMAKE_BINARY_DIR}/generated)
 # Tests of the page in Node.js and a real browser (tests/browser/): report_examples makes the
 # example reports (a CTest fixture), report_fk checks the page's forward kinematics against the
 # library's, report_browser opens every report in Debian's headless chromium with playwright-core
-# (scripts/setup.sh installs chromium and runs `npm ci` in tests/browser) and saves
-# docs/img/report.png. They share the example directory, hence the resource lock.
+# (scripts/setup.sh installs chromium and runs `npm ci` in tests/browser) and saves a screenshot
+# (CELLSCHED_UPDATE_SCREENSHOT=1 ctest -R report_browser: also docs/img/report.png). They share the example directory, hence the resource lock.
 if(CELLSCHED_BUILD_TESTS)
   find_program(CELLSCHED_NODE NAMES node nodejs DOC "Node.js for the report tests")
   if(NOT CELLSCHED_NODE)
-    message(WARNING "node not found: the report tests (tests/browser) will fail; run scripts/setup.sh")
+    message(WARNING "node not found: the report tests (tests/browser) will fail; "
+                    "run scripts/setup.sh")
     set(CELLSCHED_NODE node)
   endif()
   set(browser_dir ${PROJECT_SOURCE_DIR}/tests/browser)
@@ -58,7 +59,8 @@ if(CELLSCHED_BUILD_TESTS)
                    --source ${PROJECT_SOURCE_DIR} --work ${examples_dir})
   add_test(NAME report_browser
            COMMAND ${CELLSCHED_NODE} ${browser_dir}/report_test.mjs --source ${PROJECT_SOURCE_DIR}
-                   --work ${examples_dir} --screenshot ${PROJECT_SOURCE_DIR}/docs/img/report.png)
+                   --work ${examples_dir} --screenshot ${examples_dir}/report.png
+                   --docs-screenshot ${PROJECT_SOURCE_DIR}/docs/img/report.png)
   set_tests_properties(report_examples PROPERTIES FIXTURES_SETUP report_examples
                        RESOURCE_LOCK report_examples TIMEOUT 180)
   set_tests_properties(report_fk report_browser PROPERTIES FIXTURES_REQUIRED report_examples

@@ -76,7 +76,8 @@ TEST_F(ReportTest, SolveResultHasTimelineToursAndNoContact) {
     ASSERT_EQ(tour.size(), result["robots"][r]["tour"].size());
     for (std::size_t v = 0; v < tour.size(); ++v) {
       EXPECT_EQ(tour[v]["task"], result["robots"][r]["tour"][v]["task"]);
-      EXPECT_NEAR(tour[v]["arrive"].get<double>(), result["robots"][r]["tour"][v]["arrive_s"], 1e-12);
+      EXPECT_NEAR(tour[v]["arrive"].get<double>(),
+                  result["robots"][r]["tour"][v]["arrive_s"].get<double>(), 1e-12);
       EXPECT_EQ(tour[v]["wait"], 0.0);  // the model's timeline has no waits (docs/model.md §2)
     }
     EXPECT_EQ(data["robots"][r]["fk_samples"].size(), 26u);  // kReportFkSamples + both ends
@@ -107,7 +108,8 @@ TEST_F(ReportTest, CollidingScheduleHasContactsTheOracleConfirms) {
     for (const auto& [i, j] : dense.pairs) {
       const double lo = std::max(dense.timeline_a[i].start, dense.timeline_b[j].start);
       const double hi = std::min(dense.timeline_a[i].end, dense.timeline_b[j].end);
-      inside = inside || (c["start"].get<double>() >= lo - 1e-9 && c["end"].get<double>() <= hi + 1e-9);
+      inside = inside ||
+               (c["start"].get<double>() >= lo - 1e-9 && c["end"].get<double>() <= hi + 1e-9);
     }
     EXPECT_TRUE(inside) << c.dump();
   }

@@ -31,7 +31,8 @@ std::string report_html(const Problem& problem, const nlohmann::json& result,
 
 /// Writes the report of `result` (a result JSON in memory) for the cell `problem` to `out_path`
 /// atomically (io::write_text_atomically); what `solve --report FILE` calls at the end.
-void write_report(const Problem& problem, const nlohmann::json& result, const std::string& out_path);
+void write_report(const Problem& problem, const nlohmann::json& result,
+                  const std::string& out_path);
 
 /// The same with the cell loaded from `config_path` (io::load_cell).
 void write_report(const std::string& config_path, const nlohmann::json& result,

@@ -39,8 +39,10 @@ json joints_array(const Joints& q) { return json(std::vector<double>(q.begin(), 
 
 /// The configuration's label: Corke's where the model has them, else "k<index>".
 std::string visit_label(const RobotModel& m, int config) {
-  const std::string label = config_label(m, config);
-  return label.empty() ? "k" + std::to_string(config) : label;
+  std::string label = config_label(m, config);
+  // append, not "k" + to_string(): GCC 12 warns -Wrestrict (a false positive) on the latter
+  if (label.empty()) label.append("k").append(std::to_string(config));
+  return label;
 }
 
 /// World link points P0…P5 of a robot at time t of interval `iv` (joints linear in time, the
@@ -165,9 +167,11 @@ json fk_samples_json(const Problem& problem, int robot, const Timeline& tl, doub
 }
 
 /// Per link pair (5·i + j), the capsule gap minus the clearance of robots a and b at time t.
-std::array<double, kLinks * kLinks> link_gaps(const Problem& problem, int a, const TimelineInterval& ia,
-                                              int b, const TimelineInterval& ib, double t) {
-  auto d = link_pair_distances(world_points_at(problem, a, ia, t), world_points_at(problem, b, ib, t));
+std::array<double, kLinks * kLinks> link_gaps(const Problem& problem, int a,
+                                              const TimelineInterval& ia, int b,
+                                              const TimelineInterval& ib, double t) {
+  auto d = link_pair_distances(world_points_at(problem, a, ia, t),
+                               world_points_at(problem, b, ib, t));
   const auto& ra = problem.cell().robots[a].model.link_radius;
   const auto& rb = problem.cell().robots[b].model.link_radius;
   for (int i = 0; i < kLinks; ++i)

@@ -86,14 +86,14 @@ CS.addRobots = function (view) {
 /** A text sprite (canvas texture) in the given CSS colour. */
 CS.makeLabel = function (text, colour) {
   const canvas = document.createElement('canvas');
-  canvas.width = 96; canvas.height = 48;
+  canvas.width = 128; canvas.height = 64;  // powers of two: WebGL 1 resizes others
   const g = canvas.getContext('2d');
-  g.font = 'bold 34px sans-serif';
+  g.font = 'bold 44px sans-serif';
   g.textAlign = 'center'; g.textBaseline = 'middle';
-  g.lineWidth = 4; g.strokeStyle = 'rgba(255,255,255,0.9)';
-  g.strokeText(text, 48, 24);
+  g.lineWidth = 6; g.strokeStyle = 'rgba(255,255,255,0.9)';
+  g.strokeText(text, 64, 32);
   g.fillStyle = colour;
-  g.fillText(text, 48, 24);
+  g.fillText(text, 64, 32);
   const texture = new THREE.CanvasTexture(canvas);
   const sprite = new THREE.Sprite(new THREE.SpriteMaterial({ map: texture, depthTest: false }));
   sprite.scale.set(0.16, 0.08, 1);

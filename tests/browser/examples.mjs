@@ -1,5 +1,5 @@
 // Example reports for the report tests (CTest fixture report_examples): runs the cellsched CLI
-// to make results of solve (two robots N = 8; N = 18 with 2 islands and its history), exact,
+// to make results of solve (two robots N = 8 with dwells; N = 18 with 2 islands and its history), exact,
 // two-phase (mixed_cell: ABB and KUKA arms), and a colliding schedule (solve --generations 0 on facing_pumas, whose random start
 // collides, checked by evaluate), then writes a report of each.
 //   node examples.mjs --cli PATH/cellsched --source SOURCE_DIR --work DIR
@@ -18,7 +18,7 @@ export function options(argv) {
 export function exampleList(work, source) {
   const cfg = (n) => path.join(source, 'configs', n);
   return {
-    n8: { config: cfg('paper_case1.json') },
+    n8: { config: cfg('dwell_cell.json') },
     n18: { config: path.join(work, 'cell18.json') },
     colliding: { config: cfg('facing_pumas.json') },
     exact: { config: cfg('facing_pumas.json') },

@@ -4,8 +4,11 @@
 // no console error, no request, the 3D canvas not blank, one Gantt row per robot, the page's FK
 // equal to the library's, two times during a move giving different pictures, clicking the Gantt
 // chart seeking the replay, and the colliding schedule red at its contact time (link colours and
-// pixels). Saves a screenshot of the N = 18 report (--screenshot, docs/img/report.png).
-//   node report_test.mjs --source SOURCE_DIR --work DIR [--screenshot PNG]
+// pixels). Saves a screenshot of the N = 18 report to --screenshot, and to --docs-screenshot
+// (docs/img/report.png, which the README shows) where that file is missing or the environment has
+// CELLSCHED_UPDATE_SCREENSHOT=1: software rendering differs in a few pixels from run to run, so
+// a plain test run leaves the committed picture alone.
+//   node report_test.mjs --source SOURCE_DIR --work DIR [--screenshot PNG] [--docs-screenshot PNG]
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
@@ -147,9 +150,12 @@ async function main() {
         const bytes = fs.statSync(file).size;
         expect(bytes <= kMaxBytes, `n18: the report has ${bytes} bytes, more than 5 MB`);
         console.log(`n18: ${bytes} bytes`);
-        if (o.screenshot) {
-          await page.evaluate(() => window.cellschedReport.seek(window.cellschedReport.T * 0.4));
-          await page.screenshot({ path: o.screenshot, fullPage: false });
+        await page.evaluate(() => window.cellschedReport.seek(window.cellschedReport.T * 0.4));
+        if (o.screenshot) await page.screenshot({ path: o.screenshot, fullPage: false });
+        const docs = o['docs-screenshot'];
+        if (docs && (!fs.existsSync(docs) || process.env.CELLSCHED_UPDATE_SCREENSHOT === '1')) {
+          await page.screenshot({ path: docs, fullPage: false });
+          console.log('screenshot: ' + docs);
         }
       }
       await page.close();

@@ -34,7 +34,8 @@ CS.convergenceAxes = function (svg, box, series) {
   const decades = e1 - e0 > 1.5;
   const step = decades ? Math.max(1, Math.ceil((e1 - e0) / 6)) : (e1 - e0) / 5;
   for (let v = decades ? Math.ceil(e0) : e0; v <= e1 + 1e-9; v += step) {
-    CS.svg('line', { class: 'grid-line', x1: box.left, x2: box.width - box.right, y1: y(10 ** v), y2: y(10 ** v) }, axis);
+    const yv = y(10 ** v);
+    CS.svg('line', { class: 'grid-line', x1: box.left, x2: box.width - box.right, y1: yv, y2: yv }, axis);
     const t = CS.svg('text', { x: box.left - 4, y: y(10 ** v) + 4, 'text-anchor': 'end' }, axis);
     t.textContent = decades ? '1e' + v : (10 ** v).toPrecision(4);
   }
@@ -114,10 +115,12 @@ CS.makeSummary = function (host) {
   grid.className = 'summary-grid';
   grid.deleteRow(0);
   host.appendChild(grid);
-  if (typeof s.file_objective === 'number' && Math.abs(s.file_objective - s.objective) > 1e-9 * Math.max(1, s.objective)) {
+  const differs = (a, b) => Math.abs(a - b) > 1e-9 * Math.max(1, b);
+  if (typeof s.file_objective === 'number' && differs(s.file_objective, s.objective)) {
     const w = document.createElement('p');
     w.className = 'warning';
-    w.textContent = 'The result file says E = ' + s.file_objective + '; recomputed from its tours: ' + s.objective + '.';
+    w.textContent = 'The result file says E = ' + s.file_objective +
+                    '; recomputed from its tours: ' + s.objective + '.';
     host.appendChild(w);
   }
   CS.data.robots.forEach((robot) => {

@@ -10,7 +10,8 @@ CS.start = function () {
   document.getElementById('headline').textContent =
     'T = ' + CS.fmt(d.summary.cycle_time_s) + ' s, E = ' + d.summary.objective + ', collisions ' +
     d.summary.collisions + ', unreachable ' + d.summary.unreachable + ', ' + d.robots.length +
-    ' robots, ' + d.tasks.length + ' tasks' + (d.summary.search && d.summary.search.solver ? ', solver ' + d.summary.search.solver : '');
+    ' robots, ' + d.tasks.length + ' tasks' +
+    (d.summary.search && d.summary.search.solver ? ', solver ' + d.summary.search.solver : '');
   const view = CS.makeScene(document.getElementById('viewport'));
   CS.addFloor(view);
   CS.addRobots(view);

@@ -1,7 +1,8 @@
 // Example reports for the report tests (CTest fixture report_examples): runs the cellsched CLI
-// to make results of solve (two robots N = 8 with dwells; N = 18 with 2 islands and its history), exact,
-// two-phase (mixed_cell: ABB and KUKA arms), and a colliding schedule (solve --generations 0 on facing_pumas, whose random start
-// collides, checked by evaluate), then writes a report of each.
+// to make results of solve (two robots N = 8 with dwells; N = 18 with 2 islands and its
+// history), exact, two-phase (mixed_cell: ABB and KUKA arms) and a colliding schedule (solve
+// --generations 0 on facing_pumas, whose random start collides, checked by evaluate), then
+// writes a report of each.
 //   node examples.mjs --cli PATH/cellsched --source SOURCE_DIR --work DIR
 import { execFileSync } from 'node:child_process';
 import fs from 'node:fs';

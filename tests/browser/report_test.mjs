@@ -115,7 +115,11 @@ async function checkContact(page, name) {
     for (let k = 0; k <= 200; k++) { const t = (k / 200) * CS.T; if (!CS.contactsAt(t).length) return t; }
     return null;
   });
-  const redAfter = free === null ? 0 : (await page.evaluate((tf) => window.cellschedReport.seek(tf), free), (await canvasPixels(page)).red);
+  let redAfter = 0;
+  if (free !== null) {
+    await page.evaluate((tf) => window.cellschedReport.seek(tf), free);
+    redAfter = (await canvasPixels(page)).red;
+  }
   expect(atContact.red > 50 && redAfter === 0,
          `${name}: ${atContact.red} red pixels at the contact (t = ${t}), ${redAfter} without contact`);
   const ganttRed = await page.locator('#gantt-svg rect.contact').count();

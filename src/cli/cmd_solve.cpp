@@ -27,6 +27,7 @@
 #include "cellsched/problem.hpp"
 #include "cli_util.hpp"
 #include "commands.hpp"
+#include "report.hpp"
 #include "solve_output.hpp"
 
 namespace cellsched::cli {
@@ -80,6 +81,7 @@ struct SolveOptions {
   std::string resume;
   std::string seed_from;
   std::string history_csv;
+  std::string report;
   std::string log_level = "info";
   bool quiet = false;
   std::vector<SettingOption> settings;  ///< one per row of the settings table
@@ -294,6 +296,10 @@ Outcome SolveRun::finish(const ga::SearchResult& result) {
   const nlohmann::json out = io::result_to_json(problem_, schedule, evaluation, info);
   if (!o_.history_csv.empty()) io::write_text_atomically(o_.history_csv, history_csv(result));
   emit_json(out, o_.out);
+  if (!o_.report.empty()) {
+    write_report(problem_, out, o_.report);
+    log_->info("report in {}", o_.report);
+  }
   const bool interrupted = result.status == ga::Status::interrupted;
   if (interrupted && !checkpoint_path_.empty())
     log_->info("search state saved in {}; continue with --resume {}", checkpoint_path_,
@@ -323,6 +329,7 @@ Outcome run_solve(const SolveOptions& o) {
   // Output paths fail before the search, not after it.
   if (!o.out.empty()) require_writable(o.out, "--out");
   if (!o.history_csv.empty()) require_writable(o.history_csv, "--history");
+  if (!o.report.empty()) require_writable(o.report, "--report");
   SolveRun run(o, config);
   return run.run();
 }
@@ -373,6 +380,8 @@ void register_solve(CLI::App& app, Outcome& outcome) {
   sub->add_option("--seed-from", opts->seed_from,
                   "Seed 10 % (seeding_fraction) of each initial population from this result");
   sub->add_option("--history", opts->history_csv, "Also write the per-generation history as CSV");
+  sub->add_option("--report", opts->report,
+                  "Also write the HTML report of the result (as `cellsched report`) to this file");
   sub->add_flag("--quiet,-q", opts->quiet, "No progress or summary on stderr");
   sub->add_option("--log-level", opts->log_level,
                   "trace, debug, info, warn, error, critical or off")

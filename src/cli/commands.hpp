@@ -29,7 +29,9 @@ void register_evaluate(CLI::App& app, Outcome& outcome);
 void register_exact(CLI::App& app, Outcome& outcome);
 /// `two-phase CONFIG [--out RESULT.json]`: the paper's two-phase baseline.
 void register_two_phase(CLI::App& app, Outcome& outcome);
-/// `solve CONFIG [--out RESULT.json] [search options]`: the GA on the island model.
+/// `report RESULT.json --config CELL.json [--out report.html]`: the self-contained HTML report.
+void register_report(CLI::App& app, Outcome& outcome);
+/// `solve CONFIG [--out RESULT.json] [search options] [--report FILE]`: the GA on the island model.
 void register_solve(CLI::App& app, Outcome& outcome);
 
 }  // namespace cellsched::cli

@@ -41,18 +41,10 @@ Timeline dense_timeline(const Problem& problem, int robot, const RobotTour& tour
 /// World capsules of a robot during interval `iv` at time t.
 std::array<Capsule, kLinks> capsules_at(const Problem& problem, int robot,
                                         const TimelineInterval& iv, double t) {
-  const Robot& r = problem.cell().robots[robot];
-  const RobotTables& tab = problem.robot(robot);
-  const Joints& qa = tab.joints[iv.from];
-  const Joints& qb = tab.joints[iv.to];
-  const double u =
-      iv.is_static() ? 0.0 : std::clamp((t - iv.start) / (iv.end - iv.start), 0.0, 1.0);
-  Joints q;
-  for (int j = 0; j < kJoints; ++j) q[j] = qa[j] + u * (qb[j] - qa[j]);
-  const auto pts = link_points(r.model, q);
+  const auto pts = world_link_points_at(problem, robot, iv, t);
+  const RobotModel& m = problem.cell().robots[robot].model;
   std::array<Capsule, kLinks> caps;
-  for (int l = 0; l < kLinks; ++l)
-    caps[l] = {r.base * pts[l], r.base * pts[l + 1], r.model.link_radius[l]};
+  for (int l = 0; l < kLinks; ++l) caps[l] = {pts[l], pts[l + 1], m.link_radius[l]};
   return caps;
 }
 

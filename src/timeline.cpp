@@ -71,4 +71,19 @@ std::vector<Timeline> build_timelines(const Problem& problem, const Schedule& s)
   return out;
 }
 
+std::array<Vec3, kLinkPoints> world_link_points_at(const Problem& problem, int robot,
+                                                   const TimelineInterval& iv, double t) {
+  const Robot& r = problem.cell().robots[robot];
+  const RobotTables& tab = problem.robot(robot);
+  const Joints& qa = tab.joints[iv.from];
+  const Joints& qb = tab.joints[iv.to];
+  const double u =
+      iv.is_static() ? 0.0 : std::clamp((t - iv.start) / (iv.end - iv.start), 0.0, 1.0);
+  Joints q;
+  for (int j = 0; j < kJoints; ++j) q[j] = qa[j] + u * (qb[j] - qa[j]);
+  auto pts = link_points(r.model, q);
+  for (Vec3& p : pts) p = r.base * p;
+  return pts;
+}
+
 }  // namespace cellsched

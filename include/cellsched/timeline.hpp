@@ -2,6 +2,7 @@
 // moves, the final rest), built from its visit nodes and the move-time tables.
 #pragma once
 
+#include <array>
 #include <span>
 #include <vector>
 
@@ -22,6 +23,10 @@ struct TimelineInterval {
 
 /// A robot's timeline: its positive-length intervals in time order, covering [0, T].
 using Timeline = std::vector<TimelineInterval>;
+
+/// World link points P0…P5 of a robot at time t of interval `iv` (joints linear in time).
+std::array<Vec3, kLinkPoints> world_link_points_at(const Problem& problem, int robot,
+                                                   const TimelineInterval& iv, double t);
 
 /// Cycle time t_β of a tour of visit nodes (Eq. 4), bit for bit as compute_times() gives it.
 double tour_cycle_time(const Problem& problem, int robot, std::span<const int> nodes);

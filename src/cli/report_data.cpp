@@ -45,22 +45,6 @@ std::string visit_label(const RobotModel& m, int config) {
   return label;
 }
 
-/// World link points P0…P5 of a robot at time t of interval `iv` (joints linear in time, the
-/// arithmetic of the dense collision oracle), from kinematics' link_points and the base.
-std::array<Vec3, kLinkPoints> world_points_at(const Problem& problem, int robot,
-                                              const TimelineInterval& iv, double t) {
-  const Robot& r = problem.cell().robots[robot];
-  const RobotTables& tab = problem.robot(robot);
-  const Joints& qa = tab.joints[iv.from];
-  const Joints& qb = tab.joints[iv.to];
-  const double u =
-      iv.is_static() ? 0.0 : std::clamp((t - iv.start) / (iv.end - iv.start), 0.0, 1.0);
-  Joints q;
-  for (int j = 0; j < kJoints; ++j) q[j] = qa[j] + u * (qb[j] - qa[j]);
-  auto pts = link_points(r.model, q);
-  for (Vec3& p : pts) p = r.base * p;
-  return pts;
-}
 
 /// The interval of a timeline that holds time t (the first one whose end is not before t).
 const TimelineInterval& interval_at(const Timeline& tl, double t) {
@@ -159,7 +143,7 @@ json fk_samples_json(const Problem& problem, int robot, const Timeline& tl, doub
   for (int k = 0; k <= kReportFkSamples + 1; ++k) {
     const double t = k == 0 ? 0.0 : k > kReportFkSamples ? T : T * (k - 0.5) / kReportFkSamples;
     json pts = json::array();
-    for (const Vec3& p : world_points_at(problem, robot, interval_at(tl, t), t))
+    for (const Vec3& p : world_link_points_at(problem, robot, interval_at(tl, t), t))
       pts.push_back({p.x(), p.y(), p.z()});
     out.push_back({{"t", t}, {"points", std::move(pts)}});
   }
@@ -170,8 +154,8 @@ json fk_samples_json(const Problem& problem, int robot, const Timeline& tl, doub
 std::array<double, kLinks * kLinks> link_gaps(const Problem& problem, int a,
                                               const TimelineInterval& ia, int b,
                                               const TimelineInterval& ib, double t) {
-  auto d = link_pair_distances(world_points_at(problem, a, ia, t),
-                               world_points_at(problem, b, ib, t));
+  auto d = link_pair_distances(world_link_points_at(problem, a, ia, t),
+                               world_link_points_at(problem, b, ib, t));
   const auto& ra = problem.cell().robots[a].model.link_radius;
   const auto& rb = problem.cell().robots[b].model.link_radius;
   for (int i = 0; i < kLinks; ++i)

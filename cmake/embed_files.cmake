@@ -2,7 +2,8 @@
 # run time (the HTML report: src/report/ and three.js). Run with cmake -P:
 #   -DOUT=header.hpp -DNAMES="kA,kB" -DFILES="a.js,b.js|c.js"
 # Each entry of FILES (files joined by "|" are concatenated, a newline after each) becomes
-# `inline constexpr std::string_view NAME[]`, raw string literals of at most
+# `inline const std::string_view NAME[]` (not constexpr: clang gives up measuring 1 MB of
+# literals at compile time), raw string literals of at most
 # 60000 bytes each (ISO C++ compilers need support only 65536, and -Wpedantic warns above it);
 # join the pieces with join_asset().
 cmake_minimum_required(VERSION 3.20)
@@ -30,7 +31,7 @@ foreach(i RANGE ${last})
   endif()
   string(LENGTH "${content}" size)
   string(APPEND text "/// ${size} bytes from ${file}\n")
-  string(APPEND text "inline constexpr std::string_view ${name}[] = {\n")
+  string(APPEND text "inline const std::string_view ${name}[] = {\n")
   set(offset 0)
   while(offset LESS size)
     string(SUBSTRING "${content}" ${offset} ${chunk} piece)

@@ -5,6 +5,8 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include <cstddef>
+#include <cstdint>
 #include <utility>
 
 #if defined(__SANITIZE_THREAD__)
@@ -16,6 +18,9 @@
 #endif
 #ifdef CELLSCHED_TSAN_ANNOTATIONS
 #include <sanitizer/tsan_interface.h>
+// libtsan's dynamic annotation (tsan_interface_ann.cpp): forget every access to [mem, mem+size).
+extern "C" void AnnotateNewMemory(const char* file, int line, const volatile void* mem,
+                                  std::size_t size);
 #endif
 
 namespace cellsched {
@@ -29,6 +34,21 @@ inline void tsan_acquire([[maybe_unused]] const void* p) noexcept {
 inline void tsan_release([[maybe_unused]] const void* p) noexcept {
 #ifdef CELLSCHED_TSAN_ANNOTATIONS
   __tsan_release(const_cast<void*>(p));
+#endif
+}
+
+/// After tbb::parallel_for has returned, the stack below the frame holding `frame_local` is dead.
+/// The worker that finishes a loop last still reads the root wait node that tbb::parallel_for keeps
+/// there (fold_tree reads its my_parent, then releases its count) after the last body ran, so after
+/// every release FencedBody can state; the caller learns of it through libtbb's uninstrumented wait.
+/// Without this TSan reports the caller's next use of that stack (any call as deep) as a race with
+/// that read. The root node lies a few hundred bytes below; 16 KiB covers it with room to spare.
+inline void tsan_forget_stack_below([[maybe_unused]] const void* frame_local) noexcept {
+#ifdef CELLSCHED_TSAN_ANNOTATIONS
+  constexpr std::size_t kDeadStack = 16 * 1024;
+  const auto top = reinterpret_cast<std::uintptr_t>(frame_local);
+  AnnotateNewMemory(__FILE__, __LINE__, reinterpret_cast<const void*>(top - kDeadStack),
+                    kDeadStack);
 #endif
 }
 
@@ -67,6 +87,7 @@ void parallel_for_range(const Range& range, const Body& body, Partitioner&&... p
   tbb::parallel_for(range, detail::FencedBody<Range, Body>(body, done),
                     std::forward<Partitioner>(partitioner)...);
   detail::tsan_acquire(&done);
+  detail::tsan_forget_stack_below(&done);
 }
 
 /// tbb::parallel_for(first, last, f): f(i) for every i in [first, last).

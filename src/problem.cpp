@@ -13,7 +13,8 @@ Problem::Problem(const Cell& cell) : cell_(cell) {
                             std::to_string(kMaxTasks) + " (the move-time tables would take " +
                             std::to_string(move_table_bytes(n) >> 20) + " MiB per robot)");
   const int nodes = n * kConfigs;
-  for (const Robot& robot : cell_.robots) {
+  for (std::size_t b = 0; b < cell_.robots.size(); ++b) {
+    const Robot& robot = cell_.robots[b];
     RobotTables t;
     t.n_tasks = n;
     t.valid.assign(static_cast<std::size_t>(nodes), 0);
@@ -21,6 +22,8 @@ Problem::Problem(const Cell& cell) : cell_(cell) {
     t.joints.assign(nodes + 1, Joints{});
     t.n_valid.assign(n, 0);
     for (int p = 0; p < n; ++p) {
+      // A task the robot may not do (tasks[].robots) is one it cannot reach (MODEL.md §2).
+      if (!cell_.tasks[p].allows(static_cast<int>(b))) continue;
       const IkSolutions s = ik(robot.model, task_in_base(robot, cell_.tasks[p]));
       for (int k = 0; k < kConfigs; ++k) {
         t.valid[t.node(p, k)] = s.valid[k];

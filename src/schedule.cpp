@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <stdexcept>
+#include <string>
 
 namespace cellsched {
 
@@ -46,11 +47,12 @@ void compute_times(const Problem& problem, Schedule& s) {
 
 Schedule decode(const Problem& problem, const Chromosome& c) {
   const int n = problem.n_tasks();
-  const int n1 = c.n1();
+  const int m = problem.n_robots();
+  const int n1 = m == 2 ? c.n1() : 0;
   Schedule s;
-  s.tours.resize(2);
+  s.tours.resize(static_cast<std::size_t>(m));
   for (int i = 0; i < n; ++i) {
-    const int b = i < n1 ? 0 : 1;
+    const int b = m == 2 ? (i < n1 ? 0 : 1) : c.split[i];
     const RobotTables& tables = problem.robot(b);
     const int task = c.seq[i];
     const std::uint8_t k = tables.resolve[tables.node(task, c.cfg[i])];
@@ -65,11 +67,14 @@ Schedule decode(const Problem& problem, const Chromosome& c) {
 }
 
 Chromosome encode(const Problem& problem, const Schedule& s) {
-  if (s.tours.size() != 2)
-    throw std::invalid_argument("encode: the paper chromosome needs two robots");
+  const int m = problem.n_robots();
+  if (static_cast<int>(s.tours.size()) != m)
+    throw std::invalid_argument("encode: the schedule has " + std::to_string(s.tours.size()) +
+                                " tours, the cell " + std::to_string(m) + " robots");
   Chromosome c;
   std::size_t n1 = 0;
-  for (std::size_t b = 0; b < 2; ++b) {
+  std::vector<std::uint8_t> robot_of;
+  for (std::size_t b = 0; b < s.tours.size(); ++b) {
     const RobotTour& tour = s.tours[b];
     for (const Visit& v : tour.visits) {
       c.seq.push_back(v.task);
@@ -79,10 +84,16 @@ Chromosome encode(const Problem& problem, const Schedule& s) {
       c.seq.push_back(task);
       c.cfg.push_back(0);
     }
+    robot_of.resize(c.seq.size(), static_cast<std::uint8_t>(b));
     if (b == 0) n1 = c.seq.size();
   }
   const std::size_t n = static_cast<std::size_t>(problem.n_tasks());
-  if (c.seq.size() != n || n1 < 1 || n1 > n - 1)
+  if (c.seq.size() != n) throw std::invalid_argument("encode: the tours must hold all tasks once");
+  if (m != 2) {
+    c.split = std::move(robot_of);
+    return c;
+  }
+  if (n1 < 1 || n1 > n - 1)
     throw std::invalid_argument("encode: each robot needs at least one task and all tasks once");
   c.split.assign(n - 2, 0);
   std::fill(c.split.begin(), c.split.begin() + static_cast<std::ptrdiff_t>(n1 - 1), 1);

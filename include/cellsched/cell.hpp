@@ -2,12 +2,17 @@
 // (docs/model.md §2, §4, §8).
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
 #include "cellsched/kinematics.hpp"
 
 namespace cellsched {
+
+/// Robots a cell may have (MODEL.md §2): the paper's two up to eight.
+inline constexpr int kMinRobots = 2;
+inline constexpr int kMaxRobots = 8;
 
 /// One arm placed in the world.
 struct Robot {
@@ -23,6 +28,9 @@ struct Task {
   Vec3 xyz = Vec3::Zero();  ///< world frame, metres
   Vec3 rpy = Vec3::Zero();  ///< radians; default (π, 0, 0): tool pointing down
   double dwell = 0.0;       ///< seconds
+  /// Robots that may do the task: bit β for robot β (config order); `tasks[].robots`, default all.
+  std::uint8_t allowed = 0xFF;
+  bool allows(int robot) const noexcept { return (allowed >> robot) & 1u; }
   Pose pose() const noexcept { return make_pose(xyz, rpy); }
 };
 
@@ -36,7 +44,7 @@ struct CollisionOptions {
 /// A validated cell.
 struct Cell {
   std::string name;
-  std::vector<Robot> robots;  ///< exactly two for the paper's chromosome
+  std::vector<Robot> robots;  ///< kMinRobots…kMaxRobots, in config order
   std::vector<Task> tasks;    ///< N ≥ 2, unique ids
   CollisionOptions collision;
 

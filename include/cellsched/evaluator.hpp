@@ -13,7 +13,7 @@ namespace cellsched {
 struct Evaluation {
   double objective = 0.0;                    ///< E
   double cycle_time = 0.0;                   ///< T
-  std::array<double, 2> robot_cycle_time{};  ///< t_β
+  std::array<double, kMaxRobots> robot_cycle_time{};  ///< t_β (0 past the cell's robots)
   int collisions = 0;                        ///< n_coll
   int unreachable = 0;                       ///< n_unreach
 };

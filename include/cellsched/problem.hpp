@@ -19,7 +19,7 @@ constexpr std::size_t move_table_bytes(int n_tasks) noexcept {
 
 /// Most tasks a cell may have: the move-time tables take 2·(8N)²·8 bytes, 1 GiB at N = 1024.
 inline constexpr int kMaxTasks = 1024;
-/// Memory the move-time tables of a two-robot cell may take at most.
+/// Memory the move-time tables of a cell (all its robots) may take at most.
 inline constexpr std::size_t kMaxMoveTablesBytes = std::size_t{1} << 30;
 static_assert(2 * move_table_bytes(kMaxTasks) <= kMaxMoveTablesBytes);
 
@@ -27,6 +27,7 @@ static_assert(2 * move_table_bytes(kMaxTasks) <= kMaxMoveTablesBytes);
 inline constexpr std::uint8_t kNoConfig = 0xFF;
 
 /// Per-robot tables. A node is (task p, config k) with index p·8 + k; node N·8 is the home pose.
+/// Configurations a robot may not use at a task it may not do (tasks[].robots) count as invalid.
 struct RobotTables {
   int n_tasks = 0;
   std::vector<std::uint8_t> valid;    ///< [p·8 + k]: configuration k valid at task p

@@ -9,15 +9,26 @@
 
 namespace cellsched {
 
-/// Paper encoding for two robots: task permutation, a 3-bit gene per position, N − 2 split bits.
+/// The chromosome (MODEL.md §5): a task permutation and a 3-bit configuration gene per position,
+/// then the split. Two robots: the paper's N − 2 split bits. M > 2 robots: one robot gene per
+/// position, in 0…M−1; robot β visits the positions whose gene is β, in sequence order.
 struct Chromosome {
   std::vector<int> seq;             ///< task indices 0…N−1
   std::vector<std::uint8_t> cfg;    ///< genes 0…7, cfg[i] belongs to seq[i]
-  std::vector<std::uint8_t> split;  ///< N − 2 bits (0/1)
+  std::vector<std::uint8_t> split;  ///< M = 2: N − 2 bits (0/1); M > 2: N robot genes 0…M−1
 
-  int n1() const noexcept;  ///< tasks of robot 1: N1 = ones(split) + 1
+  int n1() const noexcept;  ///< two robots: tasks of robot 1, N1 = ones(split) + 1
   bool operator==(const Chromosome&) const = default;
 };
+
+/// Length of the split part and values of one of its genes, for M robots and N tasks.
+struct SplitShape {
+  int length = 0;
+  int values = 2;
+};
+constexpr SplitShape split_shape(int n_robots, int n_tasks) noexcept {
+  return n_robots == 2 ? SplitShape{n_tasks - 2, 2} : SplitShape{n_tasks, n_robots};
+}
 
 /// One visit of a tour.
 struct Visit {
@@ -43,7 +54,8 @@ struct Schedule {
 Schedule decode(const Problem& problem, const Chromosome& c);
 /// Recomputes arrival times and cycle times of every tour from its visits.
 void compute_times(const Problem& problem, Schedule& s);
-/// A chromosome that decodes to this two-robot schedule (each with a task; unreachable appended).
+/// A chromosome that decodes to this schedule: tours in robot order, each robot's unreachable
+/// tasks after its visits. Two robots: each needs a task (std::invalid_argument otherwise).
 Chromosome encode(const Problem& problem, const Schedule& s);
 
 }  // namespace cellsched

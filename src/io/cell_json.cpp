@@ -97,11 +97,22 @@ json robot_json(const Robot& r) {
   return out;
 }
 
-json task_json(const Task& t) {
-  return {{"id", t.id},
-          {"xyz", vec3_json(t.xyz)},
-          {"rpy_deg", degrees_json(t.rpy)},
-          {"dwell_s", t.dwell}};
+json task_json(const Task& t, const Cell& cell) {
+  json out = {{"id", t.id},
+              {"xyz", vec3_json(t.xyz)},
+              {"rpy_deg", degrees_json(t.rpy)},
+              {"dwell_s", t.dwell}};
+  // tasks[].robots only where some robot of the cell may not do the task.
+  const int m = static_cast<int>(cell.robots.size());
+  bool all = true;
+  for (int b = 0; b < m; ++b) all = all && t.allows(b);
+  if (!all) {
+    json names = json::array();
+    for (int b = 0; b < m; ++b)
+      if (t.allows(b)) names.push_back(cell.robots[static_cast<std::size_t>(b)].name);
+    out["robots"] = names;
+  }
+  return out;
 }
 
 }  // namespace
@@ -136,7 +147,7 @@ nlohmann::json cell_to_json(const Cell& cell) {
   json robots = json::array();
   for (const Robot& r : cell.robots) robots.push_back(robot_json(r));
   json tasks = json::array();
-  for (const Task& t : cell.tasks) tasks.push_back(task_json(t));
+  for (const Task& t : cell.tasks) tasks.push_back(task_json(t, cell));
   return {{"name", cell.name},
           {"robots", robots},
           {"tasks", tasks},

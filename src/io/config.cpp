@@ -25,13 +25,11 @@ namespace cellsched::io {
 
 namespace {
 
-/// Robots the paper's chromosome is defined for (MODEL.md §5).
-constexpr int kRobotCount = 2;
 /// Fewest tasks of a cell (MODEL.md §2).
 constexpr int kMinTasks = 2;
 /// Why there are at most kMaxTasks tasks, for the message that refuses more.
 constexpr std::string_view kTaskLimitReason =
-    "the move-time tables of the two robots take 2·(8N)²·8 bytes, 1 GiB at N = 1024";
+    "the move-time tables of M robots take M·(8N)²·8 bytes, 1 GiB at M = 2 and N = 1024";
 /// Slowest joint speed and longest dwell a config may give: they keep every cycle time finite
 /// (at most ~10¹² s for 1024 tasks), so no result holds an infinite T (MODEL.md §8).
 constexpr double kMinJointSpeedDegS = 1e-6;
@@ -229,7 +227,31 @@ Robot read_robot(const Node& n, int index) {
   return r;
 }
 
-Task read_task(const Node& raw, int index) {
+/// tasks[].robots: the names of the robots that may do the task, as a bit mask (MODEL.md §2).
+std::uint8_t read_allowed_robots(const Node& n, const std::map<std::string, std::size_t>& robots) {
+  if (!n.value().is_array())
+    n.fail("expected an array of robot names, got " + describe_type(n.value()));
+  if (n.size() == 0)
+    n.fail("empty list of robots: name at least one robot that may do the task, or leave "
+           "\"robots\" out to allow every robot");
+  std::uint8_t mask = 0;
+  for (std::size_t k = 0; k < n.size(); ++k) {
+    const Node item = n[k];
+    const std::string name = item.string();
+    const auto it = robots.find(name);
+    if (it == robots.end()) {
+      std::vector<std::string> names;
+      for (const auto& [known, index] : robots) names.push_back("\"" + known + "\"");
+      item.fail("unknown robot \"" + name + "\" (the cell has " + join(names, ", ") + ")");
+    }
+    const auto bit = static_cast<std::uint8_t>(1u << it->second);
+    if (mask & bit) item.fail("robot \"" + name + "\" is named twice");
+    mask |= bit;
+  }
+  return mask;
+}
+
+Task read_task(const Node& raw, int index, const std::map<std::string, std::size_t>& robots) {
   if (!raw.value().is_object()) raw.fail("expected an object, got " + describe_type(raw.value()));
   Task t;
   t.id = index + 1;
@@ -238,7 +260,7 @@ Task read_task(const Node& raw, int index) {
         raw["id"].integer(std::numeric_limits<int>::min(), std::numeric_limits<int>::max()));
   }
   const Node n = raw.about_task(t.id);
-  n.expect_object({"id", "xyz", "rpy_deg", "dwell_s"});
+  n.expect_object({"id", "xyz", "rpy_deg", "dwell_s", "robots"});
   if (!n.has("xyz")) n.fail("missing \"xyz\"");
   t.xyz = n["xyz"].vec3();
   t.rpy = n.has("rpy_deg") ? deg_to_rad(n["rpy_deg"].vec3()) : Vec3(std::numbers::pi, 0, 0);
@@ -250,6 +272,7 @@ Task read_task(const Node& raw, int index) {
       d.fail("dwell time " + number_text(t.dwell) + " s is too long (at most " +
              number_text(kMaxDwellS) + " s, so that cycle times stay finite)");
   }
+  if (n.has("robots")) t.allowed = read_allowed_robots(n["robots"], robots);
   return t;
 }
 
@@ -322,9 +345,10 @@ Config parse_config(const nlohmann::json& j, const std::string& source) {
   const Node robots = root["robots"];
   if (!robots.value().is_array())
     robots.fail("expected an array of robots, got " + describe_type(robots.value()));
-  if (robots.size() != kRobotCount)
-    robots.fail("expected exactly " + std::to_string(kRobotCount) + " robots, got " +
-                std::to_string(robots.size()));
+  if (robots.size() < static_cast<std::size_t>(kMinRobots) ||
+      robots.size() > static_cast<std::size_t>(kMaxRobots))
+    robots.fail("expected " + std::to_string(kMinRobots) + " to " + std::to_string(kMaxRobots) +
+                " robots, got " + std::to_string(robots.size()));
   std::map<std::string, std::size_t> robot_names;
   for (std::size_t i = 0; i < robots.size(); ++i) {
     Robot r = read_robot(robots[i], static_cast<int>(i));
@@ -346,10 +370,18 @@ Config parse_config(const nlohmann::json& j, const std::string& source) {
   if (tasks.size() > static_cast<std::size_t>(kMaxTasks))
     tasks.fail("too many tasks: " + std::to_string(tasks.size()) + " (at most " +
                std::to_string(kMaxTasks) + ": " + std::string(kTaskLimitReason) + ")");
+  const std::size_t table_bytes =
+      robots.size() * move_table_bytes(static_cast<int>(tasks.size()));
+  if (table_bytes > kMaxMoveTablesBytes)
+    tasks.fail("too many tasks for " + std::to_string(robots.size()) + " robots: " +
+               std::to_string(tasks.size()) + " (the move-time tables would take " +
+               std::to_string(table_bytes >> 20) + " MiB, at most " +
+               std::to_string(kMaxMoveTablesBytes >> 20) + " MiB: " +
+               std::string(kTaskLimitReason) + ")");
   std::map<int, std::size_t> task_ids;
   cell.tasks.reserve(tasks.size());
   for (std::size_t i = 0; i < tasks.size(); ++i) {
-    Task t = read_task(tasks[i], static_cast<int>(i));
+    Task t = read_task(tasks[i], static_cast<int>(i), robot_names);
     if (auto [it, fresh] = task_ids.emplace(t.id, i); !fresh) {
       const Node at = tasks[i].has("id") ? tasks[i]["id"] : tasks[i];
       at.about_task(t.id).fail("duplicate task id (also /tasks/" + std::to_string(it->second) +
@@ -365,21 +397,24 @@ Config parse_config(const nlohmann::json& j, const std::string& source) {
   for (std::size_t i = 0; i < cell.tasks.size(); ++i)
     check_task_clear_of_columns(tasks[i], cell, i);
 
-  // MODEL.md §4: a task no robot can reach in any configuration is rejected on load.
+  // MODEL.md §2, §4: a task that no robot allowed to do it can reach is rejected on load.
   for (std::size_t i = 0; i < cell.tasks.size(); ++i) {
     const Task& t = cell.tasks[i];
     bool reachable = false;
-    for (const Robot& r : cell.robots) {
-      const IkSolutions s = ik(r.model, task_in_base(r, t));
+    for (std::size_t b = 0; b < cell.robots.size() && !reachable; ++b) {
+      if (!t.allows(static_cast<int>(b))) continue;
+      const IkSolutions s = ik(cell.robots[b].model, task_in_base(cell.robots[b], t));
       for (bool v : s.valid) reachable = reachable || v;
-      if (reachable) break;
     }
-    if (!reachable) {
-      std::vector<std::string> reasons;
-      for (const Robot& r : cell.robots) reasons.push_back(unreachable_reason(r, t));
-      tasks[i].about_task(t.id).fail("no robot can reach this task in any configuration (" +
-                                     join(reasons, "; ") + ")");
-    }
+    if (reachable) continue;
+    std::vector<std::string> reasons;
+    for (std::size_t b = 0; b < cell.robots.size(); ++b)
+      if (t.allows(static_cast<int>(b))) reasons.push_back(unreachable_reason(cell.robots[b], t));
+    const bool all = (t.allowed & ((1u << cell.robots.size()) - 1)) ==
+                     ((1u << cell.robots.size()) - 1);
+    tasks[i].about_task(t.id).fail(std::string(all ? "no robot" : "no robot allowed to do it") +
+                                   " can reach this task in any configuration (" +
+                                   join(reasons, "; ") + ")");
   }
   return config;
 }

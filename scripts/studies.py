@@ -751,6 +751,78 @@ def study_quality(a: argparse.Namespace) -> None:
     update_doc(a.doc, "quality", "\n".join(L))
 
 
+# ----------------------------------------------------------------------------- many robots
+
+def study_robots(a: argparse.Namespace) -> None:
+    """Memetic preset on generated 3-robot cells (N ≤ 10) against `exact`'s certified optimum."""
+    work = a.out_dir / "robots"
+    work.mkdir(parents=True, exist_ok=True)
+    cli_copy = work / "cellsched"
+    shutil.copy2(a.cli, cli_copy)
+    a.cli = str(cli_copy)
+    threads, limit = 2, 5.0
+    if a.quick:
+        cells = [("ring", 8, 1, 0.0), ("line", 9, 1, 0.3)]
+        seeds, limit = [1, 2], 1.0
+    else:
+        cells = [(layout, n, c, elig) for layout in ("ring", "line") for n in (8, 9, 10)
+                 for c, elig in ((1, 0.0), (2, 0.3))]
+        seeds = list(range(1, 6))
+    started = stamp()
+    rows: list[dict] = []
+    table = []
+    for layout, n, c, elig in cells:
+        stem = f"{layout}3_n{n}_{c}"
+        cell = work / f"{stem}.json"
+        if not cell.exists():
+            subprocess.run([a.cli, "generate", "--points", str(n), "--seed", str(100 * n + c),
+                            "--layout", layout, "--robots", "3", "--eligibility", str(elig),
+                            "--out", str(cell)], check=True)
+        ex = work / f"{stem}.exact.json"
+        wall_exact, _, _ = run_timed([a.cli, "exact", str(cell), "--threads", str(threads),
+                                      "--budget", "300", "--out", str(ex)])
+        e = load(ex)
+        certified, optimum = bool(e["search"]["certified"]), e["objective"]
+
+        def one(seed, cell=cell, stem=stem, optimum=optimum, certified=certified, n=n):
+            r = solve_run(a.cli, cell, "memetic", seed, work / f"run_{stem}_{seed}.json", threads,
+                          limit)
+            r.update({"cell": stem, "n": n, "seed": seed, "optimum": optimum,
+                      "certified": certified,
+                      "reached": certified and reached(r["objective"], optimum)})
+            return r
+
+        runs = parallel(a.jobs, one, seeds)
+        rows += runs
+        table.append((stem, n, elig, certified, optimum, wall_exact, runs))
+        print(f"robots: {stem} done", file=sys.stderr)
+    write_csv(a.out_dir / "robots.csv", rows)
+    cert = [x for x in table if x[3]]
+    hits = sum(r["reached"] for x in cert for r in x[6])
+    total = sum(len(x[6]) for x in cert)
+    share = 100.0 * hits / total if total else math.nan
+    L = ["## Three robots: memetic against the certified optimum (issue 13)", "",
+         f"Command: `{command_line('robots_study.sh', a.quick)}`; {started} at the start, "
+         f"{stamp()} at the end. Cells: `cellsched generate --robots 3 --layout ring|line "
+         "--points N --seed 100·N + c --eligibility S` (S = 0.3: that share of the tasks "
+         "only for some robots). Optimum: `cellsched exact` (certified on "
+         f"{len(cert)} of {len(table)} cells). Memetic: `--preset memetic --time-limit {limit:g}` "
+         f"on {threads} threads, {len(seeds)} seeds per cell, one run at a time; a run reaches "
+         "the optimum when its E is within a relative 10⁻⁶. The machine is shared, so a time "
+         "budget buys less CPU than on an idle one.", "",
+         "| cell | N | robot-specific share | certified optimum E | exact wall (s) | memetic median E "
+         "| reached |", "|---|---|---|---|---|---|---|"]
+    for stem, n, elig, c_ok, opt, wall, runs in table:
+        med = statistics.median(r["objective"] for r in runs)
+        hit = f"{sum(r['reached'] for r in runs)}/{len(runs)}" if c_ok else "–"
+        L.append(f"| {stem} | {n} | {elig:g} | {fmt(opt, 4)}{'' if c_ok else ' (not certified)'}"
+                 f" | {fmt(wall, 1)} | {fmt(med, 4)} | {hit} |")
+    L += ["", f"- **Memetic reaches the certified optimum in {hits}/{total} runs "
+          f"({fmt(share, 1)} %) within {limit:g} s on {threads} threads** (target ≥ 95 %: "
+          f"{'met' if share >= 95.0 else 'NOT met'}).", ""]
+    update_doc(a.doc, "robots", "\n".join(L))
+
+
 # ----------------------------------------------------------------------------- main
 
 # ----------------------------------------------------------------------------- pagmo2 peer
@@ -786,7 +858,7 @@ def study_peer(a: argparse.Namespace) -> None:
 
 def main() -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("study", choices=["compare", "timing", "island", "peer", "quality"])
+    p.add_argument("study", choices=["compare", "timing", "island", "peer", "quality", "robots"])
     p.add_argument("--cli", required=True, help="path of the cellsched binary")
     p.add_argument("--quick", action="store_true", help="few cells and seeds, for smoke testing")
     p.add_argument("--jobs", type=int, default=None,
@@ -801,7 +873,7 @@ def main() -> int:
         a.jobs = min(2, os.cpu_count() or 1) if a.study == "compare" else 1
     start = time.perf_counter()
     {"compare": study_compare, "timing": study_timing, "island": study_island,
-     "peer": study_peer, "quality": study_quality}[a.study](a)
+     "peer": study_peer, "quality": study_quality, "robots": study_robots}[a.study](a)
     print(f"studies: {a.study} took {time.perf_counter() - start:.0f} s", file=sys.stderr)
     return 0
 

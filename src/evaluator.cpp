@@ -17,8 +17,14 @@ namespace {
 
 /// Per-thread buffers of the collision path.
 struct Workspace {
-  std::vector<int> nodes[2];
-  Timeline timeline[2];
+  std::vector<int> nodes[kMaxRobots];
+  Timeline timeline[kMaxRobots];
+};
+
+/// One robot's running tour while the M-robot path walks the sequence once.
+struct TourState {
+  double t = 0.0;
+  int first = -1, prev = -1;
 };
 
 Workspace& workspace() {
@@ -69,12 +75,17 @@ double BatchEvaluator::objective(double cycle_time, int penalties) const noexcep
 
 Evaluation BatchEvaluator::evaluate(const Chromosome& c) const {
   const int n = problem_.n_tasks();
-  if (problem_.n_robots() != 2)
-    throw std::invalid_argument("evaluate: the paper chromosome needs a cell of two robots");
+  const int m = problem_.n_robots();
+  const SplitShape shape = split_shape(m, n);
   if (c.seq.size() != static_cast<std::size_t>(n) || c.cfg.size() != c.seq.size() ||
-      (n >= 2 && c.split.size() != static_cast<std::size_t>(n - 2)))
+      (n >= 2 && c.split.size() != static_cast<std::size_t>(shape.length)))
     throw std::invalid_argument("evaluate: chromosome sizes do not match " + std::to_string(n) +
-                                " tasks");
+                                " tasks and " + std::to_string(m) + " robots");
+  return m == 2 ? evaluate_two(c) : evaluate_many(c);
+}
+
+Evaluation BatchEvaluator::evaluate_two(const Chromosome& c) const {
+  const int n = problem_.n_tasks();
   const int n1 = c.n1();
   const int* seq = c.seq.data();
   const std::uint8_t* cfg = c.cfg.data();
@@ -117,6 +128,61 @@ Evaluation BatchEvaluator::evaluate(const Chromosome& c) const {
       append_timeline(problem_, b, ws->nodes[b], e.cycle_time, ws->timeline[b]);
     }
     e.collisions = collision_->count(0, ws->timeline[0], 1, ws->timeline[1]);
+  }
+  e.objective = objective(e.cycle_time, e.collisions + e.unreachable);
+  return e;
+}
+
+Evaluation BatchEvaluator::evaluate_many(const Chromosome& c) const {
+  // One pass over the sequence, each robot's tour summed in its own visiting order, so the times
+  // are those of compute_times() on decode(c), bit for bit.
+  const int n = problem_.n_tasks();
+  const int m = problem_.n_robots();
+  const std::size_t stride = static_cast<std::size_t>(n) * kConfigs;
+  Evaluation e;
+  Workspace* ws = check_collisions_ ? &workspace() : nullptr;
+  if (ws)
+    for (int b = 0; b < m; ++b) ws->nodes[b].clear();
+  TourState tours[kMaxRobots];
+  for (int i = 0; i < n; ++i) {
+    const int b = c.split[i];
+    if (b >= m)
+      throw std::invalid_argument("evaluate: robot gene " + std::to_string(b) + " at position " +
+                                  std::to_string(i) + " for " + std::to_string(m) + " robots");
+    const RobotTables& tab = problem_.robot(b);
+    const int task = c.seq[i];
+    const std::uint8_t k = tab.resolve[task * kConfigs + (c.cfg[i] & 7)];
+    if (k == kNoConfig) {
+      ++e.unreachable;
+      continue;
+    }
+    const int node = task * kConfigs + k;
+    TourState& tour = tours[b];
+    if (tour.prev >= 0) {
+      tour.t += tab.move_time[static_cast<std::size_t>(tour.prev) * stride + node];
+    } else {
+      tour.first = node;
+    }
+    if (has_dwell_) tour.t += problem_.dwell(task);
+    tour.prev = node;
+    if (ws) ws->nodes[b].push_back(node);
+  }
+  for (int b = 0; b < m; ++b) {
+    TourState& tour = tours[b];
+    if (tour.prev >= 0 && tour.prev != tour.first)
+      tour.t +=
+          problem_.robot(b).move_time[static_cast<std::size_t>(tour.prev) * stride + tour.first];
+    e.robot_cycle_time[b] = tour.t;
+    e.cycle_time = std::max(e.cycle_time, tour.t);
+  }
+  if (ws) {
+    for (int b = 0; b < m; ++b) {
+      ws->timeline[b].clear();
+      append_timeline(problem_, b, ws->nodes[b], e.cycle_time, ws->timeline[b]);
+    }
+    for (int a = 0; a < m; ++a)
+      for (int b = a + 1; b < m; ++b)
+        e.collisions += collision_->count(a, ws->timeline[a], b, ws->timeline[b]);
   }
   e.objective = objective(e.cycle_time, e.collisions + e.unreachable);
   return e;

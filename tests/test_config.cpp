@@ -410,11 +410,13 @@ TEST_F(ConfigTest, MissingRequiredKeys) {
 // ---------------------------------------------------------------------------------------------
 // Values
 
-TEST_F(ConfigTest, RobotCountMustBeTwo) {
-  EXPECT_HAS(error_of([](json& j) { j["robots"].push_back(j["robots"][0]); }),
-             "/robots: expected exactly 2 robots, got 3");
+TEST_F(ConfigTest, RobotCountIsTwoToEight) {
+  EXPECT_HAS(error_of([](json& j) {
+               for (int k = 0; k < 7; ++k) j["robots"].push_back(j["robots"][0]);
+             }),
+             "/robots: expected 2 to 8 robots, got 9");
   EXPECT_HAS(error_of([](json& j) { j["robots"].erase(1); }),
-             "/robots: expected exactly 2 robots, got 1");
+             "/robots: expected 2 to 8 robots, got 1");
 }
 
 TEST_F(ConfigTest, DuplicateRobotNames) {

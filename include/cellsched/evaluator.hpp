@@ -11,11 +11,18 @@ namespace cellsched {
 
 /// What one evaluation yields.
 struct Evaluation {
-  double objective = 0.0;                    ///< E
-  double cycle_time = 0.0;                   ///< T
+  double objective = 0.0;                             ///< E
+  double cycle_time = 0.0;                            ///< T
   std::array<double, kMaxRobots> robot_cycle_time{};  ///< t_β (0 past the cell's robots)
-  int collisions = 0;                        ///< n_coll
-  int unreachable = 0;                       ///< n_unreach
+  int collisions = 0;                                 ///< n_coll
+  int unreachable = 0;                                ///< n_unreach
+
+  /// Σ_β t_β over the cell's robots (entries past them are 0), in robot order.
+  double robot_time_sum() const noexcept {
+    double sum = 0.0;
+    for (double t : robot_cycle_time) sum += t;
+    return sum;
+  }
 };
 
 /// Largest objective ever reported: E saturates here rather than overflow (MODEL.md §4).
@@ -49,6 +56,9 @@ class BatchEvaluator {
   double objective(double cycle_time, int penalties) const noexcept;
 
  private:
+  Evaluation evaluate_two(const Chromosome& c) const;   ///< the paper's chromosome, two robots
+  Evaluation evaluate_many(const Chromosome& c) const;  ///< robot genes, M > 2 robots
+
   const Problem& problem_;
   bool check_collisions_;
   bool has_dwell_ = false;                       ///< some task has a dwell time

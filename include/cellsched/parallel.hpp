@@ -40,9 +40,10 @@ inline void tsan_release([[maybe_unused]] const void* p) noexcept {
 /// After tbb::parallel_for has returned, the stack below the frame holding `frame_local` is dead.
 /// The worker that finishes a loop last still reads the root wait node that tbb::parallel_for keeps
 /// there (fold_tree reads its my_parent, then releases its count) after the last body ran, so after
-/// every release FencedBody can state; the caller learns of it through libtbb's uninstrumented wait.
-/// Without this TSan reports the caller's next use of that stack (any call as deep) as a race with
-/// that read. The root node lies a few hundred bytes below; 16 KiB covers it with room to spare.
+/// every release FencedBody can state; the caller learns of it through libtbb's uninstrumented
+/// wait. Without this TSan reports the caller's next use of that stack (any call as deep) as a race
+/// with that read. The root node lies a few hundred bytes below; 16 KiB covers it with room to
+/// spare.
 inline void tsan_forget_stack_below([[maybe_unused]] const void* frame_local) noexcept {
 #ifdef CELLSCHED_TSAN_ANNOTATIONS
   constexpr std::size_t kDeadStack = 16 * 1024;

@@ -11,15 +11,17 @@
 
 namespace cellsched {
 
-/// Number of keys for N ≥ 2 tasks: N sequence, N configuration and N − 2 split keys (3N − 2).
-std::size_t random_key_dimension(int n_tasks);
+/// Number of keys for N ≥ 2 tasks and M robots: N sequence, N configuration and the split keys
+/// (N − 2 for two robots: 3N − 2; N robot keys for more: 3N).
+std::size_t random_key_dimension(int n_tasks, int n_robots = 2);
 
-/// The chromosome of random_key_dimension(n_tasks) keys (docs/model.md §5); always a valid one.
-Chromosome decode_random_keys(std::span<const double> keys, int n_tasks);
+/// The chromosome of random_key_dimension(N, M) keys (docs/model.md §5); always a valid one.
+Chromosome decode_random_keys(std::span<const double> keys, int n_tasks, int n_robots = 2);
 /// The same into `out`, reusing its storage (no allocation once it has held N tasks).
-void decode_random_keys(std::span<const double> keys, int n_tasks, Chromosome& out);
+void decode_random_keys(std::span<const double> keys, int n_tasks, Chromosome& out,
+                        int n_robots = 2);
 
 /// Keys that decode_random_keys maps back to the valid chromosome `c` (docs/model.md §5).
-std::vector<double> encode_random_keys(const Chromosome& c);
+std::vector<double> encode_random_keys(const Chromosome& c, int n_robots = 2);
 
 }  // namespace cellsched

@@ -27,9 +27,10 @@ Archipelago::Archipelago(const BatchEvaluator& evaluator, const SearchSettings& 
   const Problem& problem = evaluator.problem();
   if (const auto bad = validate(options_, problem.n_tasks()))
     throw std::invalid_argument("search." + bad->field + ": " + bad->message);
-  require(problem.n_robots() == 2, "the paper's chromosome needs exactly two robots");
-  require(problem.n_tasks() >= 2, "the paper's chromosome needs at least two tasks");
-  if (seed_ && !is_valid(*seed_, problem.n_tasks()))
+  require(problem.n_robots() >= kMinRobots && problem.n_robots() <= kMaxRobots,
+          "the chromosome needs 2 to 8 robots");
+  require(problem.n_tasks() >= 2, "the chromosome needs at least two tasks");
+  if (seed_ && !is_valid(*seed_, problem.n_tasks(), problem.n_robots()))
     throw std::invalid_argument("the seed schedule does not fit this cell's " +
                                 std::to_string(problem.n_tasks()) + " tasks");
 }

@@ -32,9 +32,12 @@ Island::Island(const BatchEvaluator& evaluator, const GaParameters& parameters, 
       parameters_(parameters),
       rng_(rng),
       n_tasks_(evaluator.problem().n_tasks()),
+      n_robots_(evaluator.problem().n_robots()),
       strategy_(make_strategy(preset, evaluator, parameters)) {
-  assert(evaluator.problem().n_robots() == 2 && n_tasks_ >= 2 && parameters.population >= 2);
-  const std::size_t key_bytes = 2 + 3 * static_cast<std::size_t>(n_tasks_);
+  assert(n_robots_ >= kMinRobots && n_robots_ <= kMaxRobots && n_tasks_ >= 2 &&
+         parameters.population >= 2);
+  const std::size_t key_bytes =
+      2 * static_cast<std::size_t>(n_robots_ - 1) + 3 * static_cast<std::size_t>(n_tasks_);
   cache_capacity_ = std::max<std::size_t>(4 * static_cast<std::size_t>(parameters.population),
                                           kCacheBytes / (key_bytes + kCacheEntryOverhead));
   const auto p = static_cast<std::size_t>(parameters.population);
@@ -46,6 +49,7 @@ Island::Island(const BatchEvaluator& evaluator, const GaParameters& parameters, 
 Island::~Island() = default;
 
 void Island::make_key(const Chromosome& c, std::string& key) const {
+  if (n_robots_ != 2) return make_robot_key(c, key);
   const Problem& problem = evaluator_.problem();
   const int n1 = c.n1();
   key.resize(2 + 3 * static_cast<std::size_t>(n_tasks_));
@@ -58,6 +62,29 @@ void Island::make_key(const Chromosome& c, std::string& key) const {
     key[at] = static_cast<char>(task & 0xFF);
     key[at + 1] = static_cast<char>(task >> 8);
     key[at + 2] = static_cast<char>(tables.resolve[tables.node(task, c.cfg[i])]);
+  }
+}
+
+void Island::make_robot_key(const Chromosome& c, std::string& key) const {
+  // M > 2: per robot its number of positions (2 bytes), then its (task, configuration) visits in
+  // order, so chromosomes that decode to the same tours share the key.
+  const Problem& problem = evaluator_.problem();
+  key.clear();
+  for (int b = 0; b < n_robots_; ++b) {
+    const RobotTables& tables = problem.robot(b);
+    const std::size_t count_at = key.size();
+    key.append(2, '\0');
+    int count = 0;
+    for (int i = 0; i < n_tasks_; ++i) {
+      if (c.split[i] != b) continue;
+      const int task = c.seq[i];
+      key.push_back(static_cast<char>(task & 0xFF));
+      key.push_back(static_cast<char>(task >> 8));
+      key.push_back(static_cast<char>(tables.resolve[tables.node(task, c.cfg[i])]));
+      ++count;
+    }
+    key[count_at] = static_cast<char>(count & 0xFF);
+    key[count_at + 1] = static_cast<char>(count >> 8);
   }
 }
 
@@ -116,7 +143,7 @@ void Island::record() {
 }
 
 void Island::initialise(const Chromosome* seed, bool parallel) {
-  if (seed && !is_valid(*seed, n_tasks_))
+  if (seed && !is_valid(*seed, n_tasks_, n_robots_))
     throw std::invalid_argument("the seed chromosome does not fit this cell's " +
                                 std::to_string(n_tasks_) + " tasks");
   const std::size_t p = population_.size();
@@ -128,7 +155,7 @@ void Island::initialise(const Chromosome* seed, bool parallel) {
     if (i < seeded) {
       population_[i] = *seed;
     } else {
-      randomise(population_[i], n_tasks_, rng_);
+      randomise(population_[i], n_tasks_, rng_, n_robots_);
     }
   }
   strategy_->initialise(*this, parallel);
@@ -236,7 +263,8 @@ constexpr std::int64_t kMaxCount = std::numeric_limits<std::int64_t>::max();
 constexpr int kMaxGeneration = std::numeric_limits<int>::max();
 
 /// The improvements of a saved island at `generation`: at least one, strictly decreasing.
-std::vector<Improvement> read_improvements(const state::Reader& ri, int generation, int n_tasks) {
+std::vector<Improvement> read_improvements(const state::Reader& ri, int generation, int n_tasks,
+                                           int n_robots) {
   if (ri.size() == 0) ri.fail("expected at least one improvement (the initial best)");
   std::vector<Improvement> improvements;
   for (std::size_t i = 0; i < ri.size(); ++i) {
@@ -244,8 +272,8 @@ std::vector<Improvement> read_improvements(const state::Reader& ri, int generati
     Improvement imp;
     const int after = improvements.empty() ? 0 : improvements.back().generation;
     imp.generation = e.at("generation").int_in(after, generation);
-    imp.chromosome = e.at("chromosome").chromosome(n_tasks);
-    imp.evaluation = e.at("evaluation").evaluation();
+    imp.chromosome = e.at("chromosome").chromosome(n_tasks, n_robots);
+    imp.evaluation = e.at("evaluation").evaluation(n_robots);
     if (!improvements.empty() &&
         !(imp.evaluation.objective < improvements.back().evaluation.objective))
       e.at("evaluation").fail("an improvement must have a smaller objective than the one before");
@@ -278,11 +306,11 @@ state::Json Island::save_state() const {
   state::Json members = state::Json::array(), evaluations = state::Json::array(),
               improvements = state::Json::array(), log = state::Json::array();
   for (const Chromosome& c : population_) members.push_back(state::chromosome(c));
-  for (const Evaluation& e : evaluations_) evaluations.push_back(state::evaluation(e));
+  for (const Evaluation& e : evaluations_) evaluations.push_back(state::evaluation(e, n_robots_));
   for (const Improvement& i : improvements_)
     improvements.push_back({{"generation", i.generation},
                             {"chromosome", state::chromosome(i.chromosome)},
-                            {"evaluation", state::evaluation(i.evaluation)}});
+                            {"evaluation", state::evaluation(i.evaluation, n_robots_)}});
   for (const IslandGeneration& g : log_)
     log.push_back({{"generation", g.generation},
                    {"best", state::real(g.best)},
@@ -311,13 +339,13 @@ void Island::restore_state(const state::Reader& r) {
   std::vector<Chromosome> population(p);
   std::vector<Evaluation> population_evaluations(p);
   for (std::size_t i = 0; i < p; ++i) {
-    population[i] = members.at(i).chromosome(n_tasks_);
-    population_evaluations[i] = evaluations.at(i).evaluation();
+    population[i] = members.at(i).chromosome(n_tasks_, n_robots_);
+    population_evaluations[i] = evaluations.at(i).evaluation(n_robots_);
   }
   const std::int64_t done = r.at("evaluations_done").integer(0, kMaxCount);
   const std::int64_t hits = r.at("cache_hits").integer(0, kMaxCount);
   std::vector<Improvement> improvements =
-      read_improvements(r.at("improvements"), generation, n_tasks_);
+      read_improvements(r.at("improvements"), generation, n_tasks_, n_robots_);
   std::vector<IslandGeneration> log = read_log(r.at("log"), generation, done, hits);
   strategy_->restore_state(r.at("memetic"), generation);  // the last check: it commits
 

@@ -15,25 +15,30 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr int kOrOptMaxLength = 3;
 
 // A candidate's fields by MoveKind: two_opt robot, i, j; or_opt robot, i, len, j = q, reversed;
-// relocate robot (from), i (visit), j (insert after, in the other robot), config_a; swap i (robot
-// 0 visit), j (robot 1 visit), config_a (robot 0), config_b (robot 1); rotate robot, i (new first
-// visit), reversed; reconfig robot, i (visit), config_a.
+// relocate robot (from), to (the robot it goes to), i (visit), j (insert after, in `to`),
+// config_a; swap robot and to (the two robots), i (robot's visit), j (to's visit), config_a (at
+// robot), config_b (at to); rotate robot, i (new first visit), reversed; reconfig robot, i
+// (visit), config_a.
 
 int at(int i, int m) noexcept { return ((i % m) + m) % m; }
 
 /// Collisions and unreachable tasks: what a move must not add.
 int penalties(const Evaluation& e) noexcept { return e.collisions + e.unreachable; }
 
-/// Unreachable tasks go to the other robot where it reaches them, keeping a task on each robot.
+/// Unreachable tasks go to the next robot (a + 1, a + 2, … mod M) that reaches them; with two
+/// robots each keeps a task.
 void hand_over_unreachable(const Problem& problem, Schedule& s) {
-  for (int a = 0; a < 2; ++a) {
+  const int robots = problem.n_robots();
+  const std::size_t keep = robots == 2 ? 1 : 0;
+  for (int a = 0; a < robots; ++a) {
     RobotTour& from = s.tours[a];
-    RobotTour& to = s.tours[1 - a];
-    const RobotTables& tb = problem.robot(1 - a);
     for (std::size_t k = 0; k < from.unreachable_tasks.size();) {
       const int task = from.unreachable_tasks[k];
-      if (tb.reachable(task) && from.visits.size() + from.unreachable_tasks.size() > 1) {
-        to.visits.push_back({task, 0, 0.0});
+      int b = -1;
+      for (int step = 1; step < robots && b < 0; ++step)
+        if (problem.robot((a + step) % robots).reachable(task)) b = (a + step) % robots;
+      if (b >= 0 && from.visits.size() + from.unreachable_tasks.size() > keep) {
+        s.tours[b].visits.push_back({task, 0, 0.0});
         from.unreachable_tasks.erase(from.unreachable_tasks.begin() +
                                      static_cast<std::ptrdiff_t>(k));
       } else {
@@ -124,18 +129,28 @@ bool better_times(double max_a, double sum_a, double max_b, double sum_b) noexce
 
 bool better(const Evaluation& a, const Evaluation& b) noexcept {
   if (a.objective != b.objective) return a.objective < b.objective;
-  return a.robot_cycle_time[0] + a.robot_cycle_time[1] <
-         b.robot_cycle_time[0] + b.robot_cycle_time[1];
+  return a.robot_time_sum() < b.robot_time_sum();
 }
 
 LocalSearch::LocalSearch(const BatchEvaluator& evaluator)
-    : evaluator_(evaluator), problem_(evaluator.problem()) {}
+    : evaluator_(evaluator), problem_(evaluator.problem()), robots_(problem_.n_robots()) {}
+
+LocalSearch::Times LocalSearch::times_of(const Evaluation& e) const noexcept {
+  Times now{};
+  now.max = e.robot_cycle_time[0];
+  for (int r = 0; r < robots_; ++r) {
+    now.robot[r] = e.robot_cycle_time[r];
+    now.max = std::max(now.max, now.robot[r]);
+    now.sum += now.robot[r];
+  }
+  return now;
+}
 
 Evaluation LocalSearch::evaluate(const Schedule& s) const { return evaluator_.evaluate(s); }
 
 void LocalSearch::choose_all_configs(Schedule& s) const {
   std::vector<int> order;
-  for (int b = 0; b < 2; ++b) {
+  for (int b = 0; b < robots_; ++b) {
     RobotTour& tour = s.tours[b];
     order.clear();
     for (const Visit& v : tour.visits) order.push_back(v.task);
@@ -147,23 +162,36 @@ void LocalSearch::choose_all_configs(Schedule& s) const {
 
 void LocalSearch::screen(const Schedule& s, const Evaluation& e) {
   candidates_.clear();
-  const Times now{{e.robot_cycle_time[0], e.robot_cycle_time[1]},
-                  std::max(e.robot_cycle_time[0], e.robot_cycle_time[1]),
-                  e.robot_cycle_time[0] + e.robot_cycle_time[1]};
-  for (int b = 0; b < 2; ++b) {
+  const Times now = times_of(e);
+  for (int b = 0; b < robots_; ++b) {
     const RobotTables& tab = problem_.robot(b);
     nodes_[b].clear();
     for (const Visit& v : s.tours[b].visits) nodes_[b].push_back(tab.node(v.task, v.config));
   }
-  for (int b = 0; b < 2; ++b) screen_within(b, now);
-  for (int a = 0; a < 2; ++a) screen_relocations(s, a, now);
-  screen_swaps(s, now);
+  for (int b = 0; b < robots_; ++b) screen_within(b, now);
+  for (int a = 0; a < robots_; ++a)
+    for (int b = 0; b < robots_; ++b)
+      if (b != a) screen_relocations(s, a, b, now);
+  for (int a = 0; a < robots_; ++a)
+    for (int b = a + 1; b < robots_; ++b) screen_swaps(s, a, b, now);
   sort_candidates();
 }
 
-void LocalSearch::offer(double t0, double t1, const Candidate& c, const Times& now) {
+std::pair<double, double> LocalSearch::max_and_sum(const Times& now, int a, double ta, int b,
+                                                   double tb) const noexcept {
+  // In robot order, as Evaluation's T and robot_time_sum() (bit for bit t_1 + t_2 for two).
+  double mx = 0.0, sm = 0.0;
+  for (int r = 0; r < robots_; ++r) {
+    const double t = r == a ? ta : r == b ? tb : now.robot[r];
+    mx = r == 0 ? t : std::max(mx, t);
+    sm += t;
+  }
+  return {mx, sm};
+}
+
+void LocalSearch::offer(const Times& now, int a, double ta, int b, double tb, const Candidate& c) {
   ++screened_;
-  const double mx = std::max(t0, t1), sm = t0 + t1;
+  const auto [mx, sm] = max_and_sum(now, a, ta, b, tb);
   if (!better_times(mx, sm, now.max, now.sum)) return;
   Candidate& taken = candidates_.emplace_back(c);
   taken.max_time = mx;
@@ -174,37 +202,28 @@ void LocalSearch::screen_within(int b, const Times now) {
   const RobotTables& tab = problem_.robot(b);
   const std::span<const int> nodes(nodes_[b]);
   const int m = static_cast<int>(nodes.size());
-  const auto with = [&](double delta, double& t0, double& t1) {
-    t0 = now.robot[0];
-    t1 = now.robot[1];
-    (b == 0 ? t0 : t1) += delta;
-  };
-  double t0, t1;
+  const auto robot = static_cast<std::uint8_t>(b);
   // 2-opt within the robot.
   for (int i = 0; i + 1 < m; ++i)
     for (int j = i + 1; j < m; ++j) {
       if (i == 0 && j == m - 1) continue;
-      with(two_opt_delta(tab, nodes, i, j), t0, t1);
-      offer(t0, t1, {0, 0, MoveKind::two_opt, static_cast<std::uint8_t>(b), 0, 0, 0, i, j, 0}, now);
+      offer(now, b, now.robot[b] + two_opt_delta(tab, nodes, i, j), -1, 0.0,
+            {0, 0, MoveKind::two_opt, robot, 0, 0, 0, 0, i, j, 0});
     }
   // Or-opt: segments of 1…3 visits moved elsewhere in the tour, either way round.
   for (int len = 1; len <= kOrOptMaxLength && len < m - 1; ++len)
     for (int i = 0; i + len <= m; ++i)
       for (int q = 0; q < m - len - 1; ++q)
-        for (int r = 0; r < (len > 1 ? 2 : 1); ++r) {
-          with(or_opt_delta(tab, nodes, i, len, q, r != 0), t0, t1);
-          offer(t0, t1,
-                {0, 0, MoveKind::or_opt, static_cast<std::uint8_t>(b), 0, 0,
-                 static_cast<std::uint8_t>(r), i, q, len},
-                now);
-        }
+        for (int r = 0; r < (len > 1 ? 2 : 1); ++r)
+          offer(now, b, now.robot[b] + or_opt_delta(tab, nodes, i, len, q, r != 0), -1, 0.0,
+                {0, 0, MoveKind::or_opt, robot, 0, 0, 0, static_cast<std::uint8_t>(r), i, q, len});
 }
 
-void LocalSearch::screen_relocations(const Schedule& s, int a, const Times now) {
-  // A visit of robot a to robot b, in each valid configuration there.
-  const int b = 1 - a;
+void LocalSearch::screen_relocations(const Schedule& s, int a, int b, const Times now) {
+  // A visit of robot a to robot b, in each valid configuration there; with two robots each keeps
+  // a task.
   const RobotTour& from = s.tours[a];
-  if (from.visits.size() + from.unreachable_tasks.size() < 2) return;
+  if (robots_ == 2 && from.visits.size() + from.unreachable_tasks.size() < 2) return;
   const RobotTables& ta = problem_.robot(a);
   const RobotTables& tb = problem_.robot(b);
   const std::span<const int> na(nodes_[a]), nb(nodes_[b]);
@@ -219,27 +238,24 @@ void LocalSearch::screen_relocations(const Schedule& s, int a, const Times now) 
       const int node = tb.node(task, l);
       for (int j = 0; j < std::max(mb, 1); ++j) {
         const double db = insertion_delta(tb, nb, j, node) + dwell;
-        const double t0 = a == 0 ? now.robot[0] + da : now.robot[0] + db;
-        const double t1 = a == 0 ? now.robot[1] + db : now.robot[1] + da;
-        offer(t0, t1,
-              {0, 0, MoveKind::relocate, static_cast<std::uint8_t>(a), static_cast<std::uint8_t>(l),
-               0, 0, i, j, 0},
-              now);
+        offer(now, a, now.robot[a] + da, b, now.robot[b] + db,
+              {0, 0, MoveKind::relocate, static_cast<std::uint8_t>(a), static_cast<std::uint8_t>(b),
+               static_cast<std::uint8_t>(l), 0, 0, i, j, 0});
       }
     }
   }
 }
 
-void LocalSearch::screen_swaps(const Schedule& s, const Times now) {
-  // A visit of robot 0 with one of robot 1, each in its best configuration at the new place.
-  const RobotTables& t0tab = problem_.robot(0);
-  const RobotTables& t1tab = problem_.robot(1);
-  const std::span<const int> n0(nodes_[0]), n1(nodes_[1]);
+void LocalSearch::screen_swaps(const Schedule& s, int a, int b, const Times now) {
+  // A visit of robot a with one of robot b, each in its best configuration at the new place.
+  const RobotTables& t0tab = problem_.robot(a);
+  const RobotTables& t1tab = problem_.robot(b);
+  const std::span<const int> n0(nodes_[a]), n1(nodes_[b]);
   for (int i = 0; i < static_cast<int>(n0.size()); ++i) {
-    const int p = s.tours[0].visits[i].task;
+    const int p = s.tours[a].visits[i].task;
     if (!t1tab.reachable(p)) continue;
     for (int j = 0; j < static_cast<int>(n1.size()); ++j) {
-      const int q = s.tours[1].visits[j].task;
+      const int q = s.tours[b].visits[j].task;
       if (!t0tab.reachable(q)) continue;
       double best0 = kInf, best1 = kInf;
       int l0 = 0, l1 = 0;
@@ -254,10 +270,9 @@ void LocalSearch::screen_swaps(const Schedule& s, const Times now) {
         }
       }
       const double dw = problem_.dwell(q) - problem_.dwell(p);
-      offer(now.robot[0] + best0 + dw, now.robot[1] + best1 - dw,
-            {0, 0, MoveKind::swap, 0, static_cast<std::uint8_t>(l0), static_cast<std::uint8_t>(l1),
-             0, i, j, 0},
-            now);
+      offer(now, a, now.robot[a] + best0 + dw, b, now.robot[b] + best1 - dw,
+            {0, 0, MoveKind::swap, static_cast<std::uint8_t>(a), static_cast<std::uint8_t>(b),
+             static_cast<std::uint8_t>(l0), static_cast<std::uint8_t>(l1), 0, i, j, 0});
     }
   }
 }
@@ -289,15 +304,15 @@ Schedule LocalSearch::apply(const Schedule& s, const Candidate& c) const {
     }
     case MoveKind::relocate: {
       auto& from = out.tours[c.robot].visits;
-      auto& to = out.tours[1 - c.robot].visits;
+      auto& to = out.tours[c.to].visits;
       const Visit moved{from[c.i].task, c.config_a, 0.0};
       from.erase(from.begin() + c.i);
       to.insert(to.empty() ? to.end() : to.begin() + c.j + 1, moved);
       break;
     }
     case MoveKind::swap: {
-      auto& a = out.tours[0].visits[c.i];
-      auto& b = out.tours[1].visits[c.j];
+      auto& a = out.tours[c.robot].visits[c.i];
+      auto& b = out.tours[c.to].visits[c.j];
       std::swap(a.task, b.task);
       a.config = c.config_a;
       b.config = c.config_b;
@@ -316,10 +331,10 @@ Schedule LocalSearch::apply(const Schedule& s, const Candidate& c) const {
   return out;
 }
 
-// Unreachable tasks are first handed to the other robot where it reaches them (keeping one task per
-// robot), each tour gets its best configurations, then moves are taken until none improves or
-// `max_checks` full evaluations are spent: never worse than the decoded input with optimal
-// configurations.
+// Unreachable tasks are first handed to another robot that reaches them (with two robots keeping
+// one task on each), each tour gets its best configurations, then moves are taken until none
+// improves or `max_checks` full evaluations are spent: never worse than the decoded input with
+// optimal configurations.
 Evaluation LocalSearch::improve(Chromosome& c, int max_checks, LocalSearchStats* stats) {
   LocalSearchStats st;
   screened_ = 0;
@@ -330,8 +345,7 @@ Evaluation LocalSearch::improve(Chromosome& c, int max_checks, LocalSearchStats*
   ++st.checked;
   const auto improves = [](const Evaluation& ne, const Evaluation& cur) {
     return penalties(ne) <= penalties(cur) &&
-           better_times(ne.cycle_time, ne.robot_cycle_time[0] + ne.robot_cycle_time[1],
-                        cur.cycle_time, cur.robot_cycle_time[0] + cur.robot_cycle_time[1]);
+           better_times(ne.cycle_time, ne.robot_time_sum(), cur.cycle_time, cur.robot_time_sum());
   };
   const auto repairs = [](const Evaluation& ne, const Evaluation& cur) {
     return ne.objective < cur.objective;
@@ -375,8 +389,9 @@ void LocalSearch::reoptimise_configs(Schedule& s, Evaluation& e, int max_checks,
                                      LocalSearchStats& st) {
   Schedule next = s;
   choose_all_configs(next);
-  if (!better_times(next.cycle_time(), next.tours[0].cycle_time + next.tours[1].cycle_time,
-                    e.cycle_time, e.robot_cycle_time[0] + e.robot_cycle_time[1]) ||
+  double next_sum = 0.0;
+  for (const RobotTour& tour : next.tours) next_sum += tour.cycle_time;
+  if (!better_times(next.cycle_time(), next_sum, e.cycle_time, e.robot_time_sum()) ||
       st.checked >= max_checks)
     return;
   const Evaluation ne = evaluate(next);
@@ -394,28 +409,28 @@ void LocalSearch::screen_repairs(const Evaluation& e) {
   // Other start visits and directions (same cycle time, other timeline) and other configurations
   // of one visit, cheapest in time first.
   candidates_.clear();
-  for (int b = 0; b < 2; ++b) {
+  const Times now = times_of(e);
+  for (int b = 0; b < robots_; ++b) {
     const RobotTables& tab = problem_.robot(b);
     const std::span<const int> nodes(nodes_[b]);
     const int m = static_cast<int>(nodes.size());
     for (int i = 0; i < m; ++i)
       for (int r = 0; r < (m > 2 ? 2 : 1); ++r) {
         if (i == 0 && r == 0) continue;
-        candidates_.push_back({e.cycle_time, e.robot_cycle_time[0] + e.robot_cycle_time[1],
-                               MoveKind::rotate, static_cast<std::uint8_t>(b), 0, 0,
-                               static_cast<std::uint8_t>(r), i, 0, 0});
+        candidates_.push_back({e.cycle_time, e.robot_time_sum(), MoveKind::rotate,
+                               static_cast<std::uint8_t>(b), 0, 0, 0, static_cast<std::uint8_t>(r),
+                               i, 0, 0});
       }
     for (int i = 0; i < m; ++i) {
       const int task = nodes[i] / kConfigs;
       for (int l = 0; l < kConfigs; ++l) {
         const int node = tab.node(task, l);
         if (!tab.valid[node] || node == nodes[i]) continue;
-        double t2[2] = {e.robot_cycle_time[0], e.robot_cycle_time[1]};
-        t2[b] += replacement_delta(tab, nodes, i, node);
+        const auto [mx, sm] =
+            max_and_sum(now, b, now.robot[b] + replacement_delta(tab, nodes, i, node), -1, 0.0);
         ++screened_;
-        candidates_.push_back({std::max(t2[0], t2[1]), t2[0] + t2[1], MoveKind::reconfig,
-                               static_cast<std::uint8_t>(b), static_cast<std::uint8_t>(l), 0, 0, i,
-                               0, 0});
+        candidates_.push_back({mx, sm, MoveKind::reconfig, static_cast<std::uint8_t>(b), 0,
+                               static_cast<std::uint8_t>(l), 0, 0, i, 0, 0});
       }
     }
   }

@@ -20,19 +20,35 @@ struct Adjacency {
 
 Adjacency adjacency(const Chromosome& c) {
   const int n = static_cast<int>(c.seq.size());
-  const int n1 = c.n1();
   Adjacency a;
   a.robot.resize(n);
   a.succ.resize(n);
   a.pred.resize(n);
-  for (int r = 0; r < 2; ++r) {
-    const int lo = r == 0 ? 0 : n1, hi = r == 0 ? n1 : n;
-    for (int i = lo; i < hi; ++i) {
-      const int task = c.seq[i];
-      a.robot[task] = r;
-      a.succ[task] = c.seq[i + 1 < hi ? i + 1 : lo];
-      a.pred[task] = c.seq[i > lo ? i - 1 : hi - 1];
+  // Each robot's positions in sequence order: one range for two robots (the paper's split), the
+  // positions of its robot gene for more.
+  const auto link = [&](const std::vector<int>& tour, int r) {
+    const std::size_t m = tour.size();
+    for (std::size_t k = 0; k < m; ++k) {
+      a.robot[tour[k]] = r;
+      a.succ[tour[k]] = tour[(k + 1) % m];
+      a.pred[tour[k]] = tour[(k + m - 1) % m];
     }
+  };
+  std::vector<int> tour;
+  if (c.split.size() + 2 == c.seq.size()) {
+    const int n1 = c.n1();
+    for (int r = 0; r < 2; ++r) {
+      tour.assign(c.seq.begin() + (r == 0 ? 0 : n1), c.seq.begin() + (r == 0 ? n1 : n));
+      link(tour, r);
+    }
+    return a;
+  }
+  const int robots = 1 + *std::max_element(c.split.begin(), c.split.end());
+  for (int r = 0; r < robots; ++r) {
+    tour.clear();
+    for (int i = 0; i < n; ++i)
+      if (c.split[i] == r) tour.push_back(c.seq[i]);
+    link(tour, r);
   }
   return a;
 }
@@ -221,7 +237,7 @@ void Memetic::breed(Island& island, bool parallel) {
       children_[j] = a;
       spare = b;
       breed_pair(a, b, children_[j], spare, parameters_.crossover_rate, parameters_.mutation_rate,
-                 inversion_p_, rng, scratch);
+                 inversion_p_, rng, scratch, island.split_values());
     }
   });
 }
@@ -260,7 +276,7 @@ void Memetic::restart(Island& island, int generation, bool parallel) {
   std::vector<Chromosome>& members = island.mutable_members();
   for (std::size_t i = elite; i < p; ++i) {
     Rng rng = Rng::keyed(restart_key, i);
-    randomise(members[i], n_tasks_, rng);
+    randomise(members[i], n_tasks_, rng, island.n_robots());
   }
   improve(island, members, island.mutable_evaluations(), elite, p, parallel);
   for (std::size_t i = elite; i < p; ++i) state_.local_search += child_stats_[i];

@@ -22,13 +22,16 @@ int binary_bit(const Chromosome& c, int i) noexcept {
     const int bit_from_top = i % kGeneBits;
     return (c.cfg[gene] >> (kGeneBits - 1 - bit_from_top)) & 1;
   }
-  return c.split[i - cfg_bits] & 1;
+  return c.split[i - cfg_bits];
 }
 
-bool is_valid(const Chromosome& c, int n_tasks) noexcept {
-  if (n_tasks < 2) return false;
+bool is_valid(const Chromosome& c, int n_tasks, int n_robots) noexcept {
+  if (n_tasks < 2 || n_robots < kMinRobots || n_robots > kMaxRobots) return false;
   const auto n = static_cast<std::size_t>(n_tasks);
-  if (c.seq.size() != n || c.cfg.size() != n || c.split.size() != n - 2) return false;
+  const SplitShape shape = split_shape(n_robots, n_tasks);
+  if (c.seq.size() != n || c.cfg.size() != n ||
+      c.split.size() != static_cast<std::size_t>(shape.length))
+    return false;
   std::vector<std::uint8_t> seen(n, 0);
   for (int task : c.seq) {
     if (task < 0 || task >= n_tasks || seen[task]) return false;
@@ -37,11 +40,11 @@ bool is_valid(const Chromosome& c, int n_tasks) noexcept {
   for (std::uint8_t g : c.cfg)
     if (g >= kConfigs) return false;
   for (std::uint8_t b : c.split)
-    if (b > 1) return false;
+    if (b >= shape.values) return false;
   return true;
 }
 
-void randomise(Chromosome& c, int n_tasks, Rng& rng) {
+void randomise(Chromosome& c, int n_tasks, Rng& rng, int n_robots) {
   const auto n = static_cast<std::size_t>(n_tasks);
   c.seq.resize(n);
   for (int i = 0; i < n_tasks; ++i) c.seq[i] = i;
@@ -49,8 +52,10 @@ void randomise(Chromosome& c, int n_tasks, Rng& rng) {
     std::swap(c.seq[i], c.seq[rng.below(static_cast<std::uint64_t>(i) + 1)]);
   c.cfg.resize(n);
   for (std::uint8_t& g : c.cfg) g = static_cast<std::uint8_t>(rng.below(kConfigs));
-  c.split.resize(n - 2);
-  for (std::uint8_t& b : c.split) b = static_cast<std::uint8_t>(rng.below(2));
+  const SplitShape shape = split_shape(n_robots, n_tasks);
+  c.split.resize(static_cast<std::size_t>(shape.length));
+  for (std::uint8_t& b : c.split)
+    b = static_cast<std::uint8_t>(rng.below(static_cast<std::uint64_t>(shape.values)));
 }
 
 void order_crossover(std::span<const int> a, std::span<const int> b, int first, int last,
@@ -83,7 +88,8 @@ void one_point_crossover(const Chromosome& a, const Chromosome& b, int cut, Chro
     child_a.cfg[g] = static_cast<std::uint8_t>((a.cfg[g] & high) | (b.cfg[g] & ~high & kGeneMask));
     child_b.cfg[g] = static_cast<std::uint8_t>((b.cfg[g] & high) | (a.cfg[g] & ~high & kGeneMask));
   }
-  for (int i = 0; i < n - 2; ++i) {
+  const int split_genes = static_cast<int>(a.split.size());
+  for (int i = 0; i < split_genes; ++i) {
     const bool before_cut = cfg_bits + i < cut;
     child_a.split[i] = before_cut ? a.split[i] : b.split[i];
     child_b.split[i] = before_cut ? b.split[i] : a.split[i];
@@ -98,7 +104,8 @@ void crossover(const Chromosome& a, const Chromosome& b, Chromosome& child_a, Ch
   if (first > last) std::swap(first, last);
   order_crossover(a.seq, b.seq, first, last, child_a.seq, used);
   order_crossover(b.seq, a.seq, first, last, child_b.seq, used);
-  const int cut = rng.between(1, binary_length(n) - 1);
+  const int length = kGeneBits * n + static_cast<int>(a.split.size());  // binary_length(N, M)
+  const int cut = rng.between(1, length - 1);
   one_point_crossover(a, b, cut, child_a, child_b);
 }
 
@@ -116,7 +123,7 @@ void invert(std::vector<int>& seq, Rng& rng) noexcept {
   std::reverse(seq.begin() + i, seq.begin() + j + 1);
 }
 
-int mutate(Chromosome& c, double rate, double inversion_p, Rng& rng) noexcept {
+int mutate(Chromosome& c, double rate, double inversion_p, Rng& rng, int split_values) noexcept {
   int changed = 0;
   if (rng.bernoulli(inversion_p)) {
     invert(c.seq, rng);
@@ -130,7 +137,7 @@ int mutate(Chromosome& c, double rate, double inversion_p, Rng& rng) noexcept {
   }
   for (std::uint8_t& bit : c.split) {
     if (rng.bernoulli(rate)) {
-      bit = static_cast<std::uint8_t>(rng.below(2));
+      bit = static_cast<std::uint8_t>(rng.below(static_cast<std::uint64_t>(split_values)));
       ++changed;
     }
   }
@@ -139,7 +146,8 @@ int mutate(Chromosome& c, double rate, double inversion_p, Rng& rng) noexcept {
 
 BreedingCounts breed_pair(const Chromosome& a, const Chromosome& b, Chromosome& child_a,
                           Chromosome& child_b, double crossover_rate, double mutation_rate,
-                          double inversion_p, Rng& rng, std::vector<std::uint8_t>& scratch) {
+                          double inversion_p, Rng& rng, std::vector<std::uint8_t>& scratch,
+                          int split_values) {
   BreedingCounts counts;
   counts.pairs = 1;
   child_a = a;  // copies, or the sizes crossover needs (it overwrites every gene)
@@ -148,27 +156,28 @@ BreedingCounts breed_pair(const Chromosome& a, const Chromosome& b, Chromosome& 
     crossover(a, b, child_a, child_b, rng, scratch);
     counts.crossovers = 1;
   }
-  counts.mutations += mutate(child_a, mutation_rate, inversion_p, rng);
-  counts.mutations += mutate(child_b, mutation_rate, inversion_p, rng);
+  counts.mutations += mutate(child_a, mutation_rate, inversion_p, rng, split_values);
+  counts.mutations += mutate(child_b, mutation_rate, inversion_p, rng, split_values);
   return counts;
 }
 
 BreedingCounts breed(std::span<const Chromosome> population, std::span<const int> parents,
                      std::span<Chromosome> children, double crossover_rate, double mutation_rate,
-                     double inversion_p, Rng& rng, std::vector<std::uint8_t>& scratch) {
+                     double inversion_p, Rng& rng, std::vector<std::uint8_t>& scratch,
+                     int split_values) {
   BreedingCounts counts;
   const std::size_t p = parents.size();
   for (std::size_t i = 0; i + 1 < p; i += 2) {
     const BreedingCounts c =
         breed_pair(population[parents[i]], population[parents[i + 1]], children[i], children[i + 1],
-                   crossover_rate, mutation_rate, inversion_p, rng, scratch);
+                   crossover_rate, mutation_rate, inversion_p, rng, scratch, split_values);
     counts.pairs += c.pairs;
     counts.crossovers += c.crossovers;
     counts.mutations += c.mutations;
   }
   if (p % 2 == 1) {
     children[p - 1] = population[parents[p - 1]];
-    counts.mutations += mutate(children[p - 1], mutation_rate, inversion_p, rng);
+    counts.mutations += mutate(children[p - 1], mutation_rate, inversion_p, rng, split_values);
   }
   return counts;
 }

@@ -49,11 +49,11 @@ void PaperGa::evolve(Island& island, bool parallel) {
       if (i + 1 < p) {
         const Chromosome& b = population[wheel_.spin(rng)];
         breed_pair(a, b, children_[i], children_[i + 1], parameters_.crossover_rate,
-                   parameters_.mutation_rate, inversion_p_, rng, scratch);
+                   parameters_.mutation_rate, inversion_p_, rng, scratch, island.split_values());
         island.make_key(children_[i + 1], keys_[i + 1]);
       } else {
         children_[i] = a;
-        mutate(children_[i], parameters_.mutation_rate, inversion_p_, rng);
+        mutate(children_[i], parameters_.mutation_rate, inversion_p_, rng, island.split_values());
       }
       island.make_key(children_[i], keys_[i]);
     }

@@ -60,10 +60,12 @@ Json chromosome(const Chromosome& c) {
   return {{"seq", c.seq}, {"cfg", std::move(cfg)}, {"split", std::move(split)}};
 }
 
-Json evaluation(const Evaluation& e) {
+Json evaluation(const Evaluation& e, int n_robots) {
+  Json robots = Json::array();
+  for (int b = 0; b < n_robots; ++b) robots.push_back(real(e.robot_cycle_time[b]));
   return {{"objective", real(e.objective)},
           {"cycle_time", real(e.cycle_time)},
-          {"robot_cycle_time", {real(e.robot_cycle_time[0]), real(e.robot_cycle_time[1])}},
+          {"robot_cycle_time", std::move(robots)},
           {"collisions", e.collisions},
           {"unreachable", e.unreachable}};
 }
@@ -177,13 +179,14 @@ Rng Reader::rng() const {
   return r;
 }
 
-Chromosome Reader::chromosome(int n_tasks) const {
+Chromosome Reader::chromosome(int n_tasks, int n_robots) const {
   Chromosome c;
   const Reader seq = at("seq"), cfg = at("cfg"), split = at("split");
   const auto n = static_cast<std::size_t>(n_tasks);
+  const SplitShape shape = split_shape(n_robots, n_tasks);
   seq.expect_size(n);
   cfg.expect_size(n);
-  split.expect_size(n - 2);
+  split.expect_size(static_cast<std::size_t>(shape.length));
   std::vector<bool> seen(n, false);
   for (std::size_t i = 0; i < n; ++i) {
     const int t = seq.at(i).int_in(0, n_tasks - 1);
@@ -193,21 +196,23 @@ Chromosome Reader::chromosome(int n_tasks) const {
     c.seq.push_back(t);
     c.cfg.push_back(static_cast<std::uint8_t>(cfg.at(i).int_in(0, 7)));
   }
-  for (std::size_t i = 0; i + 2 < n; ++i)
-    c.split.push_back(static_cast<std::uint8_t>(split.at(i).int_in(0, 1)));
-  if (!is_valid(c, n_tasks)) fail("not a chromosome for " + std::to_string(n_tasks) + " tasks");
+  for (std::size_t i = 0; i < static_cast<std::size_t>(shape.length); ++i)
+    c.split.push_back(static_cast<std::uint8_t>(split.at(i).int_in(0, shape.values - 1)));
+  if (!is_valid(c, n_tasks, n_robots))
+    fail("not a chromosome for " + std::to_string(n_tasks) + " tasks");
   return c;
 }
 
-Evaluation Reader::evaluation() const {
+Evaluation Reader::evaluation(int n_robots) const {
   Evaluation e;
   e.objective = at("objective").real();
   if (!(e.objective >= 0)) at("objective").fail("expected an objective of 0 or more");
   e.cycle_time = at("cycle_time").real();
   if (!(e.cycle_time >= 0)) at("cycle_time").fail("expected a cycle time of 0 s or more");
   const Reader robots = at("robot_cycle_time");
-  robots.expect_size(2);
-  e.robot_cycle_time = {robots.at(std::size_t{0}).real(), robots.at(std::size_t{1}).real()};
+  robots.expect_size(static_cast<std::size_t>(n_robots));
+  for (int b = 0; b < n_robots; ++b)
+    e.robot_cycle_time[b] = robots.at(static_cast<std::size_t>(b)).real();
   e.collisions = at("collisions").int_in(0, std::numeric_limits<int>::max());
   e.unreachable = at("unreachable").int_in(0, std::numeric_limits<int>::max());
   return e;

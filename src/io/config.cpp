@@ -232,8 +232,9 @@ std::uint8_t read_allowed_robots(const Node& n, const std::map<std::string, std:
   if (!n.value().is_array())
     n.fail("expected an array of robot names, got " + describe_type(n.value()));
   if (n.size() == 0)
-    n.fail("empty list of robots: name at least one robot that may do the task, or leave "
-           "\"robots\" out to allow every robot");
+    n.fail(
+        "empty list of robots: name at least one robot that may do the task, or leave "
+        "\"robots\" out to allow every robot");
   std::uint8_t mask = 0;
   for (std::size_t k = 0; k < n.size(); ++k) {
     const Node item = n[k];
@@ -330,6 +331,27 @@ void check_task_clear_of_columns(const Node& task_node, const Cell& cell, std::s
   }
 }
 
+/// `robots`: 2 to 8 of them with distinct names (their indices by name in `names`).
+std::vector<Robot> read_robots(const Node& robots, std::map<std::string, std::size_t>& names) {
+  if (!robots.value().is_array())
+    robots.fail("expected an array of robots, got " + describe_type(robots.value()));
+  if (robots.size() < static_cast<std::size_t>(kMinRobots) ||
+      robots.size() > static_cast<std::size_t>(kMaxRobots))
+    robots.fail("expected " + std::to_string(kMinRobots) + " to " + std::to_string(kMaxRobots) +
+                " robots, got " + std::to_string(robots.size()));
+  std::vector<Robot> out;
+  for (std::size_t i = 0; i < robots.size(); ++i) {
+    Robot r = read_robot(robots[i], static_cast<int>(i));
+    if (auto [it, fresh] = names.emplace(r.name, i); !fresh) {
+      const Node at = robots[i].has("name") ? robots[i]["name"] : robots[i];
+      at.fail("duplicate robot name \"" + r.name + "\" (also /robots/" +
+              std::to_string(it->second) + ")");
+    }
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
 }  // namespace
 
 Config parse_config(const nlohmann::json& j, const std::string& source) {
@@ -343,22 +365,8 @@ Config parse_config(const nlohmann::json& j, const std::string& source) {
 
   if (!root.has("robots")) root.fail("missing \"robots\"");
   const Node robots = root["robots"];
-  if (!robots.value().is_array())
-    robots.fail("expected an array of robots, got " + describe_type(robots.value()));
-  if (robots.size() < static_cast<std::size_t>(kMinRobots) ||
-      robots.size() > static_cast<std::size_t>(kMaxRobots))
-    robots.fail("expected " + std::to_string(kMinRobots) + " to " + std::to_string(kMaxRobots) +
-                " robots, got " + std::to_string(robots.size()));
   std::map<std::string, std::size_t> robot_names;
-  for (std::size_t i = 0; i < robots.size(); ++i) {
-    Robot r = read_robot(robots[i], static_cast<int>(i));
-    if (auto [it, fresh] = robot_names.emplace(r.name, i); !fresh) {
-      const Node at = robots[i].has("name") ? robots[i]["name"] : robots[i];
-      at.fail("duplicate robot name \"" + r.name + "\" (also /robots/" +
-              std::to_string(it->second) + ")");
-    }
-    cell.robots.push_back(std::move(r));
-  }
+  cell.robots = read_robots(robots, robot_names);
 
   if (!root.has("tasks")) root.fail("missing \"tasks\"");
   const Node tasks = root["tasks"];
@@ -370,14 +378,13 @@ Config parse_config(const nlohmann::json& j, const std::string& source) {
   if (tasks.size() > static_cast<std::size_t>(kMaxTasks))
     tasks.fail("too many tasks: " + std::to_string(tasks.size()) + " (at most " +
                std::to_string(kMaxTasks) + ": " + std::string(kTaskLimitReason) + ")");
-  const std::size_t table_bytes =
-      robots.size() * move_table_bytes(static_cast<int>(tasks.size()));
+  const std::size_t table_bytes = robots.size() * move_table_bytes(static_cast<int>(tasks.size()));
   if (table_bytes > kMaxMoveTablesBytes)
-    tasks.fail("too many tasks for " + std::to_string(robots.size()) + " robots: " +
-               std::to_string(tasks.size()) + " (the move-time tables would take " +
+    tasks.fail("too many tasks for " + std::to_string(robots.size()) +
+               " robots: " + std::to_string(tasks.size()) + " (the move-time tables would take " +
                std::to_string(table_bytes >> 20) + " MiB, at most " +
-               std::to_string(kMaxMoveTablesBytes >> 20) + " MiB: " +
-               std::string(kTaskLimitReason) + ")");
+               std::to_string(kMaxMoveTablesBytes >> 20) +
+               " MiB: " + std::string(kTaskLimitReason) + ")");
   std::map<int, std::size_t> task_ids;
   cell.tasks.reserve(tasks.size());
   for (std::size_t i = 0; i < tasks.size(); ++i) {
@@ -410,8 +417,8 @@ Config parse_config(const nlohmann::json& j, const std::string& source) {
     std::vector<std::string> reasons;
     for (std::size_t b = 0; b < cell.robots.size(); ++b)
       if (t.allows(static_cast<int>(b))) reasons.push_back(unreachable_reason(cell.robots[b], t));
-    const bool all = (t.allowed & ((1u << cell.robots.size()) - 1)) ==
-                     ((1u << cell.robots.size()) - 1);
+    const bool all =
+        (t.allowed & ((1u << cell.robots.size()) - 1)) == ((1u << cell.robots.size()) - 1);
     tasks[i].about_task(t.id).fail(std::string(all ? "no robot" : "no robot allowed to do it") +
                                    " can reach this task in any configuration (" +
                                    join(reasons, "; ") + ")");

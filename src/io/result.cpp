@@ -150,6 +150,10 @@ Visit read_visit(const Problem& problem, int robot, const json& v, const Where& 
   if (config < 0 || config >= kConfigs)
     w.at("config").fail("config " + std::to_string(config) + " is not in 0…7");
   const int k = static_cast<int>(config);
+  if (!problem.cell().tasks[task].allows(robot))
+    w.fail(
+        "robot " + quoted(r.name) + " may not do task " + std::to_string(id) +
+        " (its \"robots\" in the config); list it in \"unreachable_tasks\" of this robot instead");
   if (!tables.reachable(task))
     w.fail("robot " + quoted(r.name) + " cannot reach task " + std::to_string(id) +
            " in any configuration; list it in \"unreachable_tasks\" of this robot instead");

@@ -90,6 +90,9 @@ class Island {
   void make_key(const Chromosome& c, std::string& key) const;
   /// The cache key of c (any thread).
   void make_key(const Chromosome& c, CacheKey& key) const;
+  /// Values of one split gene (split_shape: 2 for two robots, else M), for mutation.
+  int split_values() const noexcept { return split_shape(n_robots_, n_tasks_).values; }
+  int n_robots() const noexcept { return n_robots_; }
   /// Evaluates members (keys[i] of members[i]) through the cache into out, in index order.
   void evaluate(std::span<const Chromosome> members, std::span<const CacheKey> keys,
                 std::span<Evaluation> out, bool parallel);
@@ -101,6 +104,8 @@ class Island {
   std::vector<Evaluation>& mutable_evaluations() noexcept { return evaluations_; }
 
  private:
+  void make_robot_key(const Chromosome& c, std::string& key) const;  ///< the M > 2 key
+
   struct CacheKeyHash {
     std::size_t operator()(const CacheKey& k) const noexcept { return k.hash; }
   };
@@ -115,6 +120,7 @@ class Island {
   GaParameters parameters_;
   Rng rng_;
   int n_tasks_ = 0;
+  int n_robots_ = 2;
   int generation_ = 0;
   std::unique_ptr<BreedingStrategy> strategy_;
 

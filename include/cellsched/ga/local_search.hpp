@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include "cellsched/evaluator.hpp"
@@ -56,7 +57,7 @@ class LocalSearch {
   /// Improves `c` in place (at most `max_checks` evaluations) and returns its evaluation.
   Evaluation improve(Chromosome& c, int max_checks, LocalSearchStats* stats = nullptr);
 
-  /// Best configurations for both tours of s (times recomputed).
+  /// Best configurations for every tour of s (times recomputed).
   void choose_all_configs(Schedule& s) const;
 
  private:
@@ -66,27 +67,32 @@ class LocalSearch {
     double max_time = 0, sum_time = 0;  ///< screened (T, t_1 + t_2)
     MoveKind kind = MoveKind::two_opt;  ///< which neighbourhood
     std::uint8_t robot = 0;             ///< the robot moved from (or reversed)
+    std::uint8_t to = 0;                ///< relocate, swap: the other robot
     std::uint8_t config_a = 0, config_b = 0;
     std::uint8_t reversed = 0;
     int i = 0, j = 0, len = 0;
   };
 
-  /// The current schedule's robot times and its (T, t_1 + t_2).
+  /// The current schedule's robot times and its (T, Σ t_β).
   struct Times {
-    double robot[2];
+    double robot[kMaxRobots];
     double max, sum;
   };
+  Times times_of(const Evaluation& e) const noexcept;
+  /// (T, Σ t_β) of `now` with robot a's time ta and b's tb (b = −1: only a changes).
+  std::pair<double, double> max_and_sum(const Times& now, int a, double ta, int b,
+                                        double tb) const noexcept;
 
   /// Screens every move of s and leaves the improving ones in candidates_, best first.
   void screen(const Schedule& s, const Evaluation& e);
-  /// Counts a screened move; keeps it when its (T, t_1 + t_2) beats `now`.
-  void offer(double t0, double t1, const Candidate& c, const Times& now);
+  /// Counts a screened move (robot a at ta, b at tb); keeps it when its (T, Σ t_β) beats `now`.
+  void offer(const Times& now, int a, double ta, int b, double tb, const Candidate& c);
   /// 2-opt and or-opt within robot b's tour.
   void screen_within(int b, Times now);
-  /// Relocations of a visit of robot a to the other robot.
-  void screen_relocations(const Schedule& s, int a, Times now);
-  /// Swaps of a visit of robot 0 with one of robot 1.
-  void screen_swaps(const Schedule& s, Times now);
+  /// Relocations of a visit of robot a to robot b.
+  void screen_relocations(const Schedule& s, int a, int b, Times now);
+  /// Swaps of a visit of robot a with one of robot b.
+  void screen_swaps(const Schedule& s, int a, int b, Times now);
   /// Collision repairs (rotations, reversals, one visit's configuration) into candidates_.
   void screen_repairs(const Evaluation& e);
   /// Orders candidates_ by (T, t_1 + t_2), stably.
@@ -103,7 +109,8 @@ class LocalSearch {
   const BatchEvaluator& evaluator_;
   const Problem& problem_;
   std::vector<Candidate> candidates_;
-  std::vector<int> nodes_[2];
+  int robots_ = 2;
+  std::vector<int> nodes_[kMaxRobots];
   std::int64_t screened_ = 0;
 };
 

@@ -14,22 +14,26 @@ namespace cellsched::ga {
 /// Bits of one cfg gene (eight configurations).
 inline constexpr int kGeneBits = 3;
 
-/// Length L of the binary part for N tasks: 3N cfg bits then N − 2 split bits.
-constexpr int binary_length(int n_tasks) noexcept { return kGeneBits * n_tasks + (n_tasks - 2); }
-/// Bit i (0…L−1) of the binary part.
+/// Length L of the binary part: 3N cfg bits, then the split genes (N − 2 bits for two robots).
+constexpr int binary_length(int n_tasks, int n_robots = 2) noexcept {
+  return kGeneBits * n_tasks + split_shape(n_robots, n_tasks).length;
+}
+/// Bit i of the cfg bits, or split gene i − 3N after them (a bit for two robots).
 int binary_bit(const Chromosome& c, int i) noexcept;
 
-/// True when c is a chromosome for N tasks: seq a permutation of 0…N−1, N genes in 0…7, N − 2 bits.
-bool is_valid(const Chromosome& c, int n_tasks) noexcept;
+/// True when c is a chromosome for N tasks and M robots: seq a permutation of 0…N−1, N genes in
+/// 0…7, and the split of split_shape(M, N).
+bool is_valid(const Chromosome& c, int n_tasks, int n_robots = 2) noexcept;
 
 /// Overwrites c with a uniformly random chromosome for N ≥ 2 tasks (reusing its storage).
-void randomise(Chromosome& c, int n_tasks, Rng& rng);
+void randomise(Chromosome& c, int n_tasks, Rng& rng, int n_robots = 2);
 
 /// OX crossover of a and b keeping a[first…last], first ≤ last < N; `used`: scratch of N entries.
 void order_crossover(std::span<const int> a, std::span<const int> b, int first, int last,
                      std::span<int> child, std::vector<std::uint8_t>& used);
 
-/// One-cut-point crossover of the binary parts at 0 < cut < L (only cfg and split are set).
+/// One-cut-point crossover of the binary parts at 0 < cut < L (only cfg and split are set); for
+/// M > 2 robots the split genes count one position each.
 void one_point_crossover(const Chromosome& a, const Chromosome& b, int cut, Chromosome& child_a,
                          Chromosome& child_b) noexcept;
 
@@ -44,7 +48,8 @@ double inversion_probability(double mutation_rate, int n_tasks) noexcept;
 void invert(std::vector<int>& seq, Rng& rng) noexcept;
 
 /// The paper's mutation of c; returns the number of events (an inversion or a redrawn gene).
-int mutate(Chromosome& c, double rate, double inversion_p, Rng& rng) noexcept;
+/// Split genes are redrawn in 0…values−1 (split_shape: 2 for two robots, else M).
+int mutate(Chromosome& c, double rate, double inversion_p, Rng& rng, int split_values = 2) noexcept;
 
 /// What one breeding step did, for tests and statistics.
 struct BreedingCounts {
@@ -56,12 +61,14 @@ struct BreedingCounts {
 /// One pair's two children: crossed with probability `crossover_rate` or copied, then mutated.
 BreedingCounts breed_pair(const Chromosome& a, const Chromosome& b, Chromosome& child_a,
                           Chromosome& child_b, double crossover_rate, double mutation_rate,
-                          double inversion_p, Rng& rng, std::vector<std::uint8_t>& scratch);
+                          double inversion_p, Rng& rng, std::vector<std::uint8_t>& scratch,
+                          int split_values = 2);
 
 /// One generation's children (as many as `parents`, indices into `population`), pair by pair.
 BreedingCounts breed(std::span<const Chromosome> population, std::span<const int> parents,
                      std::span<Chromosome> children, double crossover_rate, double mutation_rate,
-                     double inversion_p, Rng& rng, std::vector<std::uint8_t>& scratch);
+                     double inversion_p, Rng& rng, std::vector<std::uint8_t>& scratch,
+                     int split_values = 2);
 
 /// Fitness F = 1/E (Eq. 8) for selection: E ≤ kMinObjective counts as kMinObjective, E = ∞ gives 0.
 double fitness(double objective) noexcept;

@@ -27,8 +27,8 @@ Json word(std::uint64_t v);
 Json rng(const Rng& r);
 /// {"seq": [...], "cfg": [...], "split": [...]}.
 Json chromosome(const Chromosome& c);
-/// {"objective", "cycle_time", "robot_cycle_time": [2], "collisions", "unreachable"}.
-Json evaluation(const Evaluation& e);
+/// {"objective", "cycle_time", "robot_cycle_time": [M], "collisions", "unreachable"}.
+Json evaluation(const Evaluation& e, int n_robots = 2);
 
 /// FNV-1a 64-bit hash of bytes (for checksums and config hashes; not cryptographic).
 std::uint64_t fnv1a64(std::string_view bytes) noexcept;
@@ -60,8 +60,8 @@ class Reader {
   std::uint64_t word() const;
   Rng rng() const;
   /// A chromosome that is valid for N tasks (seq a permutation, genes 0…7, N − 2 bits).
-  Chromosome chromosome(int n_tasks) const;
-  Evaluation evaluation() const;
+  Chromosome chromosome(int n_tasks, int n_robots = 2) const;
+  Evaluation evaluation(int n_robots = 2) const;
 
   const Json& json() const noexcept { return *j_; }
   const std::string& pointer() const noexcept { return pointer_; }

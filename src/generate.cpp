@@ -2,7 +2,10 @@
 // decimal grid until both robots reach each one.
 #include "cellsched/generate.hpp"
 
+#include <algorithm>
 #include <array>
+#include <bit>
+#include <charconv>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -33,7 +36,7 @@ struct Placement {
   double yaw_deg;
 };
 
-/// A layout: two placed robots and the task box, in grid units of 0.1 mm.
+/// A two-robot layout: two placed robots and the task box, in grid units of 0.1 mm.
 struct Layout {
   const char* name;
   std::array<Placement, 2> robots;
@@ -61,6 +64,31 @@ constexpr std::array<Layout, 3> kLayouts = {{
      {7000, -3000, 1000},
      {10500, 3000, 6000}},
 }};
+
+/// Layouts of M PUMA 560s (generate_m_robot_plan).
+constexpr std::array<const char*, 2> kMRobotLayouts = {"line", "ring"};
+
+/// A box of task positions (grid units) and which robots must reach a task sampled in it: every
+/// robot of `must_reach` and at least `min_reach` robots in all.
+struct Region {
+  std::array<long long, 3> lo, hi;
+  std::uint8_t must_reach = 0;
+  int min_reach = 0;
+};
+
+/// Placed robots and task regions; a task's region is drawn uniformly where there are several.
+struct Plan {
+  std::vector<Robot> robots;
+  std::vector<Region> regions;
+};
+
+/// Spacing of the line layout's bases (m).
+constexpr double kLineSpacing = 1.0;
+/// Neighbour distance the ring layout's radius aims at (m); the radius is at least kRingMinRadius.
+constexpr double kRingSpacing = 0.84;
+constexpr double kRingMinRadius = 0.6;
+/// Tasks keep this far from every base's axis horizontally (column radius 0.1 m and a margin).
+constexpr double kColumnKeepout = 0.15;
 
 /// Uniform integer in [0, n) from the raw generator, by rejection (no modulo bias, no reliance on
 /// the standard library's distributions, whose output is implementation-defined).
@@ -110,63 +138,227 @@ Vec3 sample_rpy_deg(std::mt19937_64& rng) {
   return {grid_deg(half_turn + a), grid_deg(b), grid_deg(yaw)};
 }
 
-const Layout& find_layout(const std::string& name) {
-  for (const Layout& l : kLayouts)
-    if (name == l.name) return l;
+/// A built-in model at a base position, turned by `yaw` (rad) about z.
+Robot place(const std::string& name, const char* model, const Vec3& xyz, double yaw) {
+  Robot r;
+  r.name = name;
+  r.model = *builtin_model(model);
+  r.base = make_pose(xyz, Vec3(0, 0, yaw));
+  return r;
+}
+
+/// A yaw (rad) whose rotation reads back as the same yaw, so the written config reloads to the
+/// same base bit for bit.
+double stable_yaw(double yaw) {
+  for (int i = 0; i < 8; ++i) {
+    const double back = rpy_from_rotation(make_pose(Vec3::Zero(), Vec3(0, 0, yaw)).linear()).z();
+    if (back == yaw) break;
+    yaw = back;
+  }
+  return yaw;
+}
+
+/// Metres on the 0.1 mm grid (never −0, which the config would spell "-0.0").
+double grid_m(double m) { return std::round(m * kPositionsPerMetre) / kPositionsPerMetre + 0.0; }
+
+/// Grid units of a position (m).
+long long units(double m) { return std::llround(m * kPositionsPerMetre); }
+
+/// A box around (x, y) with half-widths hx, hy, from 0.2 m to 0.6 m high.
+Region box_around(double x, double y, double hx, double hy, std::uint8_t must, int min_reach) {
+  return {
+      {units(x - hx), units(y - hy), 2000}, {units(x + hx), units(y + hy), 6000}, must, min_reach};
+}
+
+/// A two-robot layout as a plan: its robots and one box both must reach.
+Plan fixed_plan(const Layout& l) {
+  Plan plan;
+  for (const Placement& p : l.robots)
+    plan.robots.push_back(
+        place(p.name, p.model, {p.xyz[0], p.xyz[1], p.xyz[2]}, p.yaw_deg * kDegToRad));
+  plan.regions.push_back({l.box_lo, l.box_hi, 0b11, 0});
+  return plan;
+}
+
+/// `line`: M arms kLineSpacing apart along x, all facing +y; between each two neighbours a box
+/// both must reach.
+Plan line_plan(int m) {
+  Plan plan;
+  for (int i = 0; i < m; ++i) {
+    const double x = grid_m((i - (m - 1) / 2.0) * kLineSpacing);
+    plan.robots.push_back(place("arm" + std::to_string(i + 1), "puma560", {x, 0, 0},
+                                stable_yaw(std::numbers::pi / 2)));
+  }
+  for (int i = 0; i + 1 < m; ++i) {
+    const double x = (i - (m - 2) / 2.0) * kLineSpacing;
+    plan.regions.push_back(box_around(x, 0.45, 0.2, 0.2, static_cast<std::uint8_t>(3u << i), 0));
+  }
+  return plan;
+}
+
+/// `ring`: M arms on a circle around the origin facing its centre; per arm a box in front of it
+/// (that arm must reach) and as many tasks in the middle, each reached by at least two arms.
+Plan ring_plan(int m) {
+  const double pi = std::numbers::pi;
+  const double radius = std::max(kRingMinRadius, kRingSpacing / 2 / std::sin(pi / m));
+  Plan plan;
+  for (int i = 0; i < m; ++i) {
+    long long yaw = std::llround(360.0 * kAngleUnitsPerDegree * i / m);  // 0.01° units
+    if (yaw > 180LL * kAngleUnitsPerDegree) yaw -= 360LL * kAngleUnitsPerDegree;
+    const double phi = pi + 2 * pi * i / m;  // robot 0 at −x, facing +x
+    const Vec3 xyz(grid_m(radius * std::cos(phi)), grid_m(radius * std::sin(phi)), 0);
+    plan.robots.push_back(place("arm" + std::to_string(i + 1), "puma560", xyz,
+                                stable_yaw(grid_deg(yaw) * kDegToRad)));
+    const double front = radius - 0.45;
+    plan.regions.push_back(box_around(front * std::cos(phi), front * std::sin(phi), 0.15, 0.15,
+                                      static_cast<std::uint8_t>(1u << i), 1));
+  }
+  const Region middle = box_around(0, 0, 0.75 * radius, 0.75 * radius, 0, 2);
+  for (int i = 0; i < m; ++i) plan.regions.push_back(middle);
+  return plan;
+}
+
+/// The plan of a layout; InputError for an unknown layout or a robot count it does not take.
+Plan make_plan(const GenerateSpec& spec) {
+  if (spec.robots < kMinRobots || spec.robots > kMaxRobots)
+    throw InputError("generate: --robots must be in [" + std::to_string(kMinRobots) + ", " +
+                     std::to_string(kMaxRobots) + "], got " + std::to_string(spec.robots));
+  if (spec.layout == "line") return line_plan(spec.robots);
+  if (spec.layout == "ring") return ring_plan(spec.robots);
+  for (const Layout& l : kLayouts) {
+    if (spec.layout != l.name) continue;
+    if (spec.robots != 2)
+      throw InputError("generate: layout \"" + spec.layout + "\" has two robots, got --robots " +
+                       std::to_string(spec.robots) + " (line and ring take " +
+                       std::to_string(kMinRobots) + " to " + std::to_string(kMaxRobots) + ")");
+    return fixed_plan(l);
+  }
   std::string known;
-  for (const Layout& l : kLayouts) known += std::string(known.empty() ? "" : ", ") + l.name;
-  throw InputError("generate: unknown layout \"" + name + "\" (known: " + known + ")");
+  for (const std::string& l : generate_layouts()) known += (known.empty() ? "" : ", ") + l;
+  throw InputError("generate: unknown layout \"" + spec.layout + "\" (known: " + known + ")");
+}
+
+/// Bit mask of the robots that reach t with margin and whose base columns it keeps clear of.
+std::uint8_t reach_mask(const std::vector<Robot>& robots, const Task& t) {
+  for (const Robot& r : robots) {
+    const Vec3 d = t.xyz - r.base.translation();
+    if (std::hypot(d.x(), d.y()) < kColumnKeepout) return 0;
+  }
+  std::uint8_t mask = 0;
+  for (std::size_t b = 0; b < robots.size(); ++b)
+    if (reachable_with_margin(robots[b], t)) mask |= static_cast<std::uint8_t>(1u << b);
+  return mask;
+}
+
+/// Whether the robots of `mask` reach a task sampled in `region` as the region asks.
+bool region_accepts(const Region& region, std::uint8_t mask) {
+  return mask != 0 && (mask & region.must_reach) == region.must_reach &&
+         std::popcount(mask) >= region.min_reach;
+}
+
+/// Draws the tasks: per task a region (where there are several), then poses until one is
+/// accepted. Returns the robots reaching each task.
+std::vector<std::uint8_t> sample_tasks(Cell& cell, const Plan& plan, int n_points,
+                                       std::uint64_t seed, const std::string& layout_name) {
+  std::mt19937_64 rng(seed);
+  std::vector<std::uint8_t> reach;
+  cell.tasks.reserve(static_cast<std::size_t>(n_points));
+  for (int i = 0; i < n_points; ++i) {
+    const Region& region = plan.regions.size() == 1
+                               ? plan.regions[0]
+                               : plan.regions[uniform_below(rng, plan.regions.size())];
+    Task t;
+    t.id = i + 1;
+    std::uint8_t mask = 0;
+    bool accepted = false;
+    for (int attempt = 0; attempt < kMaxAttemptsPerTask && !accepted; ++attempt) {
+      for (int axis = 0; axis < 3; ++axis)
+        t.xyz[axis] = static_cast<double>(uniform_int(rng, region.lo[axis], region.hi[axis])) /
+                      kPositionsPerMetre;
+      t.rpy = sample_rpy_deg(rng) * kDegToRad;
+      mask = reach_mask(cell.robots, t);
+      accepted = region_accepts(region, mask);
+    }
+    if (!accepted)
+      throw std::runtime_error("generate: layout \"" + layout_name +
+                               "\" found no task its robots reach in " +
+                               std::to_string(kMaxAttemptsPerTask) + " samples");
+    cell.tasks.push_back(t);
+    reach.push_back(mask);
+  }
+  return reach;
+}
+
+/// Seed offset of the stream that picks robot-specific tasks (kept apart from the poses' stream,
+/// so that --eligibility changes no pose).
+constexpr std::uint64_t kEligibilityStream = 0x9e3779b97f4a7c15ULL;
+
+/// Makes round(share·N) tasks, drawn uniformly, robot-specific: each allowed to one robot drawn
+/// uniformly from those that reach it.
+void make_robot_specific(Cell& cell, const std::vector<std::uint8_t>& reach, double share,
+                         std::uint64_t seed) {
+  std::mt19937_64 rng(seed ^ kEligibilityStream);
+  const std::size_t n = cell.tasks.size();
+  const auto k = static_cast<std::size_t>(std::llround(share * static_cast<double>(n)));
+  std::vector<std::size_t> order(n);
+  for (std::size_t i = 0; i < n; ++i) order[i] = i;
+  for (std::size_t i = 0; i < k; ++i) {
+    std::swap(order[i], order[i + uniform_below(rng, n - i)]);
+    const std::size_t p = order[i];
+    auto pick = static_cast<int>(uniform_below(rng, std::popcount(reach[p])));
+    for (int b = 0; b < kMaxRobots; ++b) {
+      if (!((reach[p] >> b) & 1u) || pick-- > 0) continue;
+      cell.tasks[p].allowed = static_cast<std::uint8_t>(1u << b);
+      break;
+    }
+  }
+}
+
+/// The shortest decimal that reads back as x.
+std::string shortest(double x) {
+  char buf[32];
+  const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, x);
+  return ec == std::errc() ? std::string(buf, end) : std::string("?");
+}
+
+/// The cell's name: layout, robot count (line and ring), N, seed and share of specific tasks.
+std::string cell_name(int n_points, std::uint64_t seed, const GenerateSpec& spec, bool m_layout) {
+  std::string name = "generated-" + spec.layout;
+  if (m_layout) name += "-M" + std::to_string(spec.robots);
+  name += "-N" + std::to_string(n_points) + "-seed" + std::to_string(seed);
+  if (spec.eligibility > 0) name += "-eligibility" + shortest(spec.eligibility);
+  return name;
 }
 
 }  // namespace
 
 std::vector<std::string> generate_layouts() {
   std::vector<std::string> out;
-  out.reserve(kLayouts.size());
+  out.reserve(kLayouts.size() + kMRobotLayouts.size());
   for (const Layout& l : kLayouts) out.emplace_back(l.name);
+  for (const char* l : kMRobotLayouts) out.emplace_back(l);
   return out;
 }
 
-Cell generate_cell(int n_points, std::uint64_t seed, const std::string& layout_name) {
+Cell generate_cell(int n_points, std::uint64_t seed, const GenerateSpec& spec) {
   if (n_points < kGenerateMinPoints || n_points > kGenerateMaxPoints)
     throw InputError("generate: the number of points must be in [" +
                      std::to_string(kGenerateMinPoints) + ", " +
                      std::to_string(kGenerateMaxPoints) + "], got " + std::to_string(n_points));
-  const Layout& layout = find_layout(layout_name);
-
+  if (!(spec.eligibility >= 0.0 && spec.eligibility <= 1.0))
+    throw InputError("generate: --eligibility must be a share in [0, 1], got " +
+                     shortest(spec.eligibility));
+  Plan plan = make_plan(spec);
   Cell cell;
-  cell.name =
-      "generated-" + layout_name + "-N" + std::to_string(n_points) + "-seed" + std::to_string(seed);
-  for (const Placement& p : layout.robots) {
-    Robot r;
-    r.name = p.name;
-    r.model = *builtin_model(p.model);
-    r.base = make_pose({p.xyz[0], p.xyz[1], p.xyz[2]}, Vec3(0, 0, p.yaw_deg) * kDegToRad);
-    cell.robots.push_back(std::move(r));
-  }
-
-  std::mt19937_64 rng(seed);
-  cell.tasks.reserve(static_cast<std::size_t>(n_points));
-  for (int i = 0; i < n_points; ++i) {
-    Task t;
-    t.id = i + 1;
-    bool accepted = false;
-    for (int attempt = 0; attempt < kMaxAttemptsPerTask && !accepted; ++attempt) {
-      for (int axis = 0; axis < 3; ++axis)
-        t.xyz[axis] =
-            static_cast<double>(uniform_int(rng, layout.box_lo[axis], layout.box_hi[axis])) /
-            kPositionsPerMetre;
-      t.rpy = sample_rpy_deg(rng) * kDegToRad;
-      accepted = true;
-      for (const Robot& r : cell.robots) accepted = accepted && reachable_with_margin(r, t);
-    }
-    if (!accepted)
-      throw std::runtime_error("generate: layout \"" + layout_name +
-                               "\" found no task reachable by both robots in " +
-                               std::to_string(kMaxAttemptsPerTask) + " samples");
-    cell.tasks.push_back(t);
-  }
+  cell.name = cell_name(n_points, seed, spec, spec.layout == "line" || spec.layout == "ring");
+  cell.robots = std::move(plan.robots);
+  const std::vector<std::uint8_t> reach = sample_tasks(cell, plan, n_points, seed, spec.layout);
+  if (spec.eligibility > 0) make_robot_specific(cell, reach, spec.eligibility, seed);
   return cell;
+}
+
+Cell generate_cell(int n_points, std::uint64_t seed, const std::string& layout) {
+  return generate_cell(n_points, seed, GenerateSpec{layout, kMinRobots, 0.0});
 }
 
 }  // namespace cellsched

@@ -82,6 +82,36 @@ TEST_F(CliTest, GenerateRejectsBadArguments) {
   }
   EXPECT_CONTAINS(cli("generate --points 1 --seed 1").err, "[2, 1024], got 1");
   EXPECT_CONTAINS(cli("generate --points 5 --seed 1 --layout circle").err, "unknown layout");
+  for (const char* args :
+       {"generate --points 5 --seed 1 --robots 3",
+        "generate --points 5 --seed 1 --layout line "
+        "--robots 9",
+        "generate --points 5 --seed 1 --layout ring --robots 3 --eligibility 1.5"}) {
+    const test::CliResult r = cli(args);
+    EXPECT_EQ(r.exit_code, 2) << args;
+    EXPECT_TRUE(r.out.empty()) << args;
+  }
+  EXPECT_CONTAINS(cli("generate --points 5 --seed 1 --robots 3").err,
+                  "layout \"facing\" has two robots, got --robots 3");
+  EXPECT_CONTAINS(cli("generate --points 5 --seed 1 --layout line --robots 9").err,
+                  "--robots must be in [2, 8], got 9");
+}
+
+TEST_F(CliTest, GenerateMRobotsWithRobotSpecificTasks) {
+  const std::string args =
+      "generate --points 12 --seed 3 --layout line --robots 4 --eligibility 0.5";
+  const test::CliResult a = cli(args);
+  ASSERT_EQ(a.exit_code, 0) << a.err;
+  EXPECT_EQ(a.out, cli(args).out) << "the same seed gives the same bytes";
+  const std::string path = file("line4.json").string();
+  write_file(path, a.out);
+  const Cell cell = io::load_cell(path);
+  EXPECT_EQ(cell.robots.size(), 4u);
+  EXPECT_EQ(cell.name, "generated-line-M4-N12-seed3-eligibility0.5");
+  int specific = 0;
+  const json config = json::parse(a.out);
+  for (const json& t : config["tasks"]) specific += t.contains("robots");
+  EXPECT_EQ(specific, 6);
 }
 
 TEST_F(CliTest, EvaluateRecomputesEveryDerivedField) {

@@ -1,8 +1,10 @@
 // Generated cells (include/cellsched/generate.hpp): reproducible, every task reachable by both
-// robots, layouts as documented, bad arguments rejected.
+// robots (two-robot layouts) or by a robot allowed to do it (line and ring, M = 2…8), layouts as
+// documented, bad arguments rejected.
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <numbers>
 #include <set>
@@ -10,6 +12,8 @@
 
 #include "cellsched/error.hpp"
 #include "cellsched/generate.hpp"
+#include "cellsched/io/cell_json.hpp"
+#include "cellsched/io/config.hpp"
 
 namespace cellsched {
 namespace {
@@ -90,8 +94,11 @@ TEST(Generate, KnownFirstTasksPinTheStream) {
   EXPECT_EQ(c.tasks[1].rpy, Vec3(185.57, -18.35, -84.37) * kDeg);
 }
 
+/// The layouts of exactly two robots.
+const std::vector<std::string> kTwoRobotLayouts = {"facing", "side-by-side", "mixed"};
+
 TEST(Generate, EveryTaskIsReachableByBothRobots) {
-  for (const std::string& layout : generate_layouts()) {
+  for (const std::string& layout : kTwoRobotLayouts) {
     for (std::uint64_t seed : {1u, 2u, 3u, 99u}) {
       const Cell c = generate_cell(150, seed, layout);
       ASSERT_EQ(c.robots.size(), 2u);
@@ -179,8 +186,128 @@ TEST(Generate, BadArgumentsAreInputErrors) {
   EXPECT_NE(message([] { generate_cell(1025, 1, "facing"); }).find("got 1025"), std::string::npos);
   const std::string layout = message([] { generate_cell(10, 1, "circle"); });
   EXPECT_NE(layout.find("unknown layout \"circle\""), std::string::npos) << layout;
-  EXPECT_NE(layout.find("facing, side-by-side, mixed"), std::string::npos) << layout;
+  EXPECT_NE(layout.find("facing, side-by-side, mixed, line, ring"), std::string::npos) << layout;
   EXPECT_NO_THROW(generate_cell(2, 0, "mixed"));
+  const auto spec_error = [&](const GenerateSpec& spec) {
+    return message([&] { generate_cell(10, 1, spec); });
+  };
+  EXPECT_NE(spec_error({"line", 1, 0.0}).find("--robots must be in [2, 8], got 1"),
+            std::string::npos);
+  EXPECT_NE(spec_error({"ring", 9, 0.0}).find("got 9"), std::string::npos);
+  EXPECT_NE(spec_error({"facing", 3, 0.0}).find("layout \"facing\" has two robots"),
+            std::string::npos);
+  for (double share : {-0.1, 1.5, std::nan("")})
+    EXPECT_NE(spec_error({"line", 3, share}).find("--eligibility must be a share in [0, 1]"),
+              std::string::npos)
+        << share;
+}
+
+// ---- M robots: line and ring --------------------------------------------------------------------
+
+/// The canonical config of a generated cell, as `generate` writes it.
+std::string config_text(int n, std::uint64_t seed, const GenerateSpec& spec) {
+  return io::cell_to_json(generate_cell(n, seed, spec)).dump(2);
+}
+
+/// Some valid configuration of a robot the task allows.
+bool reachable_by_an_allowed_robot(const Cell& c, const Task& t) {
+  for (std::size_t b = 0; b < c.robots.size(); ++b)
+    if (t.allows(static_cast<int>(b)) && valid_count(c.robots[b], t) > 0) return true;
+  return false;
+}
+
+TEST(GenerateMRobots, SameSeedSameBytesAndTheConfigLoadsBackToThem) {
+  for (const char* layout : {"line", "ring"}) {
+    for (int m = kMinRobots; m <= kMaxRobots; ++m) {
+      for (double share : {0.0, 0.5}) {
+        SCOPED_TRACE(std::string(layout) + " M=" + std::to_string(m) + " share " +
+                     std::to_string(share));
+        const GenerateSpec spec{layout, m, share};
+        const std::string text = config_text(16, 5, spec);
+        EXPECT_EQ(text, config_text(16, 5, spec));
+        EXPECT_NE(text, config_text(16, 6, spec));
+        // Loads (bases apart, every task reachable by an allowed robot) and reads back exactly.
+        const Cell back = io::parse_cell_text(text, "generated.json");
+        EXPECT_EQ(io::cell_to_json(back).dump(2), text);
+        const Cell c = generate_cell(16, 5, spec);
+        ASSERT_EQ(back.robots.size(), static_cast<std::size_t>(m));
+        for (int b = 0; b < m; ++b)
+          EXPECT_TRUE(back.robots[b].base.matrix() == c.robots[b].base.matrix()) << "robot " << b;
+      }
+    }
+  }
+}
+
+TEST(GenerateMRobots, EveryTaskIsReachableByAnAllowedRobot) {
+  for (const char* layout : {"line", "ring"}) {
+    for (int m = kMinRobots; m <= kMaxRobots; ++m) {
+      for (double share : {0.0, 0.3, 1.0}) {
+        const Cell c = generate_cell(60, 11, GenerateSpec{layout, m, share});
+        ASSERT_EQ(c.robots.size(), static_cast<std::size_t>(m));
+        EXPECT_EQ(c.name, std::string("generated-") + layout + "-M" + std::to_string(m) +
+                              "-N60-seed11" +
+                              (share == 0.0   ? ""
+                               : share == 1.0 ? "-eligibility1"
+                                              : "-eligibility0.3"));
+        for (const Task& t : c.tasks)
+          EXPECT_TRUE(reachable_by_an_allowed_robot(c, t))
+              << layout << " M=" << m << " task " << t.id;
+      }
+    }
+  }
+}
+
+TEST(GenerateMRobots, LineTasksLieBetweenNeighboursBothReach) {
+  for (int m = kMinRobots; m <= kMaxRobots; ++m) {
+    const Cell c = generate_cell(40, 2, GenerateSpec{"line", m, 0.0});
+    for (int b = 0; b < m; ++b) {
+      EXPECT_NEAR(c.robots[b].base.translation().x(), (b - (m - 1) / 2.0) * 1.0, 1e-12);
+      EXPECT_TRUE(c.robots[b].base.linear().col(0).isApprox(Vec3(0, 1, 0), 1e-12)) << "faces +y";
+    }
+    for (const Task& t : c.tasks) {
+      bool neighbours = false;
+      for (int b = 0; b + 1 < m; ++b)
+        neighbours =
+            neighbours || (valid_count(c.robots[b], t) > 0 && valid_count(c.robots[b + 1], t) > 0);
+      EXPECT_TRUE(neighbours) << "M=" << m << " task " << t.id;
+    }
+  }
+}
+
+TEST(GenerateMRobots, RingArmsFaceTheCentreWithTasksInFrontAndShared) {
+  for (int m = kMinRobots; m <= kMaxRobots; ++m) {
+    const Cell c = generate_cell(80, 4, GenerateSpec{"ring", m, 0.0});
+    for (const Robot& r : c.robots) {
+      const Vec3 in = -r.base.translation().normalized();
+      EXPECT_TRUE(r.base.linear().col(0).isApprox(in, 1e-3)) << r.name << " faces the centre";
+    }
+    int shared = 0;
+    for (const Task& t : c.tasks) {
+      int reached = 0;
+      for (const Robot& r : c.robots) reached += valid_count(r, t) > 0;
+      shared += reached >= 2;
+    }
+    EXPECT_GE(shared, 20) << "M=" << m << ": about half the tasks lie in the shared middle";
+  }
+}
+
+TEST(GenerateMRobots, EligibilityMakesAShareRobotSpecificAndMovesNoTask) {
+  const Cell plain = generate_cell(20, 9, GenerateSpec{"line", 4, 0.0});
+  const Cell specific = generate_cell(20, 9, GenerateSpec{"line", 4, 0.25});
+  ASSERT_EQ(plain.tasks.size(), specific.tasks.size());
+  int restricted = 0;
+  for (std::size_t i = 0; i < plain.tasks.size(); ++i) {
+    EXPECT_TRUE(plain.tasks[i].xyz == specific.tasks[i].xyz);
+    EXPECT_TRUE(plain.tasks[i].rpy == specific.tasks[i].rpy);
+    EXPECT_EQ(plain.tasks[i].allowed, 0xFF);
+    const int allowed = std::popcount(static_cast<unsigned>(specific.tasks[i].allowed));
+    if (allowed == 8) continue;
+    EXPECT_EQ(allowed, 1) << "task " << i;
+    ++restricted;
+  }
+  EXPECT_EQ(restricted, 5) << "round(0.25 · 20)";
+  const std::string text = io::cell_to_json(specific).dump();
+  EXPECT_NE(text.find("\"robots\":[\"arm"), std::string::npos) << "tasks[].robots is written";
 }
 
 }  // namespace

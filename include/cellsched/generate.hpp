@@ -18,10 +18,21 @@ inline constexpr int kGenerateMaxPoints = kMaxTasks;
 /// Largest angle between a generated tool axis and straight down (degrees).
 inline constexpr double kGenerateMaxTiltDeg = 30.0;
 
-/// Layout names generate_cell accepts: "facing", "side-by-side", "mixed".
+/// Layout names generate_cell accepts: "facing", "side-by-side", "mixed" (two robots), "line",
+/// "ring" (kMinRobots…kMaxRobots robots).
 std::vector<std::string> generate_layouts();
 
-/// A cell of two robots and `n_points` tasks both reach; InputError for a bad count or layout.
+/// What generate_cell builds besides the task count and seed (`generate`'s options).
+struct GenerateSpec {
+  std::string layout = "facing";
+  int robots = kMinRobots;   ///< M; only line and ring take more than two
+  double eligibility = 0.0;  ///< share of the tasks made robot-specific (tasks[].robots), [0, 1]
+};
+
+/// A cell of the layout's robots and `n_points` tasks its robots reach; InputError for bad input.
+Cell generate_cell(int n_points, std::uint64_t seed, const GenerateSpec& spec);
+
+/// generate_cell with two robots and no robot-specific tasks.
 Cell generate_cell(int n_points, std::uint64_t seed, const std::string& layout);
 
 }  // namespace cellsched

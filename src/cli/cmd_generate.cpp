@@ -21,7 +21,7 @@ namespace {
 struct GenerateOptions {
   int points = 0;
   std::string seed;
-  std::string layout = "facing";
+  GenerateSpec spec;
   std::string out;
 };
 
@@ -39,7 +39,7 @@ void run_generate(const GenerateOptions& o) {
   const std::uint64_t seed = parse_seed(o.seed);
   if (!o.out.empty()) io::check_output_path(o.out);
   const nlohmann::json config =
-      io::config_to_json(generate_cell(o.points, seed, o.layout), ga::SearchSettings{});
+      io::config_to_json(generate_cell(o.points, seed, o.spec), ga::SearchSettings{});
   emit_json(config, o.out);
 }
 
@@ -48,16 +48,26 @@ void run_generate(const GenerateOptions& o) {
 void register_generate(CLI::App& app, Outcome& outcome) {
   auto opts = std::make_shared<GenerateOptions>();
   CLI::App* sub = app.add_subcommand(
-      "generate", "Write a reproducible random cell config whose tasks both robots can reach");
+      "generate", "Write a reproducible random cell config whose tasks its robots can reach");
   sub->add_option("--points", opts->points,
                   "Number of task points N (" + std::to_string(kGenerateMinPoints) + "…" +
                       std::to_string(kGenerateMaxPoints) + ")")
       ->required();
   sub->add_option("--seed", opts->seed, "Random seed; the same seed gives the same cell")
       ->required();
-  sub->add_option("--layout", opts->layout,
+  sub->add_option("--layout", opts->spec.layout,
                   "facing (two PUMA 560s facing each other), side-by-side (two PUMA 560s, both "
-                  "facing +x) or mixed (ABB IRB 2400 and KUKA KR 6 R700)")
+                  "facing +x), mixed (ABB IRB 2400 and KUKA KR 6 R700), line (M PUMA 560s in a "
+                  "row, tasks shared by neighbours) or ring (M PUMA 560s around a centre facing "
+                  "in, tasks in front of each and in the middle)")
+      ->capture_default_str();
+  sub->add_option("--robots", opts->spec.robots,
+                  "Number of robots M (" + std::to_string(kMinRobots) + "…" +
+                      std::to_string(kMaxRobots) + "; more than 2 with line and ring only)")
+      ->capture_default_str();
+  sub->add_option("--eligibility", opts->spec.eligibility,
+                  "Share of the tasks (0…1) made robot-specific: each allowed to one robot that "
+                  "reaches it (tasks[].robots)")
       ->capture_default_str();
   sub->add_option("--out", opts->out, "Write the config to this file instead of stdout");
   sub->callback([opts, &outcome] {

@@ -113,8 +113,13 @@ if(CELLSCHED_BUILD_TESTS)
     add_test(NAME Structure.LayersCyclesAndSizes
              COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/tests/structure/check_structure.py
                      ${PROJECT_SOURCE_DIR})
+    # Every example config against the JSON Schema (skipped where python3-jsonschema is missing).
+    add_test(NAME Schema.ExampleConfigsValidate
+             COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/tests/schema/validate_configs.py
+                     ${PROJECT_SOURCE_DIR})
+    set_tests_properties(Schema.ExampleConfigsValidate PROPERTIES SKIP_RETURN_CODE 77)
   else()
-    message(STATUS "python3 not found: the structure test is skipped")
+    message(STATUS "python3 not found: the structure and schema tests are skipped")
   endif()
 endif()
 

@@ -13,6 +13,8 @@ build_dir="${CELLSCHED_BUILD_DIR:-$root/build}"
 
 packages=(cmake ninja-build g++ libeigen3-dev libtbb-dev libspdlog-dev nlohmann-json3-dev
           libcli11-dev libgtest-dev libbenchmark-dev libpagmo-dev python3)
+# The schema test validates every example config with a real validator (tests/schema).
+packages+=(python3-jsonschema)
 # Installing and packaging (cmake/install.cmake, cmake/package.cmake and their tests): the man
 # page (help2man), the .deb's computed Depends (dpkg-shlibdeps), the pkg-config consumer.
 packages+=(help2man dpkg-dev pkgconf)

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <map>
 #include <numbers>
 #include <set>
 #include <sstream>
@@ -215,7 +216,8 @@ TEST_F(ConfigTest, EveryShippedConfigLoads) {
     SCOPED_TRACE(entry.path().string());
     Cell cell;
     ASSERT_NO_THROW(cell = io::load_cell(entry.path().string()));
-    EXPECT_EQ(cell.robots.size(), 2u);
+    EXPECT_GE(cell.robots.size(), static_cast<std::size_t>(kMinRobots));
+    EXPECT_LE(cell.robots.size(), static_cast<std::size_t>(kMaxRobots));
     EXPECT_GE(cell.tasks.size(), 2u);
     ++loaded;
   }
@@ -234,6 +236,52 @@ TEST_F(ConfigTest, FacingPumasTasksAreReachableByBothRobots) {
       EXPECT_GT(n, 0) << "task " << t.id << " robot " << r.name;
     }
   }
+}
+
+/// Robots of the cell that reach task t in some valid configuration, by name.
+std::set<std::string> reached_by(const Cell& cell, const Task& t) {
+  std::set<std::string> out;
+  for (const Robot& r : cell.robots) {
+    const IkSolutions s = ik(r.model, task_in_base(r, t));
+    for (bool v : s.valid)
+      if (v) out.insert(r.name);
+  }
+  return out;
+}
+
+TEST_F(ConfigTest, Line4WeldingSharesTasksBetweenNeighboursAndHasWelderOnlyTasks) {
+  const Cell cell =
+      io::load_cell((fs::path(CELLSCHED_SOURCE_DIR) / "configs" / "line4_welding.json").string());
+  ASSERT_EQ(cell.robots.size(), 4u);
+  int welder_only = 0;
+  for (const Task& t : cell.tasks) {
+    const std::set<std::string> reach = reached_by(cell, t);
+    EXPECT_EQ(reach.size(), 2u) << "task " << t.id << ": between two neighbours";
+    if (t.allowed == 0xFF) continue;
+    ++welder_only;
+    for (int b = 0; b < 4; ++b) {
+      if (!t.allows(b)) continue;
+      EXPECT_EQ(cell.robots[b].name.rfind("welder", 0), 0u) << "task " << t.id;
+      EXPECT_TRUE(reach.count(cell.robots[b].name)) << "task " << t.id;
+    }
+  }
+  EXPECT_GE(welder_only, 4);
+}
+
+TEST_F(ConfigTest, Ring3HasSharedMiddleTasksAndTasksInFrontOfEachArm) {
+  const Cell cell =
+      io::load_cell((fs::path(CELLSCHED_SOURCE_DIR) / "configs" / "ring3.json").string());
+  ASSERT_EQ(cell.robots.size(), 3u);
+  std::map<std::string, int> own;
+  int shared = 0;
+  for (const Task& t : cell.tasks) {
+    const std::set<std::string> reach = reached_by(cell, t);
+    ASSERT_FALSE(reach.empty()) << "task " << t.id;
+    if (reach.size() == 1) ++own[*reach.begin()];
+    shared += reach.size() >= 2;
+  }
+  EXPECT_GE(shared, 4);
+  for (const Robot& r : cell.robots) EXPECT_GE(own[r.name], 1) << r.name;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -410,11 +458,13 @@ TEST_F(ConfigTest, MissingRequiredKeys) {
 // ---------------------------------------------------------------------------------------------
 // Values
 
-TEST_F(ConfigTest, RobotCountMustBeTwo) {
-  EXPECT_HAS(error_of([](json& j) { j["robots"].push_back(j["robots"][0]); }),
-             "/robots: expected exactly 2 robots, got 3");
+TEST_F(ConfigTest, RobotCountMustBeTwoToEight) {
+  EXPECT_HAS(error_of([](json& j) {
+               for (int i = 2; i < 9; ++i) j["robots"].push_back(j["robots"][0]);
+             }),
+             "/robots: expected 2 to 8 robots, got 9");
   EXPECT_HAS(error_of([](json& j) { j["robots"].erase(1); }),
-             "/robots: expected exactly 2 robots, got 1");
+             "/robots: expected 2 to 8 robots, got 1");
 }
 
 TEST_F(ConfigTest, DuplicateRobotNames) {
@@ -666,6 +716,8 @@ TEST_F(ConfigTest, SchemaListsExactlyTheKeysTheLoaderAccepts) {
   std::ifstream in(fs::path(CELLSCHED_SOURCE_DIR) / "configs" / "schema" / "cell.schema.json");
   const json schema = json::parse(in);
   EXPECT_EQ(schema["$schema"], "https://json-schema.org/draft/2020-12/schema");
+  EXPECT_EQ(schema["properties"]["robots"]["minItems"], kMinRobots);
+  EXPECT_EQ(schema["properties"]["robots"]["maxItems"], kMaxRobots);
   const json& defs = schema["$defs"];
   const json opw_robot = {
       {"opw", {{"zzz", 1}}},

@@ -175,6 +175,45 @@ TEST_F(CliTest, InspectWarnsAboutTasksOnlyOneRobotReaches) {
   for (const json& t : j["tasks"]) EXPECT_GE(t["reachable_by"].size(), 1u);
 }
 
+TEST_F(CliTest, InspectNamesAllowedRobotsAndWhyTheOthersCannot) {
+  // Task 1 allows left only; task 2 is out of left's reach and outside stiff's joint
+  // limits (joint 1 held within ±1°); task 3 is out of stiff's reach.
+  const std::string cfg = write("three.json", R"({"robots": [
+    {"name": "left", "model": "puma560"},
+    {"name": "right", "model": "puma560", "base": {"xyz": [1.2, 0, 0], "rpy_deg": [0, 0, 180]}},
+    {"name": "stiff", "model": "puma560", "base": {"xyz": [0.6, -0.9, 0], "rpy_deg": [0, 0, 90]},
+     "joint_limits_deg": [[-1, 1], [-45, 225], [-225, 45], [-110, 170], [-100, 100], [-266, 266]]}],
+    "tasks": [{"xyz": [0.4, 0.3, 0.4], "robots": ["left"]}, {"xyz": [0.9, -0.3, 0.4]},
+              {"xyz": [0.6, 0.3, 0.4]}]})");
+  const json j = run_json("inspect --json '" + cfg + "'");
+  ASSERT_EQ(j["tasks"].size(), 3u);
+  const auto cannot = [&](int task, int robot) {
+    return j["tasks"][task]["robots"][robot]["cannot"];
+  };
+  EXPECT_EQ(j["tasks"][0]["allowed_robots"], json({"left"}));
+  EXPECT_EQ(j["tasks"][1]["allowed_robots"], json({"left", "right", "stiff"}));
+  EXPECT_TRUE(cannot(0, 0).is_null());
+  EXPECT_EQ(cannot(0, 1), "not_allowed");
+  EXPECT_EQ(cannot(0, 2), "not_allowed");
+  EXPECT_FALSE(j["tasks"][0]["robots"][1]["allowed"].get<bool>());
+  EXPECT_TRUE(j["tasks"][0]["robots"][1]["valid_configs"].empty())
+      << "a robot not allowed has none";
+  EXPECT_EQ(cannot(1, 0), "out_of_reach");
+  EXPECT_TRUE(cannot(1, 1).is_null());
+  EXPECT_EQ(cannot(1, 2), "joint_limits");
+  EXPECT_EQ(cannot(2, 2), "out_of_reach");
+  EXPECT_EQ(j["tasks"][0]["reachable_by"], json({"left"}));
+  EXPECT_EQ(j["robots"][1]["tasks_reachable"], 2) << "task 1 does not count for right";
+  EXPECT_EQ(j["warnings"], json({"task 2 is reachable by robot right only"}))
+      << "no warning for a task that allows one robot";
+  const CliResult r = run("inspect '" + cfg + "'");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  for (const char* part :
+       {"robots left\n", "right  none (not allowed: tasks[].robots does not name it)",
+        "left   none (out of reach)", "stiff  none (every solution violates the joint limits)"})
+    EXPECT_NE(r.out.find(part), std::string::npos) << part << "\n" << r.out;
+}
+
 TEST_F(CliTest, InspectTable) {
   const CliResult r = run("inspect '" + config("facing_pumas.json") + "'");
   EXPECT_EQ(r.exit_code, 0) << r.err;

@@ -1,5 +1,6 @@
 // `cellsched inspect CONFIG`: which robot reaches which task in which configurations (MODEL.md §1,
-// V(β, p)), a per-robot summary and warnings for tasks only one robot can reach.
+// V(β, p)), which robots may do it (tasks[].robots) and why the others cannot, a per-robot summary
+// and warnings for tasks only one of their allowed robots can reach.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -23,11 +24,12 @@ struct InspectOptions {
   bool json = false;
 };
 
-/// IK of one task for one robot.
+/// IK of one task for one robot; a robot the task does not allow has no valid configuration.
 struct Reach {
   IkSolutions ik;
   int n_valid = 0;
   bool any_real = false;
+  bool allowed = true;
 };
 
 /// Per robot: tasks reached and configurations over them.
@@ -70,8 +72,24 @@ std::string pad(std::string s, std::size_t width) {
   return s;
 }
 
+/// Why a robot cannot do a task: "not_allowed", "out_of_reach", "joint_limits" (or "" if it can).
+std::string reason_key(const Reach& r) {
+  if (!r.allowed) return "not_allowed";
+  if (r.n_valid > 0) return "";
+  return r.any_real ? "joint_limits" : "out_of_reach";
+}
+
 std::string why_unreachable(const Reach& r) {
+  if (!r.allowed) return "none (not allowed: tasks[].robots does not name it)";
   return r.any_real ? "none (every solution violates the joint limits)" : "none (out of reach)";
+}
+
+/// The names of the robots task p allows.
+std::vector<std::string> allowed_names(const Cell& cell, std::size_t p) {
+  std::vector<std::string> out;
+  for (std::size_t b = 0; b < cell.robots.size(); ++b)
+    if (cell.tasks[p].allows(static_cast<int>(b))) out.push_back(cell.robots[b].name);
+  return out;
 }
 
 /// Every task's IK per robot, each robot's summary and the warnings.
@@ -90,9 +108,10 @@ ReachTable reach_table(const Cell& cell) {
     std::vector<std::string> reached_by;
     for (std::size_t b = 0; b < n_robots; ++b) {
       Reach& r = t.reach[p][b];
+      r.allowed = cell.tasks[p].allows(static_cast<int>(b));
       r.ik = ik(cell.robots[b].model, task_in_base(cell.robots[b], cell.tasks[p]));
       for (int k = 0; k < kConfigs; ++k) {
-        r.n_valid += r.ik.valid[k] ? 1 : 0;
+        r.n_valid += r.ik.valid[k] && r.allowed ? 1 : 0;
         r.any_real = r.any_real || r.ik.reachable[k];
       }
       if (r.n_valid == 0) continue;
@@ -103,7 +122,7 @@ ReachTable reach_table(const Cell& cell) {
       s.max_per_task = std::max(s.max_per_task, r.n_valid);
       reached_by.push_back(cell.robots[b].name);
     }
-    if (reached_by.size() == 1 && n_robots > 1)
+    if (reached_by.size() == 1 && allowed_names(cell, p).size() > 1)
       t.warnings.push_back("task " + std::to_string(cell.tasks[p].id) + " is reachable by robot " +
                            reached_by.front() + " only");
   }
@@ -135,19 +154,25 @@ Json task_json(const Cell& cell, const ReachTable& t, std::size_t p) {
     const Reach& re = t.reach[p][b];
     Json configs = Json::array();
     for (int k = 0; k < kConfigs; ++k) {
-      if (!re.ik.valid[k]) continue;
+      if (!re.ik.valid[k] || !re.allowed) continue;
       configs.push_back({{"config", k},
                          {"label", config_label_json(r.model, k)},
                          {"joints_deg", joints_deg_json(re.ik.joints[k])}});
     }
     if (re.n_valid > 0) reached_by.push_back(r.name);
-    per_robot.push_back({{"robot", r.name}, {"in_reach", re.any_real}, {"valid_configs", configs}});
+    const std::string reason = reason_key(re);
+    per_robot.push_back({{"robot", r.name},
+                         {"allowed", re.allowed},
+                         {"in_reach", re.any_real},
+                         {"valid_configs", configs},
+                         {"cannot", reason.empty() ? Json(nullptr) : Json(reason)}});
   }
   const Task& task = cell.tasks[p];
   return {{"id", task.id},
           {"xyz", vec3_json(task.xyz)},
           {"rpy_deg", vec3_json(task.rpy * kRadToDeg)},
           {"dwell_s", task.dwell},
+          {"allowed_robots", allowed_names(cell, p)},
           {"reachable_by", reached_by},
           {"robots", per_robot}};
 }
@@ -169,6 +194,11 @@ void task_text(std::ostream& out, const Cell& cell, const ReachTable& t, std::si
   out << "task " << task.id << "  xyz " << vec_text(task.xyz) << "  rpy_deg "
       << vec_text(task.rpy * kRadToDeg);
   if (task.dwell > 0) out << "  dwell " << fmt("%g", task.dwell) << " s";
+  const std::vector<std::string> allowed = allowed_names(cell, p);
+  if (allowed.size() < cell.robots.size()) {
+    out << "  robots";
+    for (std::size_t i = 0; i < allowed.size(); ++i) out << (i ? ", " : " ") << allowed[i];
+  }
   out << '\n';
   for (std::size_t b = 0; b < cell.robots.size(); ++b) {
     const Robot& r = cell.robots[b];
@@ -179,7 +209,7 @@ void task_text(std::ostream& out, const Cell& cell, const ReachTable& t, std::si
     }
     bool first = true;
     for (int k = 0; k < kConfigs; ++k) {
-      if (!re.ik.valid[k]) continue;
+      if (!re.ik.valid[k] || !re.allowed) continue;
       out << "  " << pad(first ? r.name : "", name_w) << k << ' '
           << pad(config_label(r.model, k), 4);
       for (double x : re.ik.joints[k]) out << angle_text(x * kRadToDeg);
@@ -201,7 +231,13 @@ void summary_text(std::ostream& out, const Cell& cell, const ReachTable& t, std:
         << '\n';
   }
   out << "\nwarnings\n";
-  if (t.warnings.empty()) out << "  none: every task is reachable by every robot\n";
+  bool everyone = true;
+  for (const RobotSummary& s : t.summary)
+    everyone = everyone && s.tasks_reachable == static_cast<int>(cell.tasks.size());
+  if (t.warnings.empty())
+    out << (everyone ? "  none: every task is reachable by every robot\n"
+                     : "  none: every task that allows several robots is reachable by more "
+                       "than one of them\n");
   for (const std::string& w : t.warnings) out << "  " << w << '\n';
 }
 

@@ -1,9 +1,11 @@
 // End-to-end: `cellsched report` as a user runs it, without a browser (tests/browser/ has those
-// tests): the data the page embeds (timeline, tours, contacts, FK samples), the size of an
-// N = 18 report with its history, and bad input refused with exit 2 and no file written.
+// tests): the data the page embeds (timeline, tours, contacts, FK samples), a cell of four robots
+// two of which rest at home, the size of an N = 18 report with its history, and bad input refused
+// with exit 2 and no file written.
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <set>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -108,8 +110,8 @@ TEST_F(ReportTest, CollidingScheduleHasContactsTheOracleConfirms) {
     for (const auto& [i, j] : dense.pairs) {
       const double lo = std::max(dense.timeline_a[i].start, dense.timeline_b[j].start);
       const double hi = std::min(dense.timeline_a[i].end, dense.timeline_b[j].end);
-      inside = inside ||
-               (c["start"].get<double>() >= lo - 1e-9 && c["end"].get<double>() <= hi + 1e-9);
+      inside =
+          inside || (c["start"].get<double>() >= lo - 1e-9 && c["end"].get<double>() <= hi + 1e-9);
     }
     EXPECT_TRUE(inside) << c.dump();
   }
@@ -132,6 +134,47 @@ TEST_F(ReportTest, EveryResultKindAndTheSizeOfAnN18Report) {
   const std::string small = test::config_path("facing_pumas.json");
   ok("exact " + shell_quote(small) + " --budget 20 --out " + shell_quote(file("ex.json")));
   expect_timeline_covers(report(file("ex.json"), small, "ex"));
+}
+
+TEST_F(ReportTest, FourRobotsWithEmptyToursRestAtHomeInTheirOwnColours) {
+  // line4_welding with the welders doing every task (each reaches all it shares with a gripper):
+  // both grippers have empty tours.
+  const std::string config = test::config_path("line4_welding.json");
+  const Problem problem(io::load_cell(config));
+  json robots = json::array();
+  for (int b = 0; b < problem.n_robots(); ++b) robots.push_back({{"tour", json::array()}});
+  for (int task = 0; task < problem.n_tasks(); ++task) {
+    int b = problem.n_robots() - 1;
+    while (b > 0 && (problem.cell().robots[b].name.rfind("welder", 0) != 0 ||
+                     !problem.robot(b).reachable(task)))
+      --b;
+    const RobotTables& t = problem.robot(b);
+    robots[b]["tour"].push_back(
+        {{"task", problem.cell().tasks[task].id}, {"config", t.resolve[t.node(task, 0)]}});
+  }
+  test::write_file(file("hand.json"), json({{"robots", robots}}).dump());
+  ok("evaluate " + shell_quote(config) + " " + shell_quote(file("hand.json")) + " --out " +
+     shell_quote(file("line4.json")));
+  const json data = report(file("line4.json"), config, "line4");
+  ASSERT_TRUE(data.is_object());
+  ASSERT_EQ(data["robots"].size(), 4u);
+  expect_timeline_covers(data);
+  std::set<std::string> colours;
+  int idle = 0;
+  for (const json& r : data["robots"]) {
+    colours.insert(r["colour"].get<std::string>());
+    EXPECT_EQ(r["fk_samples"].size(), 26u);
+    if (!r["tour"].empty()) continue;
+    ++idle;
+    EXPECT_EQ(r["name"].get<std::string>().rfind("gripper", 0), 0u);
+    ASSERT_EQ(r["intervals"].size(), 1u) << r["name"];
+    EXPECT_EQ(r["intervals"][0]["kind"], "rest");
+    EXPECT_EQ(r["intervals"][0]["q0"], r["home"]);
+    EXPECT_EQ(r["intervals"][0]["q1"], r["home"]);
+  }
+  EXPECT_EQ(idle, 2);
+  EXPECT_EQ(colours.size(), 4u) << "one colour per robot";
+  for (const json& t : data["tasks"]) EXPECT_GE(t["robot"].get<int>(), 0);
 }
 
 TEST_F(ReportTest, BadInputIsRefusedWithExit2AndNoFile) {

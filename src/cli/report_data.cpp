@@ -20,7 +20,7 @@ namespace {
 
 using nlohmann::json;
 
-/// Robot colours of the page, none of them red (red marks contacts).
+/// Robot colours of the page, one per robot (kMaxRobots), none red (red marks contacts).
 constexpr const char* kRobotColours[] = {"#1f77b4", "#ff9f1c", "#2ca02c", "#9467bd",
                                          "#17becf", "#8c564b", "#e377c2", "#bcbd22"};
 
@@ -45,7 +45,6 @@ std::string visit_label(const RobotModel& m, int config) {
   return label;
 }
 
-
 /// The interval of a timeline that holds time t (the first one whose end is not before t).
 const TimelineInterval& interval_at(const Timeline& tl, double t) {
   for (const TimelineInterval& iv : tl)
@@ -63,8 +62,7 @@ std::string interval_kind(const Problem& problem, int robot, const RobotTour& to
   if (iv.start >= tour.cycle_time - kEps && tour.cycle_time > 0) return "rest";
   for (const Visit& v : tour.visits) {
     if (tab.node(v.task, v.config) != iv.from) continue;
-    if (std::abs(iv.start - v.arrive) <= kEps &&
-        iv.end <= v.arrive + problem.dwell(v.task) + kEps)
+    if (std::abs(iv.start - v.arrive) <= kEps && iv.end <= v.arrive + problem.dwell(v.task) + kEps)
       return "dwell";
   }
   return "wait";
@@ -123,14 +121,22 @@ json robot_json(const Problem& problem, int robot) {
   const Robot& r = problem.cell().robots[robot];
   const OpwParameters& p = r.model.opw;
   constexpr int kColours = static_cast<int>(std::size(kRobotColours));
+  static_assert(kColours >= kMaxRobots, "one colour per robot");
+  const RobotTables& tab = problem.robot(robot);
   return {{"name", r.name},
           {"model", r.model.name},
           {"colour", kRobotColours[robot % kColours]},
           {"base", pose_rows(r.base)},
           {"tool", pose_rows(r.model.tool)},
           {"radii", std::vector<double>(r.model.link_radius.begin(), r.model.link_radius.end())},
+          {"home", joints_array(tab.joints[tab.home_node()])},
           {"opw",
-           {{"a1", p.a1}, {"a2", p.a2}, {"b", p.b}, {"c1", p.c1}, {"c2", p.c2}, {"c3", p.c3},
+           {{"a1", p.a1},
+            {"a2", p.a2},
+            {"b", p.b},
+            {"c1", p.c1},
+            {"c2", p.c2},
+            {"c3", p.c3},
             {"c4", p.c4},
             {"offsets", std::vector<double>(p.offsets.begin(), p.offsets.end())},
             {"signs", std::vector<double>(p.sign_corrections.begin(), p.sign_corrections.end())}}}};
@@ -175,7 +181,10 @@ json span_json(int a, int b, const ContactSpan& s) {
   json links = json::array();
   for (int k = 0; k < kLinks * kLinks; ++k)
     if (s.links[k]) links.push_back({k / kLinks, k % kLinks});
-  return {{"robots", {a, b}}, {"links", links}, {"start", s.start}, {"end", s.end},
+  return {{"robots", {a, b}},
+          {"links", links},
+          {"start", s.start},
+          {"end", s.end},
           {"min_gap", s.min_gap}};
 }
 
@@ -255,13 +264,17 @@ json history_json(const json& result) {
 json summary_json(const Problem& problem, const Schedule& schedule, const json& result) {
   const Evaluation e = BatchEvaluator(problem).evaluate(schedule);
   auto field = [&](const char* key) { return result.contains(key) ? result[key] : json(nullptr); };
-  return {{"objective", e.objective},       {"cycle_time_s", e.cycle_time},
-          {"collisions", e.collisions},     {"unreachable", e.unreachable},
-          {"status", field("status")},      {"search", field("search")},
+  return {{"objective", e.objective},
+          {"cycle_time_s", e.cycle_time},
+          {"collisions", e.collisions},
+          {"unreachable", e.unreachable},
+          {"status", field("status")},
+          {"search", field("search")},
           {"file_objective", field("objective")},
-          {"collision", {{"enabled", problem.cell().collision.enabled},
-                         {"penalty", problem.cell().collision.penalty},
-                         {"clearance_m", problem.cell().collision.clearance}}}};
+          {"collision",
+           {{"enabled", problem.cell().collision.enabled},
+            {"penalty", problem.cell().collision.penalty},
+            {"clearance_m", problem.cell().collision.clearance}}}};
 }
 
 /// The tasks with position, dwell and the robot that does them (−1: none).
@@ -274,8 +287,10 @@ json tasks_json(const Problem& problem, const Schedule& schedule) {
   json out = json::array();
   for (int p = 0; p < problem.n_tasks(); ++p) {
     const Task& t = problem.cell().tasks[p];
-    out.push_back({{"id", t.id}, {"xyz", {t.xyz.x(), t.xyz.y(), t.xyz.z()}},
-                   {"dwell", t.dwell}, {"robot", owner[p]}});
+    out.push_back({{"id", t.id},
+                   {"xyz", {t.xyz.x(), t.xyz.y(), t.xyz.z()}},
+                   {"dwell", t.dwell},
+                   {"robot", owner[p]}});
   }
   return out;
 }

@@ -130,6 +130,13 @@ CS.makeSummary = function (host) {
                     (robot.unreachable_tasks.length ? ', unreachable: ' + robot.unreachable_tasks.join(' ') : '');
     h.style.color = robot.colour;
     host.appendChild(h);
+    if (!robot.tour.length) {
+      const idle = document.createElement('p');
+      idle.className = 'hint';
+      idle.textContent = 'No visits: the robot rests at home for the whole cycle.';
+      host.appendChild(idle);
+      return;
+    }
     host.appendChild(CS.table(['task', 'config', 'arrive (s)', 'depart (s)', 'wait (s)'],
       robot.tour.map((v) => [v.task, v.label, CS.fmt(v.arrive), CS.fmt(v.depart), CS.fmt(v.wait)]), [1]));
   });

@@ -86,9 +86,10 @@ CS.intervalAt = function (robot, t) {
   return ivs[lo];
 };
 
-/** Joint values of a robot at time t: linear in time during a move, held otherwise. */
+/** Joint values of a robot at time t: linear in time during a move, held otherwise (at home for a
+ *  robot without intervals). */
 CS.jointsAt = function (robot, t) {
-  if (!robot.intervals.length) return [0, 0, 0, 0, 0, 0];
+  if (!robot.intervals.length) return robot.home.slice();
   const iv = CS.intervalAt(robot, t);
   const moving = iv.kind === 'move';
   const u = moving ? Math.min(1, Math.max(0, (t - iv.start) / (iv.end - iv.start))) : 0;

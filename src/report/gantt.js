@@ -56,7 +56,9 @@ CS.ganttRow = function (svg, L, r) {
   const name = CS.svg('text', { class: 'robot-name', x: 4, y: y + 15 }, row);
   name.textContent = robot.name;
   const info = CS.svg('text', { x: 4, y: y + 30, class: robot.sets_T ? 'sets-t' : '' }, row);
-  info.textContent = 't = ' + CS.fmt(robot.cycle_time) + ' s' + (robot.sets_T ? '  ★ sets T' : '');
+  info.textContent = robot.tour.length === 0 ? 'no visits: rests at home'
+    : 't = ' + CS.fmt(robot.cycle_time) + ' s' + (robot.sets_T ? '  ★ sets T' : '');
+  if (robot.tour.length === 0) row.setAttribute('data-empty', 'true');
   const fills = { move: robot.colour, dwell: CS.darker(robot.colour, 0.45) };
   for (const iv of robot.intervals) {
     const rect = CS.svg('rect', { class: 'segment ' + iv.kind, x: L.x(iv.start), y: y + 6,
@@ -111,11 +113,13 @@ CS.makeGantt = function (host, onSeek) {
   };
 };
 
-/** The legend under the chart. */
+/** The legend under the chart: the robots by name and colour, then the kinds of segment. */
 CS.ganttLegend = function (host) {
   if (!host) return;
-  const items = [['move', '#1f77b4'], ['dwell', CS.darker('#1f77b4', 0.45)], ['wait', '#f3d36b'],
-                 ['rest', '#e4e4e4'], ['contact', '#e00000']];
+  const first = CS.data.robots.length ? CS.data.robots[0].colour : '#1f77b4';
+  const items = CS.data.robots.map((r) => [r.name, r.colour]).concat(
+    [['move', first], ['dwell', CS.darker(first, 0.45)], ['wait', '#f3d36b'], ['rest', '#e4e4e4'],
+     ['contact', '#e00000']]);
   host.innerHTML = '';
   for (const [name, colour] of items) {
     const span = document.createElement('span');

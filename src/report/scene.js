@@ -73,30 +73,34 @@ CS.placeCapsule = function (cap, p, q) {
   }
 };
 
-/** Meshes of every robot: five capsules each, in the robot's colour. */
+/** Meshes of every robot: five capsules each, in the robot's colour, and its name at its base. */
 CS.addRobots = function (view) {
   view.robots = CS.data.robots.map((robot) => {
     const colour = new THREE.Color(robot.colour).getHex();
     const caps = robot.radii.map((r) => CS.makeCapsule(r, colour));
     caps.forEach((c) => view.scene.add(c.group));
+    const name = CS.makeLabel(robot.name, robot.colour, true);
+    name.position.set(robot.base[3], robot.base[7], robot.base[11] - 0.08);
+    view.scene.add(name);
     return caps;
   });
 };
 
-/** A text sprite (canvas texture) in the given CSS colour. */
-CS.makeLabel = function (text, colour) {
+/** A text sprite (canvas texture) in the given CSS colour; `wide`: room for a robot's name. */
+CS.makeLabel = function (text, colour, wide) {
   const canvas = document.createElement('canvas');
-  canvas.width = 128; canvas.height = 64;  // powers of two: WebGL 1 resizes others
+  canvas.width = wide ? 512 : 128; canvas.height = 64;  // powers of two: WebGL 1 resizes others
   const g = canvas.getContext('2d');
   g.font = 'bold 44px sans-serif';
   g.textAlign = 'center'; g.textBaseline = 'middle';
   g.lineWidth = 6; g.strokeStyle = 'rgba(255,255,255,0.9)';
-  g.strokeText(text, 64, 32);
+  const x = canvas.width / 2;
+  g.strokeText(text, x, 32);
   g.fillStyle = colour;
-  g.fillText(text, 64, 32);
+  g.fillText(text, x, 32);
   const texture = new THREE.CanvasTexture(canvas);
   const sprite = new THREE.Sprite(new THREE.SpriteMaterial({ map: texture, depthTest: false }));
-  sprite.scale.set(0.16, 0.08, 1);
+  sprite.scale.set(wide ? 0.96 : 0.16, wide ? 0.12 : 0.08, 1);
   return sprite;
 };
 

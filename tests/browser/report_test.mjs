@@ -93,11 +93,38 @@ async function checkReport(context, name, file) {
   const clicked = await page.evaluate(() => window.cellschedReport.time());
   expect(clicked > 0 && clicked < info.T, `${name}: clicking the Gantt chart did not seek (t = ${clicked})`);
   if (name === 'colliding') await checkContact(page, name);
+  await checkRobots(page, name);
   expect(seen.errors.length === 0, `${name}: console errors: ${seen.errors.join(' | ')}`);
   expect(seen.requests.length === 0, `${name}: requests went out: ${seen.requests.join(' ')}`);
   console.log(`${name}: ${info.robots} robots, T = ${info.T.toFixed(3)} s, ${a.drawn} pixels drawn, ` +
               `${b.changed} changed, ${seen.requests.length} requests, ${seen.errors.length} console errors`);
   return page;
+}
+
+/** Every robot in its own colour and named in the legend; a robot with an empty tour shown resting
+ *  at home: a Gantt row of one rest segment, its links at its home pose. */
+async function checkRobots(page, name) {
+  const r = await page.evaluate(() => {
+    const legend = document.getElementById('legend').textContent;
+    return CS.data.robots.map((robot, b) => {
+      const row = document.querySelector(`#gantt-svg .gantt-row[data-robot="${b}"]`);
+      const segments = [...row.querySelectorAll('rect.segment')].map((e) => e.getAttribute('class'));
+      const home = CS.linkPointsBase(robot, robot.home).map((v) => CS.applyPose(robot.base, v));
+      const now = window.cellschedReport.linkPoints(b, CS.T / 3);
+      const offHome = Math.max(...home.map((p, i) => Math.hypot(p[0] - now[i][0], p[1] - now[i][1], p[2] - now[i][2])));
+      return { colour: robot.colour, named: legend.includes(robot.name), empty: !robot.tour.length,
+               segments, offHome, marked: row.getAttribute('data-empty') === 'true' };
+    });
+  });
+  expect(new Set(r.map((x) => x.colour)).size === r.length, `${name}: robots share colours`);
+  r.forEach((x, b) => {
+    expect(x.named, `${name}: robot ${b} is not named in the legend`);
+    if (!x.empty) return;
+    expect(x.marked && x.segments.length === 1 && x.segments[0] === 'segment rest' && x.offHome < 1e-9,
+           `${name}: robot ${b} has an empty tour but ${JSON.stringify(x)}`);
+  });
+  const idle = r.filter((x) => x.empty).length;
+  if (name === 'line4') expect(idle === 2, `${name}: ${idle} robots at rest, expected 2`);
 }
 
 /** The colliding schedule: its touching links red at the contact time, in the picture too. */

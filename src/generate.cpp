@@ -68,8 +68,7 @@ constexpr std::array<Layout, 3> kLayouts = {{
 /// Layouts of M PUMA 560s (generate_m_robot_plan).
 constexpr std::array<const char*, 2> kMRobotLayouts = {"line", "ring"};
 
-/// A box of task positions (grid units) and which robots must reach a task sampled in it: every
-/// robot of `must_reach` and at least `min_reach` robots in all.
+/// Task box (grid units); a task in it needs every robot of must_reach and min_reach robots in all.
 struct Region {
   std::array<long long, 3> lo, hi;
   std::uint8_t must_reach = 0;
@@ -147,8 +146,7 @@ Robot place(const std::string& name, const char* model, const Vec3& xyz, double 
   return r;
 }
 
-/// A yaw (rad) whose rotation reads back as the same yaw, so the written config reloads to the
-/// same base bit for bit.
+/// A yaw (rad) whose rotation reads back as itself, so the config reloads the base bit for bit.
 double stable_yaw(double yaw) {
   for (int i = 0; i < 8; ++i) {
     const double back = rpy_from_rotation(make_pose(Vec3::Zero(), Vec3(0, 0, yaw)).linear()).z();
@@ -180,8 +178,7 @@ Plan fixed_plan(const Layout& l) {
   return plan;
 }
 
-/// `line`: M arms kLineSpacing apart along x, all facing +y; between each two neighbours a box
-/// both must reach.
+/// `line`: M arms along x facing +y; between each two neighbours a box both must reach.
 Plan line_plan(int m) {
   Plan plan;
   for (int i = 0; i < m; ++i) {
@@ -196,8 +193,7 @@ Plan line_plan(int m) {
   return plan;
 }
 
-/// `ring`: M arms on a circle around the origin facing its centre; per arm a box in front of it
-/// (that arm must reach) and as many tasks in the middle, each reached by at least two arms.
+/// `ring`: M arms around the origin facing in; a box in front of each, and the middle (two reach).
 Plan ring_plan(int m) {
   const double pi = std::numbers::pi;
   const double radius = std::max(kRingMinRadius, kRingSpacing / 2 / std::sin(pi / m));
@@ -256,8 +252,7 @@ bool region_accepts(const Region& region, std::uint8_t mask) {
          std::popcount(mask) >= region.min_reach;
 }
 
-/// Draws the tasks: per task a region (where there are several), then poses until one is
-/// accepted. Returns the robots reaching each task.
+/// Draws each task's region (if several), then poses until one is accepted; returns the reachers.
 std::vector<std::uint8_t> sample_tasks(Cell& cell, const Plan& plan, int n_points,
                                        std::uint64_t seed, const std::string& layout_name) {
   std::mt19937_64 rng(seed);
@@ -289,12 +284,10 @@ std::vector<std::uint8_t> sample_tasks(Cell& cell, const Plan& plan, int n_point
   return reach;
 }
 
-/// Seed offset of the stream that picks robot-specific tasks (kept apart from the poses' stream,
-/// so that --eligibility changes no pose).
+/// Seed offset of the robot-specific tasks' stream (apart from the poses', which it leaves alone).
 constexpr std::uint64_t kEligibilityStream = 0x9e3779b97f4a7c15ULL;
 
-/// Makes round(share·N) tasks, drawn uniformly, robot-specific: each allowed to one robot drawn
-/// uniformly from those that reach it.
+/// Makes round(share·N) random tasks robot-specific, each to a random robot among its reachers.
 void make_robot_specific(Cell& cell, const std::vector<std::uint8_t>& reach, double share,
                          std::uint64_t seed) {
   std::mt19937_64 rng(seed ^ kEligibilityStream);

@@ -18,8 +18,7 @@ inline constexpr int kGenerateMaxPoints = kMaxTasks;
 /// Largest angle between a generated tool axis and straight down (degrees).
 inline constexpr double kGenerateMaxTiltDeg = 30.0;
 
-/// Layout names generate_cell accepts: "facing", "side-by-side", "mixed" (two robots), "line",
-/// "ring" (kMinRobots…kMaxRobots robots).
+/// Layout names: "facing", "side-by-side", "mixed" (two robots), "line", "ring" (2…8 robots).
 std::vector<std::string> generate_layouts();
 
 /// What generate_cell builds besides the task count and seed (`generate`'s options).

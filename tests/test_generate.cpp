@@ -291,6 +291,19 @@ TEST(GenerateMRobots, RingArmsFaceTheCentreWithTasksInFrontAndShared) {
   }
 }
 
+TEST(GenerateMRobots, KnownFirstTasksPinTheStream) {
+  // Regression pin, as for the two-robot layouts: a change here changes every generated M cell.
+  const Cell line = generate_cell(2, 1, GenerateSpec{"line", 3, 0.0});
+  EXPECT_EQ(line.tasks[0].xyz, Vec3(-0.4864, 0.5021, 0.2355));
+  EXPECT_EQ(line.tasks[1].xyz, Vec3(0.5548, 0.2692, 0.4971));
+  EXPECT_EQ(line.tasks[1].rpy, Vec3(180.74, 22.52, 138.33) * kDeg);
+  const Cell ring = generate_cell(2, 1, GenerateSpec{"ring", 5, 0.0});
+  EXPECT_EQ(ring.tasks[0].xyz, Vec3(-0.1294, 0.3074, 0.2355));
+  EXPECT_EQ(ring.tasks[1].xyz, Vec3(0.3753, 0.0053, 0.3532));
+  EXPECT_EQ(ring.tasks[1].rpy, Vec3(172.19, -10.81, 45.67) * kDeg);
+  EXPECT_EQ(ring.robots[1].base.translation(), Vec3(-0.2208, -0.6796, 0));
+}
+
 TEST(GenerateMRobots, EligibilityMakesAShareRobotSpecificAndMovesNoTask) {
   const Cell plain = generate_cell(20, 9, GenerateSpec{"line", 4, 0.0});
   const Cell specific = generate_cell(20, 9, GenerateSpec{"line", 4, 0.25});

@@ -1,7 +1,7 @@
 // Evaluations per second of the BatchEvaluator (one thread) on generated `facing` cells with random
-// chromosomes: cycle time only, with collisions, and the dense oracle (1 ms sampling) over the
-// same chromosomes, whose benchmark also reports the fast check's speed-up measured in the same
-// run.
+// chromosomes: cycle time only, with collisions, robot-gene chromosomes on `line` cells of M
+// robots, and the dense oracle (1 ms sampling) over the same chromosomes, whose benchmark also
+// reports the fast check's speed-up measured in the same run.
 //
 //   build/bench/bench_evaluator --benchmark_counters_tabular=true
 //
@@ -9,10 +9,12 @@
 // time too), so that other load on a shared machine distorts them less.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <ctime>
 #include <map>
 #include <memory>
 #include <random>
+#include <utility>
 #include <vector>
 
 #include "cellsched/collision.hpp"
@@ -148,7 +150,38 @@ void BM_CollisionCheckLevel(benchmark::State& state) {
       static_cast<double>(collisions) / static_cast<double>(timelines.size());
 }
 
+/// Robot-gene chromosomes (MODEL.md §5) on a generated `line` cell of M robots and N tasks, with
+/// collisions over every robot pair: args N, M.
+void BM_ManyRobotsLine(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0)), m = static_cast<int>(state.range(1));
+  static std::map<std::pair<int, int>, std::unique_ptr<Problem>> problems;
+  auto& problem = problems[{n, m}];
+  if (!problem)
+    problem = std::make_unique<Problem>(generate_cell(n, kCellSeed, GenerateSpec{"line", m, 0.0}));
+  std::mt19937_64 rng(2000 + n);
+  std::uniform_int_distribution<int> gene(0, 7), robot(0, m - 1);
+  std::vector<Chromosome> chromosomes(kBatch);
+  for (Chromosome& c : chromosomes) {
+    for (int i = 0; i < n; ++i) c.seq.push_back(i);
+    std::shuffle(c.seq.begin(), c.seq.end(), rng);
+    for (int i = 0; i < n; ++i) c.cfg.push_back(static_cast<std::uint8_t>(gene(rng)));
+    for (int i = 0; i < n; ++i) c.split.push_back(static_cast<std::uint8_t>(robot(rng)));
+  }
+  const BatchEvaluator eval(*problem, true);
+  std::vector<Evaluation> results(chromosomes.size());
+  for (auto _ : state) {
+    eval.evaluate(chromosomes, results);
+    benchmark::DoNotOptimize(results.data());
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(chromosomes.size()));
+  double coll = 0;
+  for (const Evaluation& e : results) coll += e.collisions;
+  state.counters["collisions"] = coll / static_cast<double>(results.size());
+}
+
 BENCHMARK(BM_CycleTimeOnly)->Arg(8)->Arg(12)->Arg(18);
+BENCHMARK(BM_ManyRobotsLine)->Args({40, 4})->Args({40, 8})->Args({18, 3});
 BENCHMARK(BM_WithCollisions)->Arg(8)->Arg(12)->Arg(18);
 BENCHMARK(BM_CollisionCheckLevel)->ArgsProduct({{18}, {0, 1, 2}});
 BENCHMARK(BM_DenseOracle1ms)

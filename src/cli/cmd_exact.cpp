@@ -85,7 +85,8 @@ void run_exact(const ExactOptions& o) {
   opts.threads = o.threads >= 0 ? o.threads : config.search.threads;
   const Problem problem(cell);
   try {
-    exact::check_solvable(problem, opts.max_memory);  // before any table is allocated
+    exact::check_solvable(problem, opts.max_memory,
+                          opts.budget_s);  // before any table is allocated
   } catch (const InputError& e) {
     throw e.in_file(o.config);
   }

@@ -25,14 +25,11 @@ void run_two_phase(const TwoPhaseOptions& o) {
   const Cell cell = read_cell(o.config);
   if (!o.out.empty()) io::check_output_path(o.out);
   const Problem problem(cell);
-  if (problem.n_robots() != 2)
-    throw InputError(o.config + ": /robots: the two-phase method needs exactly two robots, got " +
-                     std::to_string(problem.n_robots()));
   const two_phase::Result r = two_phase::solve(problem);
   io::ResultInfo info;
   info.search = {{"solver", "two-phase"},
                  {"phase1_exact", r.plan.exact},
-                 {"phase1_tour_length_m", {r.plan.length[0], r.plan.length[1]}},
+                 {"phase1_tour_length_m", r.plan.length},
                  {"wall_time_s", r.wall_time_s}};
   const nlohmann::json result = io::result_to_json(problem, r.schedule, r.evaluation, info);
   emit_json(result, o.out);

@@ -16,6 +16,7 @@
 #include "cellsched/error.hpp"
 #include "cellsched/solvers/two_phase.hpp"
 #include "exact_detail.hpp"
+#include "exact_robots.hpp"
 
 namespace cellsched::exact {
 
@@ -69,6 +70,35 @@ std::string gib(std::size_t bytes) {
   return buf;
 }
 
+/// Whether every robot reaches every task (else the bound on schedules that drop a task needs a
+/// second subset DP over robots).
+bool all_shared(const Problem& problem) {
+  for (int b = 0; b < problem.n_robots(); ++b)
+    for (int p = 0; p < problem.n_tasks(); ++p)
+      if (!problem.robot(b).reachable(p)) return false;
+  return true;
+}
+
+/// Steps of the subset DP over robots for this cell (twice where some robot misses a task).
+double multi_robot_steps(const Problem& problem) {
+  return detail::robot_dp_steps(problem.n_robots(), problem.n_tasks()) *
+         (all_shared(problem) ? 1 : 2);
+}
+
+/// "3.1e+10".
+std::string steps_text(double steps) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2g", steps);
+  return buf;
+}
+
+/// "60 s".
+std::string seconds_text(double s) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g s", s);
+  return buf;
+}
+
 }  // namespace
 
 std::string to_string(StopReason r) {
@@ -91,30 +121,43 @@ std::size_t dp_memory_bytes(const Problem& problem) noexcept {
       return std::numeric_limits<std::size_t>::max();
     total += bytes;
   }
+  if (problem.n_robots() > 2) {
+    const std::size_t bytes = detail::robot_dp_bytes(problem.n_robots(), problem.n_tasks()) *
+                              (all_shared(problem) ? 1 : 2);
+    if (bytes > std::numeric_limits<std::size_t>::max() - total)
+      return std::numeric_limits<std::size_t>::max();
+    total += bytes;
+  }
   return total;
 }
 
-void check_solvable(const Problem& problem, std::size_t max_memory) {
+void check_solvable(const Problem& problem, std::size_t max_memory, double budget_s) {
   const std::string& name = problem.cell().name;
   const std::string where = "exact" + (name.empty() ? std::string() : " (cell \"" + name + "\")");
-  if (problem.n_robots() != 2)
-    throw InputError(where + ": the solver splits tasks between exactly two robots, the cell has " +
-                     std::to_string(problem.n_robots()));
-  if (problem.n_tasks() > kMaxTasks)
-    throw InputError(where + ": " + std::to_string(problem.n_tasks()) +
+  const int m = problem.n_robots(), n = problem.n_tasks();
+  if (n > kMaxTasks)
+    throw InputError(where + ": " + std::to_string(n) +
                      " tasks is more than the exact solver handles (at most " +
                      std::to_string(kMaxTasks) + ")");
-  for (int b = 0; b < 2; ++b) {
+  for (int b = 0; b < 2 && m == 2; ++b) {
     bool any = false;
-    for (int p = 0; p < problem.n_tasks(); ++p) any = any || problem.robot(b).reachable(p);
+    for (int p = 0; p < n; ++p) any = any || problem.robot(b).reachable(p);
     if (!any)
       throw InputError(where + ": robot \"" + problem.cell().robots[b].name +
                        "\" reaches no task, so every schedule assigns it an unreachable one");
   }
+  if (m > 2 && budget_s > 0) {
+    const double steps = multi_robot_steps(problem);
+    if (steps > budget_s * kRobotDpStepsPerSecond)
+      throw InputError(where + ": the subset DP over " + std::to_string(m) + " robots and " +
+                       std::to_string(n) + " tasks takes about " + steps_text(steps) +
+                       " steps, more than --budget " + seconds_text(budget_s) +
+                       " allows (raise --budget, 0 = none, or use fewer tasks)");
+  }
   const std::size_t need = dp_memory_bytes(problem);
   if (need > max_memory)
-    throw InputError(where + ": the Held-Karp tables for " + std::to_string(problem.n_tasks()) +
-                     " tasks need " + gib(need) + ", more than --max-memory " + gib(max_memory) +
+    throw InputError(where + ": the Held-Karp tables for " + std::to_string(n) + " tasks need " +
+                     gib(need) + ", more than --max-memory " + gib(max_memory) +
                      " (raise --max-memory or use fewer tasks)");
 }
 
@@ -135,22 +178,29 @@ class Collisions {
   CollisionCount count_;
 };
 
-/// The problem checked and both robots' tables built, with their cost in the result.
+/// The problem checked and every robot's tables built, with their cost in the result.
 struct Tables {
   Tables(const Problem& problem, const Options& options, Result& result)
-      : t0(Clock::now()),
-        threads(checked_threads(problem, options)),
-        hk0(problem, 0, threads),
-        hk1(problem, 1, threads) {
+      : t0(Clock::now()), threads(checked_threads(problem, options)), hk(build(problem, threads)) {
     result.threads = threads;
-    result.dp_memory_bytes = hk0.memory_bytes() + hk1.memory_bytes();
+    result.dp_memory_bytes = 0;
+    for (const HeldKarp& h : hk) result.dp_memory_bytes += h.memory_bytes();
+    if (problem.n_robots() > 2)
+      result.dp_memory_bytes += detail::robot_dp_bytes(problem.n_robots(), problem.n_tasks());
     result.dp_time_s = seconds_since(t0);
     t_search = Clock::now();
   }
 
   static int checked_threads(const Problem& problem, const Options& options) {
-    check_solvable(problem, options.max_memory);
+    check_solvable(problem, options.max_memory, options.budget_s);
     return options.threads > 0 ? options.threads : tbb::info::default_concurrency();
+  }
+
+  static std::vector<HeldKarp> build(const Problem& problem, int threads) {
+    std::vector<HeldKarp> out;
+    out.reserve(problem.n_robots());
+    for (int b = 0; b < problem.n_robots(); ++b) out.emplace_back(problem, b, threads);
+    return out;
   }
 
   /// What the search works with; the search state may use what the tables leave of max_memory.
@@ -159,22 +209,21 @@ struct Tables {
     const std::size_t limit = options.max_memory > result.dp_memory_bytes
                                   ? options.max_memory - result.dp_memory_bytes
                                   : 0;
-    return {problem, hk0, hk1, t0, options.budget_s, limit, threads};
+    return {problem, hk, hk[0], hk[1], t0, options.budget_s, limit, threads};
   }
 
   Clock::time_point t0;
   int threads;
-  HeldKarp hk0;
-  HeldKarp hk1;
+  std::vector<HeldKarp> hk;
   Clock::time_point t_search;
 };
 
-/// A complete two-robot schedule: every task exactly once, visited in a valid configuration or
-/// listed as unreachable by a robot that cannot reach it.
+/// A complete schedule (one tour per robot): every task exactly once, visited in a valid
+/// configuration or listed as unreachable by a robot that cannot reach it.
 bool is_complete_schedule(const Problem& problem, const Schedule& s) {
-  if (s.tours.size() != 2) return false;
+  if (static_cast<int>(s.tours.size()) != problem.n_robots()) return false;
   std::vector<int> seen(problem.n_tasks(), 0);
-  for (int b = 0; b < 2; ++b) {
+  for (int b = 0; b < problem.n_robots(); ++b) {
     const RobotTables& t = problem.robot(b);
     for (const Visit& v : s.tours[b].visits) {
       if (v.task < 0 || v.task >= problem.n_tasks() || v.config < 0 || v.config >= kConfigs)

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cstdint>
 #include <limits>
+#include <vector>
 
 #include "cellsched/clock.hpp"
 #include "cellsched/solvers/exact.hpp"
@@ -49,10 +50,11 @@ struct SearchEnd {
   double penalised_bound = kInf;  ///< e^ct·T_drop: E of every schedule with an unreachable task
 };
 
-/// What a search works with: the problem, both robots' tables, the run's clock and limits.
+/// What a search works with: the problem, the robots' tables, the run's clock and limits.
 struct SearchInput {
   const Problem& problem;
-  const HeldKarp& hk0;
+  const std::vector<HeldKarp>& hk;  ///< one per robot
+  const HeldKarp& hk0;              ///< hk[0] and hk[1], for the two-robot search
   const HeldKarp& hk1;
   Clock::time_point t0;      ///< start of the run (the budget counts from here)
   double budget_s;           ///< 0 = none
@@ -60,9 +62,10 @@ struct SearchInput {
   int threads;
 };
 
-/// The relaxed search: the splits in increasing bound until the first pair of tours (T*).
+/// The relaxed search: the splits (M > 2: partitions) in increasing bound until the first
+/// schedule (T*).
 SearchEnd search_relaxed(const SearchInput& in, Result& result);
-/// The exact search: pairs in increasing T, collisions counted, from the incumbent `best` on.
+/// The exact search: schedules in increasing T, collisions counted, from the incumbent `best` on.
 SearchEnd search_exact(const SearchInput& in, const CollisionCount& collisions, Incumbent best,
                        Result& result);
 

@@ -1,6 +1,7 @@
 // The enumeration of MODEL.md §7: task splits opened in increasing relaxed bound, each split's tour
-// pairs in increasing T (exact_tours.hpp), merged best-first. The relaxed search stops at the first
-// pair (T*); the exact one counts collisions until no unchecked pair can beat the best schedule.
+// pairs in increasing T (exact_tours.hpp), merged best-first; M > 2 robots: the same over
+// partitions (exact_multi.hpp). The relaxed search stops at the first schedule (T*); the exact one
+// counts collisions until no unchecked schedule can beat the best one.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -13,6 +14,8 @@
 
 #include "cellsched/parallel.hpp"
 #include "exact_detail.hpp"
+#include "exact_multi.hpp"
+#include "exact_robots.hpp"
 #include "exact_tours.hpp"
 
 namespace cellsched::exact::detail {
@@ -219,24 +222,28 @@ void PairSearch::requeue(const Step& step) {
   }
 }
 
-/// The exact search: steps until a collision-free pair, a proof of optimality or a limit.
+/// The exact search over a Search (PairSearch, MultiSearch): steps until a collision-free
+/// schedule, a proof of optimality or a limit.
+template <class Search>
 class ExactSearch {
  public:
+  using Step = decltype(std::declval<Search&>().take());
+
   ExactSearch(const SearchInput& in, const CollisionCount& collisions, SearchEnd start,
-              std::vector<Split> splits, Result& result)
+              Search& search, Result& result)
       : in_(in),
         collisions_(collisions),
         penalty_(in.problem.cell().collision.penalty),
         result_(result),
         end_(std::move(start)),
-        search_(in.problem, in.hk0, in.hk1, std::move(splits)),
+        search_(search),
         arena_(in.threads) {}
 
   SearchEnd run();
 
  private:
   struct StepEnd {
-    bool found = false;        ///< a collision-free pair: the optimum
+    bool found = false;        ///< a collision-free schedule: the optimum
     bool out_of_time = false;  ///< the budget ran out between batches
   };
 
@@ -253,13 +260,14 @@ class ExactSearch {
   double penalty_;
   Result& result_;
   SearchEnd end_;
-  PairSearch search_;
+  Search& search_;
   tbb::task_arena arena_;
   std::vector<Schedule> batch_;
   std::vector<int> batch_collisions_;
 };
 
-SearchEnd ExactSearch::run() {
+template <class Search>
+SearchEnd ExactSearch<Search>::run() {
   while (true) {
     end_.lower_bound = search_.open_splits();
     if (const std::optional<StopReason> stop = stop_before_step(end_.lower_bound)) {
@@ -274,7 +282,7 @@ SearchEnd ExactSearch::run() {
       break;
     }
     if (checked.found) {
-      // Every unchecked pair has T ≥ t, and this one is collision-free with T = t.
+      // Every unchecked schedule has T ≥ t, and this one is collision-free with T = t.
       end_.lower_bound = std::min(step.t, end_.best.schedule.cycle_time());
       result_.stop = StopReason::optimal;
       break;
@@ -285,7 +293,8 @@ SearchEnd ExactSearch::run() {
   return std::move(end_);
 }
 
-std::optional<StopReason> ExactSearch::stop_before_step(double lower_bound) const {
+template <class Search>
+std::optional<StopReason> ExactSearch<Search>::stop_before_step(double lower_bound) const {
   if (lower_bound == kInf) return StopReason::exhausted;
   if (!have_relaxed(result_)) return std::nullopt;  // T* is always found first
   if (end_.best.objective <= lower_bound * (1 + kObjectiveTolerance)) return StopReason::optimal;
@@ -294,11 +303,12 @@ std::optional<StopReason> ExactSearch::stop_before_step(double lower_bound) cons
   return std::nullopt;
 }
 
-ExactSearch::StepEnd ExactSearch::check_pairs(const Step& step) {
+template <class Search>
+typename ExactSearch<Search>::StepEnd ExactSearch<Search>::check_pairs(const Step& step) {
   StepEnd out;
   for (std::size_t first = 0; first < step.n_pairs && !out.found; first += kPairBatch) {
     // A step can pair one tour with many; the budget is checked between batches. Stopping here
-    // keeps the bound: every pair with T below this step's t was checked before it.
+    // keeps the bound: every schedule with T below this step's t was checked before it.
     if (have_relaxed(result_) && over_budget()) {
       out.out_of_time = true;
       break;
@@ -309,7 +319,8 @@ ExactSearch::StepEnd ExactSearch::check_pairs(const Step& step) {
   return out;
 }
 
-void ExactSearch::count_batch(const Step& step, std::size_t first, std::size_t count) {
+template <class Search>
+void ExactSearch<Search>::count_batch(const Step& step, std::size_t first, std::size_t count) {
   batch_.resize(count);
   batch_collisions_.assign(count, 0);
   arena_.execute([&] {
@@ -320,7 +331,8 @@ void ExactSearch::count_batch(const Step& step, std::size_t first, std::size_t c
   });
 }
 
-bool ExactSearch::take_batch() {
+template <class Search>
+bool ExactSearch<Search>::take_batch() {
   for (std::size_t k = 0; k < batch_.size(); ++k) {
     check(penalty_, batch_[k], batch_collisions_[k], end_.best, result_);
     if (batch_collisions_[k] == 0) return true;
@@ -328,26 +340,17 @@ bool ExactSearch::take_batch() {
   return false;
 }
 
-}  // namespace
-
-double objective(double penalty, const Schedule& s, int collisions) {
-  return penalised_objective(penalty, collisions + count_unreachable(s), s.cycle_time());
-}
-
-SearchEnd search_relaxed(const SearchInput& in, Result& result) {
-  const double penalty = in.problem.cell().collision.penalty;
-  SplitOrder order = order_splits(in.hk0, in.hk1, bit(in.problem.n_tasks()) - 1);
-  SearchEnd end;
-  end.penalised_bound = std::exp(penalty) * order.t_drop;
-  PairSearch search(in.problem, in.hk0, in.hk1, std::move(order.splits));
+/// The relaxed search over a Search: its first schedule attains T*.
+template <class Search>
+SearchEnd relaxed_over(Search& search, double penalty, SearchEnd end, Result& result) {
   while (true) {
     end.lower_bound = search.open_splits();
     if (end.lower_bound == kInf) {
       result.stop = StopReason::exhausted;
       break;
     }
-    Step step = search.take();
-    const bool found = step.n_pairs > 0;  // the first pair, collisions ignored, attains T*
+    auto step = search.take();
+    const bool found = step.n_pairs > 0;  // the first schedule, collisions ignored, attains T*
     if (found) check(penalty, search.pair_schedule(step, 0), 0, end.best, result);
     search.finish(step);
     if (found) {
@@ -361,13 +364,60 @@ SearchEnd search_relaxed(const SearchInput& in, Result& result) {
   return end;
 }
 
+/// M > 2 robots: the subset DP over robots, and e^ct·T_drop where some robot misses a task.
+struct RobotBounds {
+  RobotDp dp;
+  double penalised_bound = kInf;
+};
+
+RobotBounds robot_bounds(const SearchInput& in) {
+  const int n = in.problem.n_tasks();
+  RobotBounds out{robot_dp(in.hk, n, false, in.threads)};
+  std::uint32_t shared = bit(n) - 1;
+  for (const HeldKarp& h : in.hk) shared &= h.reachable_mask();
+  if (shared != bit(n) - 1) {
+    // T_drop: schedules that give a task to a robot that cannot reach it drop it from the tour.
+    const double t_drop = robot_dp(in.hk, n, true, in.threads).optimum;
+    out.penalised_bound = std::exp(in.problem.cell().collision.penalty) * lower(t_drop);
+  }
+  return out;
+}
+
+}  // namespace
+
+double objective(double penalty, const Schedule& s, int collisions) {
+  return penalised_objective(penalty, collisions + count_unreachable(s), s.cycle_time());
+}
+
+SearchEnd search_relaxed(const SearchInput& in, Result& result) {
+  const double penalty = in.problem.cell().collision.penalty;
+  SearchEnd end;
+  if (in.problem.n_robots() > 2) {
+    const RobotBounds bounds = robot_bounds(in);
+    end.penalised_bound = bounds.penalised_bound;
+    MultiSearch search(in.problem, in.hk, bounds.dp);
+    return relaxed_over(search, penalty, std::move(end), result);
+  }
+  SplitOrder order = order_splits(in.hk0, in.hk1, bit(in.problem.n_tasks()) - 1);
+  end.penalised_bound = std::exp(penalty) * order.t_drop;
+  PairSearch search(in.problem, in.hk0, in.hk1, std::move(order.splits));
+  return relaxed_over(search, penalty, std::move(end), result);
+}
+
 SearchEnd search_exact(const SearchInput& in, const CollisionCount& collisions, Incumbent best,
                        Result& result) {
-  SplitOrder order = order_splits(in.hk0, in.hk1, bit(in.problem.n_tasks()) - 1);
   SearchEnd start;
   start.best = std::move(best);
+  if (in.problem.n_robots() > 2) {
+    const RobotBounds bounds = robot_bounds(in);
+    start.penalised_bound = bounds.penalised_bound;
+    MultiSearch search(in.problem, in.hk, bounds.dp);
+    return ExactSearch<MultiSearch>(in, collisions, std::move(start), search, result).run();
+  }
+  SplitOrder order = order_splits(in.hk0, in.hk1, bit(in.problem.n_tasks()) - 1);
   start.penalised_bound = std::exp(in.problem.cell().collision.penalty) * order.t_drop;
-  return ExactSearch(in, collisions, std::move(start), std::move(order.splits), result).run();
+  PairSearch search(in.problem, in.hk0, in.hk1, std::move(order.splits));
+  return ExactSearch<PairSearch>(in, collisions, std::move(start), search, result).run();
 }
 
 }  // namespace cellsched::exact::detail

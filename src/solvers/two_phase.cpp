@@ -1,3 +1,5 @@
+// The two-phase method (MODEL.md §7): phase 1's Euclidean split and tours for two robots (exact
+// and heuristic; M > 2 robots in two_phase_multi.cpp), phase 2's configurations, the evaluation.
 #include "cellsched/solvers/two_phase.hpp"
 
 #include <algorithm>
@@ -9,15 +11,11 @@
 #include <stdexcept>
 #include <tuple>
 
+#include "two_phase_detail.hpp"
+
 namespace cellsched::two_phase {
 
-namespace {
-
-constexpr double kInf = std::numeric_limits<double>::infinity();
-/// Smallest length change (m) a local-search move must gain to be taken.
-constexpr double kImprovement = 1e-12;
-/// Largest N phase 1 solves by Held–Karp.
-constexpr int kHeldKarpMaxTasks = 16;
+namespace detail {
 
 /// Euclidean distances between task positions, [p·N + q].
 std::vector<double> distance_table(const Problem& problem) {
@@ -56,9 +54,13 @@ int count_unreachable(const Problem& problem, int b, std::span<const int> order)
 using SplitKey = std::tuple<int, double, double>;
 
 SplitKey split_key(const Problem& problem, const CartesianPlan& plan) {
-  return {
-      count_unreachable(problem, 0, plan.tours[0]) + count_unreachable(problem, 1, plan.tours[1]),
-      plan.longest(), plan.length[0] + plan.length[1]};
+  int unreachable = 0;
+  double total = 0.0;
+  for (std::size_t b = 0; b < plan.tours.size(); ++b) {
+    unreachable += count_unreachable(problem, static_cast<int>(b), plan.tours[b]);
+    total += plan.length[b];
+  }
+  return {unreachable, plan.longest(), total};
 }
 
 bool better(const SplitKey& a, const SplitKey& b) {
@@ -162,11 +164,13 @@ std::vector<int> build_tour(const std::vector<double>& d, int n, std::vector<int
   return order;
 }
 
-CartesianPlan make_plan(const std::vector<double>& d, int n, std::array<std::vector<int>, 2> tours,
+CartesianPlan make_plan(const std::vector<double>& d, int n, std::vector<std::vector<int>> tours,
                         bool exact) {
   CartesianPlan plan;
   plan.exact = exact;
-  for (int b = 0; b < 2; ++b) {
+  plan.length.assign(tours.size(), 0.0);
+  plan.tours.resize(tours.size());
+  for (std::size_t b = 0; b < tours.size(); ++b) {
     canonicalise(tours[b]);
     plan.length[b] = closed_length(d, n, tours[b]);
     plan.tours[b] = std::move(tours[b]);
@@ -174,10 +178,25 @@ CartesianPlan make_plan(const std::vector<double>& d, int n, std::array<std::vec
   return plan;
 }
 
-void require_two_robots(const Problem& problem) {
-  if (problem.n_robots() != 2)
-    throw std::invalid_argument("two-phase: the method splits tasks between exactly two robots");
+bool take_if_better(const Problem& problem, const std::vector<double>& d, int n,
+                    const std::vector<std::vector<int>>& tours, CartesianPlan& plan,
+                    SplitKey& key) {
+  CartesianPlan cand = make_plan(d, n, tours, false);
+  const SplitKey cand_key = split_key(problem, cand);
+  if (!better(cand_key, key)) return false;
+  plan = std::move(cand);
+  key = cand_key;
+  return true;
 }
+
+}  // namespace detail
+
+namespace {
+
+using namespace detail;
+
+/// Largest N phase 1 solves by Held–Karp.
+constexpr int kHeldKarpMaxTasks = 16;
 
 // ---- Phase 1 by Held–Karp ------------------------------------------------------------------
 
@@ -188,69 +207,6 @@ int count_unreachable_in_set(const Problem& problem, int b, std::uint32_t set) {
     u += (set >> p & 1) && !problem.robot(b).reachable(p) ? 1 : 0;
   return u;
 }
-
-/// g[S·n + j]: the shortest Euclidean path from min(S) through the task set S ending at j.
-class PathTable {
- public:
-  PathTable(const std::vector<double>& d, int n)
-      : d_(d), n_(n), g_(static_cast<std::size_t>(std::size_t{1} << n) * n, kInf) {
-    const std::uint32_t full = (std::uint32_t{1} << n) - 1;
-    for (int s = 0; s < n; ++s) g_[(std::size_t{1} << s) * n + s] = 0.0;
-    for (std::uint32_t set = 1; set <= full; ++set) {
-      if (std::popcount(set) < 2) continue;
-      const int s = std::countr_zero(set);
-      for (int j = s + 1; j < n; ++j) {
-        if (!(set >> j & 1)) continue;
-        const std::uint32_t prev = set & ~(std::uint32_t{1} << j);
-        double best = kInf;
-        for (int i = s; i < n; ++i)
-          if (prev >> i & 1) best = std::min(best, g(prev, i) + d_[i * n + j]);
-        g_[std::size_t{set} * n + j] = best;
-      }
-    }
-  }
-
-  /// The shortest closed tour over the set (0 for fewer than two tasks).
-  double length(std::uint32_t set) const {
-    if (std::popcount(set) < 2) return 0.0;
-    const int s = std::countr_zero(set);
-    double best = kInf;
-    for (int j = s + 1; j < n_; ++j)
-      if (set >> j & 1) best = std::min(best, g(set, j) + d_[j * n_ + s]);
-    return best;
-  }
-
-  /// One shortest closed tour over the set, from min(S) (the first least at every step).
-  std::vector<int> tour(std::uint32_t set) const {
-    std::vector<int> order;
-    const int s = std::countr_zero(set);
-    if (std::popcount(set) < 2) return std::vector<int>{s};
-    const double total = length(set);
-    int j = -1;
-    for (int k = s + 1; k < n_ && j < 0; ++k)
-      if ((set >> k & 1) && g(set, k) + d_[k * n_ + s] == total) j = k;
-    while (set != (std::uint32_t{1} << s)) {
-      order.push_back(j);
-      const std::uint32_t prev = set & ~(std::uint32_t{1} << j);
-      const double here = g(set, j);
-      int i = -1;
-      for (int k = s; k < n_ && i < 0; ++k)
-        if ((prev >> k & 1) && g(prev, k) + d_[k * n_ + j] == here) i = k;
-      set = prev;
-      j = i;
-    }
-    order.push_back(s);
-    std::reverse(order.begin(), order.end());
-    return order;
-  }
-
- private:
-  double g(std::uint32_t set, int j) const { return g_[std::size_t{set} * n_ + j]; }
-
-  const std::vector<double>& d_;
-  int n_;
-  std::vector<double> g_;
-};
 
 // ---- Phase 1 heuristic ---------------------------------------------------------------------
 
@@ -292,18 +248,6 @@ std::array<std::vector<int>, 2> split_at(const Problem& problem, const std::vect
   return sets;
 }
 
-/// Takes the changed tours as the plan when they rank better; returns whether they did.
-bool take_if_better(const Problem& problem, const std::vector<double>& d, int n,
-                    const std::array<std::vector<int>, 2>& tours, CartesianPlan& plan,
-                    SplitKey& key) {
-  CartesianPlan cand = make_plan(d, n, tours, false);
-  const SplitKey cand_key = split_key(problem, cand);
-  if (!better(cand_key, key)) return false;
-  plan = std::move(cand);
-  key = cand_key;
-  return true;
-}
-
 /// The first relocation of one task to the other robot that ranks better, taken.
 bool relocate_one(const Problem& problem, const std::vector<double>& d, int n, CartesianPlan& plan,
                   SplitKey& key) {
@@ -311,7 +255,7 @@ bool relocate_one(const Problem& problem, const std::vector<double>& d, int n, C
     const int to = 1 - from;
     if (plan.tours[from].size() < 2) continue;
     for (std::size_t i = 0; i < plan.tours[from].size(); ++i) {
-      std::array<std::vector<int>, 2> tours = plan.tours;
+      std::vector<std::vector<int>> tours = plan.tours;
       const int p = tours[from][i];
       tours[from].erase(tours[from].begin() + static_cast<std::ptrdiff_t>(i));
       insert_cheapest(d, n, tours[to], p);
@@ -328,7 +272,7 @@ bool swap_two(const Problem& problem, const std::vector<double>& d, int n, Carte
               SplitKey& key) {
   for (std::size_t i = 0; i < plan.tours[0].size(); ++i) {
     for (std::size_t j = 0; j < plan.tours[1].size(); ++j) {
-      std::array<std::vector<int>, 2> tours = plan.tours;
+      std::vector<std::vector<int>> tours = plan.tours;
       std::swap(tours[0][i], tours[1][j]);
       improve(d, n, tours[0]);
       improve(d, n, tours[1]);
@@ -345,10 +289,10 @@ double tour_length(const Problem& problem, std::span<const int> order) {
 }
 
 CartesianPlan plan_cartesian_exact(const Problem& problem) {
-  require_two_robots(problem);
   const int n = problem.n_tasks();
   if (n > kHeldKarpMaxTasks)
     throw std::invalid_argument("two-phase: exact phase 1 supports at most 16 tasks");
+  if (problem.n_robots() > 2) return plan_multi_exact(problem);
   const std::vector<double> d = distance_table(problem);
   const PathTable paths(d, n);
   const std::uint32_t full = (std::uint32_t{1} << n) - 1;
@@ -369,7 +313,7 @@ CartesianPlan plan_cartesian_exact(const Problem& problem) {
 }
 
 CartesianPlan plan_cartesian_heuristic(const Problem& problem) {
-  require_two_robots(problem);
+  if (problem.n_robots() > 2) return plan_multi_heuristic(problem);
   const int n = problem.n_tasks();
   const std::vector<double> d = distance_table(problem);
   const std::vector<int> along = tasks_along_bases(problem);
@@ -400,8 +344,8 @@ Schedule schedule(const Problem& problem) { return schedule(problem, plan_cartes
 
 Schedule schedule(const Problem& problem, const CartesianPlan& plan) {
   Schedule s;
-  s.tours.resize(2);
-  for (int b = 0; b < 2; ++b) {
+  s.tours.resize(plan.tours.size());
+  for (int b = 0; b < static_cast<int>(plan.tours.size()); ++b) {
     std::vector<int> reachable;
     for (int p : plan.tours[b]) {
       if (problem.robot(b).reachable(p)) {

@@ -1,5 +1,6 @@
-// Reference solvers of MODEL.md §7: the relaxed optimum T* (collisions ignored) by Held–Karp, and
-// the exact optimum under the collision model by enumerating schedules in increasing cycle time.
+// Reference solvers of MODEL.md §7: the relaxed optimum T* (collisions ignored) by Held–Karp per
+// robot (and a subset DP over robots for M > 2), and the exact optimum under the collision model
+// by enumerating schedules in increasing cycle time.
 #pragma once
 
 #include <cstddef>
@@ -20,6 +21,8 @@ namespace cellsched::exact {
 inline constexpr int kMaxTasks = 24;
 /// Default --max-memory: 8 GiB.
 inline constexpr std::size_t kDefaultMaxMemory = std::size_t{8} << 30;
+/// Steps of the subset DP over robots (M > 2) per second of --budget a cell may need at most.
+inline constexpr double kRobotDpStepsPerSecond = 1e8;
 /// Relative slack on single-precision DP values used as lower bounds (round-off is below 3·10⁻⁶).
 inline constexpr double kBoundSlack = 1e-5;
 
@@ -36,10 +39,12 @@ struct Options {
   bool use_two_phase_incumbent = true;  ///< add the two-phase schedule to the incumbents
 };
 
-/// Bytes the Held–Karp tables of both robots need for this problem (computed before allocating).
+/// Bytes the tables of every robot need (M > 2: with the subset DP over robots), before allocating.
 std::size_t dp_memory_bytes(const Problem& problem) noexcept;
-/// Throws InputError unless two robots, at most kMaxTasks tasks and tables within `max_memory`.
-void check_solvable(const Problem& problem, std::size_t max_memory);
+/// Throws InputError unless at most kMaxTasks tasks, tables within `max_memory`, each of two
+/// robots reaching a task, and (M > 2, budget_s > 0) a subset DP within budget_s at
+/// kRobotDpStepsPerSecond.
+void check_solvable(const Problem& problem, std::size_t max_memory, double budget_s = 0);
 
 /// Held–Karp tables of one robot, reachable tasks only: path times D[S][j][l][c], tour times f(S).
 class HeldKarp {
@@ -133,7 +138,7 @@ struct Result {
   std::uint64_t schedules_checked = 0;  ///< complete schedules whose collisions were counted
   std::uint64_t tours_enumerated = 0;   ///< closed tours (one start, one direction) generated
   std::uint64_t partitions_opened = 0;  ///< task splits whose tours were enumerated
-  std::size_t dp_memory_bytes = 0;      ///< Held–Karp tables, both robots
+  std::size_t dp_memory_bytes = 0;      ///< Held–Karp tables of every robot (+ the robot DP)
   std::size_t search_memory_bytes = 0;  ///< peak search state
   double dp_time_s = 0;                 ///< wall time of the tables
   double search_time_s = 0;             ///< wall time of the enumeration

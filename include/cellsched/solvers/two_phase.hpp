@@ -3,7 +3,6 @@
 #pragma once
 
 #include <algorithm>
-#include <array>
 #include <span>
 #include <vector>
 
@@ -17,12 +16,15 @@ namespace cellsched::two_phase {
 /// Phase 1 is exact (Held–Karp over Euclidean distances) up to this many tasks, heuristic beyond.
 inline constexpr int kExactMaxTasks = 12;
 
-/// Phase 1 result: per robot a closed visiting order from its lowest task (canonical direction).
+/// Phase 1 result: per robot a closed visiting order from its lowest task (canonical direction);
+/// with M > 2 robots a tour may be empty.
 struct CartesianPlan {
-  std::array<std::vector<int>, 2> tours;  ///< task indices in visiting order
-  std::array<double, 2> length{};         ///< closed Euclidean tour lengths (m)
-  bool exact = false;                     ///< phase 1 solved to optimality
-  double longest() const noexcept { return std::max(length[0], length[1]); }
+  std::vector<std::vector<int>> tours;  ///< [robot]: task indices in visiting order
+  std::vector<double> length;           ///< [robot]: closed Euclidean tour lengths (m)
+  bool exact = false;                   ///< phase 1 solved to optimality
+  double longest() const noexcept {
+    return length.empty() ? 0.0 : *std::max_element(length.begin(), length.end());
+  }
 };
 
 /// Phase 2 for one robot (shared with the memetic decoder, config_choice.hpp).
@@ -31,11 +33,11 @@ using cellsched::ConfigPlan;
 
 /// Closed Euclidean tour length through the task positions in this order (0 for one task).
 double tour_length(const Problem& problem, std::span<const int> order);
-/// Phase 1 (two robots): exact for N ≤ kExactMaxTasks, else insertion + 2-opt with split moves.
+/// Phase 1: exact for N ≤ kExactMaxTasks, else insertion + 2-opt with split moves.
 CartesianPlan plan_cartesian(const Problem& problem);
-/// Phase 1 by Held–Karp over all splits (N ≤ 16; exponential).
+/// Phase 1 by Held–Karp over all splits (N ≤ 16; exponential); M > 2: the subset DP over robots.
 CartesianPlan plan_cartesian_exact(const Problem& problem);
-/// Phase 1 heuristic (any N).
+/// Phase 1 heuristic (any N, any M).
 CartesianPlan plan_cartesian_heuristic(const Problem& problem);
 /// The two-phase schedule (times filled in).
 Schedule schedule(const Problem& problem);

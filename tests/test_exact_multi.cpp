@@ -268,6 +268,25 @@ TEST(MultiRelaxed, ARobotMayStayEmpty) {
   EXPECT_GE(empty, 1);
 }
 
+TEST(MultiRelaxed, ARobotThatReachesNothingRestsAtHome) {
+  Cell cell = ring_cell(5, 12, 4, 0.05);
+  cell.robots[3].base = make_pose({0.6, -3.0, 0.0}, Vec3(0, 0, M_PI / 2));  // far away
+  const Problem problem(cell);
+  for (int p = 0; p < 5; ++p) ASSERT_FALSE(problem.robot(3).reachable(p));
+  exact::Options o = quiet_options();
+  o.collisions = hash_model(problem, 3, 90, 0.0);
+  const exact::Result r = exact::solve(problem, o);
+  EXPECT_NEAR(r.relaxed_optimum, brute_relaxed(problem), kTimeTol);
+  ASSERT_EQ(r.schedule.tours.size(), 4u);
+  EXPECT_TRUE(r.schedule.tours[3].visits.empty());
+  EXPECT_TRUE(r.schedule.tours[3].unreachable_tasks.empty());
+  EXPECT_NEAR(r.evaluation.cycle_time, brute_optimum_hash(problem, 3, 90).collision_free_time,
+              kTimeTol);
+  const two_phase::Result t = two_phase::solve(problem);
+  EXPECT_TRUE(t.schedule.tours[3].visits.empty());
+  EXPECT_EQ(t.evaluation.unreachable, 0);
+}
+
 // ---- Exact optimum with collisions -------------------------------------------------------------
 
 TEST(MultiExact, MatchesBruteForceWithSyntheticCollisions) {

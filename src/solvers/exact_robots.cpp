@@ -22,6 +22,9 @@ namespace {
 /// Batches holding more partitions than this halve the next batch's width; fewer than a
 /// sixteenth of it double it.
 constexpr std::size_t kBatchTarget = std::size_t{1} << 16;
+/// A walk that collects more than this many partitions is redone with a narrower batch (unless
+/// the batch is already within round-off of its start: ties cannot be split).
+constexpr std::size_t kBatchMax = std::size_t{1} << 22;
 
 /// The set a robot's rest table is read at: rest[k], or f of the last robot.
 const std::vector<double>& suffix(const RobotDp& dp, int k) {
@@ -97,12 +100,19 @@ double PartitionBatches::key() const noexcept {
 
 void PartitionBatches::next_batch() {
   lo_ = hi_;
-  hi_ = beyond_ + width_;
-  beyond_ = kInf;
-  bounds_.clear();
-  sets_.clear();
-  next_ = 0;
-  collect(0, full_, 0.0);
+  const double start = beyond_;
+  while (true) {
+    hi_ = start + width_;
+    beyond_ = kInf;
+    bounds_.clear();
+    sets_.clear();
+    next_ = 0;
+    capped_ = width_ > 1e-12 * start;
+    collect(0, full_, 0.0);
+    if (!overflow_) break;
+    overflow_ = false;
+    width_ *= 1.0 / 16;
+  }
   const std::size_t n = bounds_.size();
   if (n > kBatchTarget) {
     width_ *= 0.5;
@@ -124,6 +134,7 @@ void PartitionBatches::next_batch() {
 }
 
 void PartitionBatches::collect(int k, std::uint32_t tasks, double so_far) {
+  if (overflow_) return;
   if (k + 1 == robots_) {
     path_[k] = tasks;
     emit(std::max(so_far, dp_.tour[k][tasks]));
@@ -153,6 +164,7 @@ void PartitionBatches::emit(double bound) {
   }
   bounds_.push_back(bound);
   sets_.insert(sets_.end(), path_.begin(), path_.end());
+  if (capped_ && bounds_.size() > kBatchMax) overflow_ = true;
 }
 
 }  // namespace cellsched::exact::detail

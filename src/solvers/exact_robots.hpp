@@ -63,6 +63,8 @@ class PartitionBatches {
   double lo_ = -kInf, hi_ = -kInf;   ///< the current batch's range of bounds
   double width_;                     ///< the next batch's width (doubles each batch)
   double beyond_ = kInf;             ///< least bound at or above hi_ (the next batch's start)
+  bool capped_ = false;              ///< the walk stops when the batch grows too large
+  bool overflow_ = false;            ///< it did: the batch is redone narrower
   std::vector<std::uint32_t> path_;  ///< the walk's sets so far
   std::vector<double> bounds_;       ///< the batch's bounds, sorted
   std::vector<std::uint32_t> sets_;  ///< [i·M + β]

@@ -115,7 +115,8 @@ bool take_if_better(const Problem& problem, const std::vector<double>& d, int n,
 
 /// Phase 1 for M > 2 robots by the subset DP over robots (N ≤ 16; robots may stay empty).
 CartesianPlan plan_multi_exact(const Problem& problem);
-/// Phase 1 for M > 2 robots: nearest-base start, then relocations and swaps between robots.
+/// Phase 1 for M > 2 robots: nearest-base and angular-arc starts, each improved by relocations
+/// and swaps between robots; the best.
 CartesianPlan plan_multi_heuristic(const Problem& problem);
 
 }  // namespace cellsched::two_phase::detail

@@ -1,8 +1,12 @@
 // Phase 1 of the two-phase method for M > 2 robots (MODEL.md §7): the tasks split into M closed
 // Euclidean tours (a robot may get none) minimising the longest, then the total length; exact by
-// a subset DP over robots for small N, else a nearest-base start improved by moves between robots.
+// a subset DP over robots for small N, else nearest-base and angular-arc starts improved by moves
+// between robots.
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
+#include <limits>
+#include <numeric>
 #include <vector>
 
 #include "two_phase_detail.hpp"
@@ -10,6 +14,9 @@
 namespace cellsched::two_phase::detail {
 
 namespace {
+
+/// Angular-arc starts of the heuristic (evenly spaced first tasks), at most.
+constexpr int kArcStarts = 16;
 
 /// Tasks each robot reaches, as masks.
 std::vector<std::uint32_t> reach_masks(const Problem& problem) {
@@ -121,6 +128,62 @@ bool swap_any(const Problem& problem, const std::vector<double>& d, CartesianPla
   return false;
 }
 
+/// The robot of least base distance to task p among those that reach it (0 when none does).
+int nearest_base(const Problem& problem, int p) {
+  int best = 0;
+  double least = kInf;
+  for (int b = 0; b < problem.n_robots(); ++b) {
+    if (!problem.robot(b).reachable(p)) continue;
+    const double dist =
+        (problem.cell().tasks[p].xyz - problem.cell().robots[b].base.translation()).norm();
+    if (dist < least) {
+      least = dist;
+      best = b;
+    }
+  }
+  return best;
+}
+
+/// Start: every task with the nearest base that reaches it.
+std::vector<std::vector<int>> nearest_base_sets(const Problem& problem) {
+  std::vector<std::vector<int>> sets(problem.n_robots());
+  for (int p = 0; p < problem.n_tasks(); ++p) sets[nearest_base(problem, p)].push_back(p);
+  return sets;
+}
+
+/// Angle of a point around c in the floor plane.
+double angle_around(const Vec3& c, const Vec3& x) {
+  return std::atan2(x.y() - c.y(), x.x() - c.x());
+}
+
+/// Start: the tasks by angle around the bases' centroid, from the `offset`-th on, cut into M
+/// arcs of equal count, given to the robots in their angular order (a task a robot cannot reach
+/// goes to the nearest base that reaches it).
+std::vector<std::vector<int>> arc_sets(const Problem& problem, int offset) {
+  const int n = problem.n_tasks(), m = problem.n_robots();
+  Vec3 c = Vec3::Zero();
+  for (const Robot& r : problem.cell().robots) c += r.base.translation() / m;
+  std::vector<int> robots(m), tasks(n);
+  std::iota(robots.begin(), robots.end(), 0);
+  std::iota(tasks.begin(), tasks.end(), 0);
+  auto robot_angle = [&](int b) {
+    return angle_around(c, problem.cell().robots[b].base.translation());
+  };
+  auto task_angle = [&](int p) { return angle_around(c, problem.cell().tasks[p].xyz); };
+  std::stable_sort(robots.begin(), robots.end(),
+                   [&](int a, int b) { return robot_angle(a) < robot_angle(b); });
+  std::stable_sort(tasks.begin(), tasks.end(),
+                   [&](int p, int q) { return task_angle(p) < task_angle(q); });
+  std::vector<std::vector<int>> sets(m);
+  for (int i = 0; i < n; ++i) {
+    const int p = tasks[(i + offset) % n];
+    int b = robots[static_cast<std::size_t>(i) * m / n];
+    if (!problem.robot(b).reachable(p)) b = nearest_base(problem, p);
+    sets[b].push_back(p);
+  }
+  return sets;
+}
+
 }  // namespace
 
 CartesianPlan plan_multi_exact(const Problem& problem) {
@@ -145,31 +208,26 @@ CartesianPlan plan_multi_exact(const Problem& problem) {
 }
 
 CartesianPlan plan_multi_heuristic(const Problem& problem) {
-  const int n = problem.n_tasks(), m = problem.n_robots();
+  const int n = problem.n_tasks();
   const std::vector<double> d = distance_table(problem);
-  // Start: every task with the nearest base among the robots that reach it.
-  std::vector<std::vector<int>> sets(m);
-  for (int p = 0; p < n; ++p) {
-    int best = -1;
-    double least = kInf;
-    for (int b = 0; b < m; ++b) {
-      if (!problem.robot(b).reachable(p)) continue;
-      const double dist =
-          (problem.cell().tasks[p].xyz - problem.cell().robots[b].base.translation()).norm();
-      if (dist < least) {
-        least = dist;
-        best = b;
-      }
+  CartesianPlan best;
+  SplitKey best_key{std::numeric_limits<int>::max(), kInf, kInf};
+  auto improve_start = [&](const std::vector<std::vector<int>>& sets) {
+    std::vector<std::vector<int>> tours;
+    for (const std::vector<int>& set : sets) tours.push_back(build_tour(d, n, set));
+    CartesianPlan plan = make_plan(d, n, std::move(tours), false);
+    SplitKey key = split_key(problem, plan);
+    while (relocate_any(problem, d, plan, key) || swap_any(problem, d, plan, key)) {
     }
-    sets[best < 0 ? 0 : best].push_back(p);
-  }
-  std::vector<std::vector<int>> tours(m);
-  for (int b = 0; b < m; ++b) tours[b] = build_tour(d, n, sets[b]);
-  CartesianPlan plan = make_plan(d, n, std::move(tours), false);
-  SplitKey key = split_key(problem, plan);
-  while (relocate_any(problem, d, plan, key) || swap_any(problem, d, plan, key)) {
-  }
-  return plan;
+    if (better(key, best_key)) {
+      best = std::move(plan);
+      best_key = key;
+    }
+  };
+  improve_start(nearest_base_sets(problem));
+  const int starts = std::min(n, kArcStarts);
+  for (int k = 0; k < starts; ++k) improve_start(arc_sets(problem, k * n / starts));
+  return best;
 }
 
 }  // namespace cellsched::two_phase::detail

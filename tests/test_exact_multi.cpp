@@ -503,7 +503,7 @@ TEST(MultiTwoPhase, HeuristicIsValidAndNeverBeatsTheExactSplit) {
     EXPECT_FALSE(h.exact);
     expect_valid_plan(problem, h);
     EXPECT_GE(h.longest(), e.longest() - 1e-12);
-    EXPECT_LE(h.longest(), 1.5 * e.longest()) << "N " << n << " M " << m;
+    EXPECT_LE(h.longest(), 1.25 * e.longest()) << "N " << n << " M " << m;
   }
 }
 

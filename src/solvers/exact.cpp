@@ -196,6 +196,7 @@ struct Tables {
     return options.threads > 0 ? options.threads : tbb::info::default_concurrency();
   }
 
+  /// Every robot's Held–Karp tables, in robot order.
   static std::vector<HeldKarp> build(const Problem& problem, int threads) {
     std::vector<HeldKarp> out;
     out.reserve(problem.n_robots());

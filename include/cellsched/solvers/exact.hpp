@@ -140,9 +140,9 @@ struct Result {
   std::uint64_t partitions_opened = 0;  ///< task splits whose tours were enumerated
   std::size_t dp_memory_bytes = 0;      ///< Held–Karp tables of every robot (+ the robot DP)
   std::size_t search_memory_bytes = 0;  ///< peak search state
-  double dp_time_s = 0;                 ///< wall time of the tables
-  double search_time_s = 0;             ///< wall time of the enumeration
-  int threads = 0;                      ///< worker threads used
+  double dp_time_s = 0;      ///< Held–Karp tables (M > 2: the robot DP is in search_time_s)
+  double search_time_s = 0;  ///< wall time of the enumeration
+  int threads = 0;           ///< worker threads used
 };
 
 /// T* only: the tables and the best partition (collisions ignored). Exact in double precision.

@@ -62,7 +62,10 @@ Evaluation BatchEvaluator::evaluate(const Schedule& s) const {
 
 double penalised_objective(double penalty, int penalties, double cycle_time) noexcept {
   if (!(cycle_time < kMaxObjective)) return kMaxObjective;
-  if (penalties <= 0 || !(cycle_time > 0.0)) return cycle_time;  // 0·e^x is 0 even past overflow
+  if (penalties <= 0) return cycle_time;
+  // With penalties, T = 0 (every reachable tour of at most one visit and no dwell) would score 0
+  // and beat every real schedule: it saturates instead (MODEL.md §4).
+  if (!(cycle_time > 0.0)) return penalty > 0.0 ? kMaxObjective : cycle_time;
   const double exponent = penalty * penalties;
   // Saturate before exp overflows; below that, the plain product (bit for bit Eq. 7).
   if (exponent >= std::log(kMaxObjective / cycle_time)) return kMaxObjective;
@@ -145,12 +148,13 @@ Evaluation BatchEvaluator::evaluate_many(const Chromosome& c) const {
     for (int b = 0; b < m; ++b) ws->nodes[b].clear();
   TourState tours[kMaxRobots];
   for (int i = 0; i < n; ++i) {
-    const int b = c.split[i];
-    if (b >= m)
-      throw std::invalid_argument("evaluate: robot gene " + std::to_string(b) + " at position " +
+    const int gene = c.split[i];
+    if (gene >= m)
+      throw std::invalid_argument("evaluate: robot gene " + std::to_string(gene) + " at position " +
                                   std::to_string(i) + " for " + std::to_string(m) + " robots");
-    const RobotTables& tab = problem_.robot(b);
     const int task = c.seq[i];
+    const int b = problem_.resolve_robot(task, gene);
+    const RobotTables& tab = problem_.robot(b);
     const std::uint8_t k = tab.resolve[task * kConfigs + (c.cfg[i] & 7)];
     if (k == kNoConfig) {
       ++e.unreachable;

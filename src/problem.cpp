@@ -58,6 +58,19 @@ Problem::Problem(const Cell& cell) : cell_(cell) {
     dwell_.push_back(task.dwell);
     total_dwell_ += task.dwell;
   }
+  const int m = n_robots();
+  robot_resolve_.assign(static_cast<std::size_t>(n) * kMaxRobots, 0);
+  for (int p = 0; p < n; ++p)
+    for (int g = 0; g < m; ++g) {
+      int robot = g;
+      for (int step = 0; step < m; ++step)
+        if (tables_[(g + step) % m].reachable(p)) {
+          robot = (g + step) % m;
+          break;
+        }
+      robot_resolve_[static_cast<std::size_t>(p) * kMaxRobots + g] =
+          static_cast<std::uint8_t>(robot);
+    }
 }
 
 }  // namespace cellsched

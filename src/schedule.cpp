@@ -52,9 +52,9 @@ Schedule decode(const Problem& problem, const Chromosome& c) {
   Schedule s;
   s.tours.resize(static_cast<std::size_t>(m));
   for (int i = 0; i < n; ++i) {
-    const int b = m == 2 ? (i < n1 ? 0 : 1) : c.split[i];
-    const RobotTables& tables = problem.robot(b);
     const int task = c.seq[i];
+    const int b = m == 2 ? (i < n1 ? 0 : 1) : problem.resolve_robot(task, c.split[i]);
+    const RobotTables& tables = problem.robot(b);
     const std::uint8_t k = tables.resolve[tables.node(task, c.cfg[i])];
     if (k == kNoConfig) {
       s.tours[b].unreachable_tasks.push_back(task);

@@ -389,8 +389,11 @@ TEST(PenalisedObjective, SaturatesInsteadOfOverflowing) {
   EXPECT_EQ(penalised_objective(1e308, 3, 12.5), kMaxObjective);
   EXPECT_EQ(penalised_objective(5.0, 0, std::numeric_limits<double>::infinity()), kMaxObjective);
   EXPECT_EQ(penalised_objective(5.0, 1, 1e299), kMaxObjective);
-  // T = 0 stays 0 (not 0·∞ = NaN).
-  EXPECT_EQ(penalised_objective(5.0, 1000, 0.0), 0.0);
+  // T = 0 with penalties saturates (it would otherwise beat every real schedule), never 0·∞.
+  EXPECT_EQ(penalised_objective(5.0, 1000, 0.0), kMaxObjective);
+  EXPECT_EQ(penalised_objective(5.0, 1, 0.0), kMaxObjective);
+  EXPECT_EQ(penalised_objective(5.0, 0, 0.0), 0.0);
+  EXPECT_EQ(penalised_objective(0.0, 3, 0.0), 0.0);  // ct = 0: penalties count for nothing
   // Monotone in the penalty count, finite everywhere: ordering by E stays sound.
   double previous = 0.0;
   for (int k = 0; k < 400; ++k) {

@@ -109,24 +109,23 @@ TEST(ManyRobots, DecodeVisitsEachRobotsPositionsInOrderAndEncodeInverts) {
       ASSERT_TRUE(ga::is_valid(c, 9, m));
       const Schedule s = decode(problem, c);
       ASSERT_EQ(static_cast<int>(s.tours.size()), m);
-      // Robot b's visits and unreachable tasks are its genes' positions, in sequence order.
+      // Robot b visits the positions whose gene resolves to it, in sequence order: the first of
+      // robots g, g + 1, … that reaches the task.
       for (int b = 0; b < m; ++b) {
         std::vector<int> expected, got;
-        for (int i = 0; i < 9; ++i)
-          if (c.split[i] == b) expected.push_back(c.seq[i]);
-        const RobotTour& tour = s.tours[b];
-        std::size_t v = 0, u = 0;
-        for (int task : expected) {
-          if (problem.robot(b).reachable(task))
-            got.push_back(tour.visits.at(v++).task);
-          else
-            got.push_back(tour.unreachable_tasks.at(u++));
+        for (int i = 0; i < 9; ++i) {
+          int r = c.split[i];
+          while (!problem.robot(r).reachable(c.seq[i])) r = (r + 1) % m;
+          if (r == b) expected.push_back(c.seq[i]);
         }
+        const RobotTour& tour = s.tours[b];
+        for (const Visit& v : tour.visits) got.push_back(v.task);
         EXPECT_EQ(got, expected);
-        EXPECT_EQ(v, tour.visits.size());
-        EXPECT_EQ(u, tour.unreachable_tasks.size());
+        EXPECT_TRUE(tour.unreachable_tasks.empty());
       }
-      expect_same_schedule(decode(problem, encode(problem, s)), s);
+      const Chromosome e = encode(problem, s);
+      expect_same_schedule(decode(problem, e), s);
+      EXPECT_EQ(encode(problem, decode(problem, e)), e);
     }
   }
 }
@@ -135,7 +134,7 @@ TEST(ManyRobots, ChromosomePathAgreesExactlyWithDecodedSchedule) {
   for (int m : {3, 4, 6}) {
     const Problem problem(ring_cell(m, 8, 20 + m, 0.6, true));
     const BatchEvaluator evaluator(problem);
-    int collisions = 0, unreachable = 0;
+    int collisions = 0;
     for (std::uint64_t k = 0; k < 60; ++k) {
       const Chromosome c = random_chromosome(8, m, 300 * m + k);
       const Evaluation fast = evaluator.evaluate(c);
@@ -146,11 +145,10 @@ TEST(ManyRobots, ChromosomePathAgreesExactlyWithDecodedSchedule) {
       EXPECT_EQ(fast.collisions, slow.collisions);
       EXPECT_EQ(fast.unreachable, slow.unreachable);
       for (int b = m; b < kMaxRobots; ++b) EXPECT_EQ(fast.robot_cycle_time[b], 0.0);
+      EXPECT_EQ(fast.unreachable, 0);  // robot genes resolve to robots that reach the task
       collisions += fast.collisions;
-      unreachable += fast.unreachable;
     }
     EXPECT_GT(collisions, 0) << m;  // the comparison covers colliding schedules
-    EXPECT_GT(unreachable, 0) << m;
   }
 }
 
@@ -235,23 +233,45 @@ TEST(ManyRobots, RobotWithoutATaskRestsAtHomeAndStillCollides) {
   // The resting robot is checked like any other: the oracle bounds the count.
   EXPECT_GE(e.collisions, count_collisions_dense(problem, s, kOracleDt, 0.0));
   EXPECT_LE(e.collisions, count_collisions_dense(problem, s, kOracleDt, kOracleMargin));
-  EXPECT_EQ(evaluator.evaluate(encode(problem, s)).objective, e.objective);
+  EXPECT_EQ(e.unreachable, static_cast<int>(s.tours[0].unreachable_tasks.size() +
+                                            s.tours[1].unreachable_tasks.size()));
 }
 
 TEST(ManyRobots, TaskGivenToARobotThatMayNotDoItCountsAsUnreachable) {
-  Cell cell = ring_cell(3, 5, 8, 0.9);
+  Cell cell = ring_cell(3, 5, 8, 0.6);
   const Problem all(cell);
-  // Task 0 may only be done by robot 1 or 2: robot 0's configurations there vanish.
+  // Task 0, which robots 0 and 1 reach, may only be done by robot 1 or 2: robot 0's
+  // configurations there vanish.
+  ASSERT_TRUE(all.robot(0).reachable(0) && all.robot(1).reachable(0));
   cell.tasks[0].allowed = 0b110;
   const Problem some(cell);
   for (int k = 0; k < kConfigs; ++k) EXPECT_FALSE(some.robot(0).valid[some.robot(0).node(0, k)]);
   EXPECT_FALSE(some.robot(0).reachable(0));
   EXPECT_EQ(some.robot(1).valid, all.robot(1).valid);
-  Chromosome c = random_chromosome(5, 3, 3);
-  for (std::uint8_t& g : c.split) g = 0;  // everything on robot 0
-  const BatchEvaluator e_all(all, false), e_some(some, false);
-  EXPECT_EQ(e_some.evaluate(c).unreachable,
-            e_all.evaluate(c).unreachable + (all.robot(0).reachable(0) ? 1 : 0));
+  // A schedule that gives task 0 to robot 0 anyway: n_unreach counts it, T leaves it out.
+  Schedule s;
+  s.tours.resize(3);
+  s.tours[0].unreachable_tasks.push_back(0);
+  for (int p = 1; p < 5; ++p) {
+    int b = 0;
+    while (!some.robot(b).reachable(p)) ++b;
+    for (int k = 0; k < kConfigs; ++k)
+      if (some.robot(b).valid[some.robot(b).node(p, k)]) {
+        s.tours[b].visits.push_back({p, k, 0.0});
+        break;
+      }
+  }
+  const BatchEvaluator e_some(some, false);
+  const Evaluation e = e_some.evaluate(s);
+  EXPECT_EQ(e.unreachable, 1);
+  EXPECT_EQ(e.objective, penalised_objective(some.cell().collision.penalty, 1, e.cycle_time));
+  // A robot gene of 0 at task 0 resolves to robot 1, the next that may do it.
+  EXPECT_EQ(some.resolve_robot(0, 0), 1);
+  EXPECT_EQ(all.resolve_robot(0, 0), 0);
+  Chromosome c = encode(some, s);
+  const Schedule d = decode(some, c);
+  EXPECT_TRUE(d.tours[0].unreachable_tasks.empty());
+  EXPECT_EQ(BatchEvaluator(some, false).evaluate(c).unreachable, 0);
 }
 
 TEST(ManyRobots, OperatorsKeepRobotGenesInRange) {

@@ -57,6 +57,11 @@ class Problem {
   int n_robots() const noexcept { return static_cast<int>(cell_.robots.size()); }
   const RobotTables& robot(int b) const noexcept { return tables_[b]; }
   double dwell(int task) const noexcept { return dwell_[task]; }
+  /// Robot of robot gene g (M > 2, MODEL.md §5) at task p: the first of g, g+1, … (mod M) that
+  /// reaches p (allowed, some valid configuration); g itself when none does.
+  int resolve_robot(int task, int gene) const noexcept {
+    return robot_resolve_[static_cast<std::size_t>(task) * kMaxRobots + gene];
+  }
   /// Sum of all dwell times.
   double total_dwell() const noexcept { return total_dwell_; }
 
@@ -64,6 +69,7 @@ class Problem {
   Cell cell_;
   std::vector<RobotTables> tables_;
   std::vector<double> dwell_;
+  std::vector<std::uint8_t> robot_resolve_;  ///< [p·kMaxRobots + g], genes g < M
   double total_dwell_ = 0;
 };
 

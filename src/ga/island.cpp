@@ -76,8 +76,8 @@ void Island::make_robot_key(const Chromosome& c, std::string& key) const {
     key.append(2, '\0');
     int count = 0;
     for (int i = 0; i < n_tasks_; ++i) {
-      if (c.split[i] != b) continue;
       const int task = c.seq[i];
+      if (problem.resolve_robot(task, c.split[i]) != b) continue;
       key.push_back(static_cast<char>(task & 0xFF));
       key.push_back(static_cast<char>(task >> 8));
       key.push_back(static_cast<char>(tables.resolve[tables.node(task, c.cfg[i])]));

@@ -112,10 +112,11 @@ TEST(Checkpoint, ResumingAtEveryEpochBoundaryGivesTheUninterruptedRun) {
     const ga::SearchResult whole =
         ga::Archipelago(small_evaluator(), small_options(threads)).run(control);
     expect_same_search(reference, whole, "checkpointing changes nothing");
-    // Boundaries after generations 4, 8, …, 24 (none after the last epoch).
-    ASSERT_EQ(states.size(), 6u);
+    // Boundaries after generations 4, 8, …, 24, then the final state after 26 (which resumes to
+    // the same result at once).
+    ASSERT_EQ(states.size(), 7u);
     for (std::size_t i = 0; i < states.size(); ++i) {
-      EXPECT_EQ(states[i]["done"], 4 * static_cast<int>(i + 1));
+      EXPECT_EQ(states[i]["done"], std::min(26, 4 * static_cast<int>(i + 1)));
       for (int resume_threads : {1, 2}) {
         expect_same_search(reference, resume(small_options(resume_threads), states[i]),
                            "saved with " + std::to_string(threads) +
@@ -143,7 +144,7 @@ TEST(Checkpoint, MemeticAndMixedPresetsResumeExactly) {
     o.threads = 2;
     expect_same_search(reference, ga::Archipelago(small_evaluator(), o).run(control),
                        "checkpointing changes nothing");
-    ASSERT_EQ(states.size(), 6u);
+    ASSERT_EQ(states.size(), 7u);
     for (std::size_t i : {std::size_t{1}, std::size_t{4}}) {
       const ga::SearchResult resumed = resume(o, states[i]);
       const std::string at = std::string(ga::to_string(presets.front())) + " ×" +
@@ -476,8 +477,8 @@ TEST_F(CheckpointCli, BadCheckpointsExitWithCodeTwoAndAClearMessage) {
       " --population 12 --islands 2 --migration-interval 5 --migrants 3 --quiet";
   const std::string args = common + " --seed 3 --generations 30";
   const fs::path good = file("good.ckpt");
-  // With --checkpoint-every 0 every epoch boundary is saved: the last one, after generation 25,
-  // stays behind.
+  // With --checkpoint-every 0 every epoch boundary is saved, and the final state after generation
+  // 30 stays behind.
   const test::CliResult made =
       cli("solve '" + config + "'" + args + " --checkpoint '" + good.string() +
           "' --checkpoint-every 0 --out '" + file("r.json").string() + "'");
@@ -485,7 +486,7 @@ TEST_F(CheckpointCli, BadCheckpointsExitWithCodeTwoAndAClearMessage) {
   const std::string text = read_file(good);
   const json doc = json::parse(text);
   ASSERT_EQ(doc["format"], "cellsched.checkpoint/1");
-  EXPECT_EQ(doc["state"]["done"], 25);
+  EXPECT_EQ(doc["state"]["done"], 30);
 
   const auto write = [&](const std::string& name, const std::string& content) {
     std::ofstream(file(name), std::ios::binary) << content;
@@ -531,12 +532,12 @@ TEST_F(CheckpointCli, BadCheckpointsExitWithCodeTwoAndAClearMessage) {
        "/state/islands/1/members/3/cfg: expected an array, got a string"},
       {write("rng.ckpt", resealed(bad_rng)), "", "/state/islands/0/rng/0: expected \"0x\""},
       {write("generation.ckpt", resealed(bad_generation)), "",
-       "/state/islands/0/generation: expected a generation in [25, 30]"},
+       "/state/islands/0/generation: expected a generation in [30, 30]"},
       {write("missing.ckpt", resealed(missing)), "", "/state/islands/0: missing \"improvements\""},
       {write("islands.ckpt", resealed(few_islands)), "",
        "/state/islands: expected 2 elements, got 1"},
       {good.string(), "seed 4", "search.seed was \"0x0000000000000003\", this run has"},
-      {good.string(), "generations 31", "search.generations was 30, this run has 31"},
+      {good.string(), "generations 29", "search.generations was 30, this run has 29"},
   };
   for (const Case& c : cases) {
     const fs::path out = file("never.json");

@@ -217,6 +217,7 @@ class SolveRun {
   std::optional<Chromosome> seed_;
   std::unique_ptr<ga::Archipelago> archipelago_;
   double last_checkpoint_s_ = 0;  ///< a resumed run checkpoints at its first epoch boundary
+  HistoryCsv history_csv_;        ///< every generation, for --history
 };
 
 void SolveRun::prepare() {
@@ -273,6 +274,8 @@ ga::RunControl SolveRun::control(BestSoFarFile& best, ProgressLog& progress) {
   control.on_improvement = [&best](const ga::Improvement& i) {
     best.write(i.chromosome, i.evaluation, i.generation);
   };
+  if (!o_.history_csv.empty())
+    control.on_generation = [this](const ga::GenerationRecord& g) { history_csv_.add(g); };
   if (checkpoint_path_.empty()) return control;
   control.checkpoint_due = [this](double elapsed_s) {
     if (elapsed_s - last_checkpoint_s_ < o_.checkpoint_every_s) return false;
@@ -294,16 +297,16 @@ Outcome SolveRun::finish(const ga::SearchResult& result) {
   info.search = search_json(settings_, result, seeded_from_);
   info.history = history_json(result);
   const nlohmann::json out = io::result_to_json(problem_, schedule, evaluation, info);
-  if (!o_.history_csv.empty()) io::write_text_atomically(o_.history_csv, history_csv(result));
+  if (!o_.history_csv.empty()) io::write_text_atomically(o_.history_csv, history_csv_.text());
   emit_json(out, o_.out);
   if (!o_.report.empty()) {
     write_report(problem_, out, o_.report);
     log_->info("report in {}", o_.report);
   }
   const bool interrupted = result.status == ga::Status::interrupted;
-  if (interrupted && !checkpoint_path_.empty())
-    log_->info("search state saved in {}; continue with --resume {}", checkpoint_path_,
-               checkpoint_path_);
+  if (!checkpoint_path_.empty())
+    log_->info("search state saved in {}; continue with --resume {}{}", checkpoint_path_,
+               checkpoint_path_, interrupted ? "" : " and a larger --generations");
   log_summary(*log_, problem_, result, evaluation, schedule, o_.out);
   log_->flush();
   return interrupted ? Outcome::interrupted : Outcome::done;
@@ -369,14 +372,15 @@ void register_solve(CLI::App& app, Outcome& outcome) {
   add_setting_options(*sub, *opts);
   sub->add_option("--checkpoint", opts->checkpoint,
                   "Save the whole search state to this file (atomically) at epoch boundaries, at "
-                  "most every --checkpoint-every seconds, and on SIGINT/SIGTERM");
+                  "most every --checkpoint-every seconds, on SIGINT/SIGTERM and at the end");
   sub->add_option(
       "--checkpoint-every", opts->checkpoint_every_s,
       "Seconds between checkpoints (taken at the next epoch boundary; 0 = every epoch)");
   sub->add_option(
       "--resume", opts->resume,
       "Continue the run saved in this checkpoint (same config and search options; the "
-      "thread count may differ); checkpoints go back to it unless --checkpoint is given");
+      "thread count may differ, --generations may grow to extend a finished run); checkpoints "
+      "go back to it unless --checkpoint is given");
   sub->add_option("--seed-from", opts->seed_from,
                   "Seed 10 % (seeding_fraction) of each initial population from this result");
   sub->add_option("--history", opts->history_csv, "Also write the per-generation history as CSV");

@@ -125,20 +125,22 @@ nlohmann::json history_json(const ga::SearchResult& r) {
   return rows;
 }
 
-std::string history_csv(const ga::SearchResult& r) {
+void HistoryCsv::add(const ga::GenerationRecord& g) {
   std::ostringstream csv;
   csv.precision(17);
-  csv << "generation,evaluations,cache_hits,best,mean";
-  const std::size_t k = r.history.empty() ? 0 : r.history.front().island_best.size();
-  for (std::size_t i = 0; i < k; ++i) csv << ",island_" << i << "_best,island_" << i << "_mean";
-  csv << '\n';
-  for (const ga::GenerationRecord& g : r.history) {
-    csv << g.generation << ',' << g.evaluations << ',' << g.cache_hits << ',' << g.best << ','
-        << g.mean;
-    for (std::size_t i = 0; i < k; ++i) csv << ',' << g.island_best[i] << ',' << g.island_mean[i];
+  if (text_.empty()) {
+    islands_ = g.island_best.size();
+    csv << "generation,evaluations,cache_hits,best,mean";
+    for (std::size_t i = 0; i < islands_; ++i)
+      csv << ",island_" << i << "_best,island_" << i << "_mean";
     csv << '\n';
   }
-  return csv.str();
+  csv << g.generation << ',' << g.evaluations << ',' << g.cache_hits << ',' << g.best << ','
+      << g.mean;
+  for (std::size_t i = 0; i < islands_; ++i)
+    csv << ',' << g.island_best[i] << ',' << g.island_mean[i];
+  csv << '\n';
+  text_ += csv.str();
 }
 
 void ProgressLog::operator()(const ga::EpochReport& e) {

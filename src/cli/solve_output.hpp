@@ -25,10 +25,19 @@ nlohmann::json search_json(const ga::SearchSettings& s, const ga::SearchResult& 
 /// The `search` block of a best-so-far file: settings, status "running", best generation.
 nlohmann::json running_search_json(const ga::SearchSettings& s, int best_generation,
                                    const std::string& seeded_from);
-/// The result's `history`, one row per generation.
+/// The result's `history`: the bounded rows (ga::BoundedHistory).
 nlohmann::json history_json(const ga::SearchResult& r);
-/// The same history as CSV with one best and mean column pair per island.
-std::string history_csv(const ga::SearchResult& r);
+/// The per-generation history as CSV, one best and mean column pair per island, row by row.
+class HistoryCsv {
+ public:
+  /// Appends the row of one generation (the header comes with the first).
+  void add(const ga::GenerationRecord& g);
+  const std::string& text() const noexcept { return text_; }
+
+ private:
+  std::string text_;
+  std::size_t islands_ = 0;
+};
 
 /// One progress line per epoch (info level: the first, the last and one per interval).
 class ProgressLog {

@@ -98,7 +98,7 @@ Archipelago::Run::Run(Archipelago& archipelago, const RunControl& control)
       seed_(archipelago.seed_ ? &*archipelago.seed_ : nullptr),
       resumed_(archipelago.restored_ != nullptr),
       progress_(resumed_ ? std::move(*archipelago.restored_)
-                         : Progress{{}, {}, GenerationStop(options_.stopping)}),
+                         : Progress{{}, BoundedHistory(), GenerationStop(options_.stopping)}),
       t0_(Clock::now() - seconds(progress_.elapsed_s)),
       deadline_(t0_ + seconds(options_.stopping.time_limit_s)),
       // More threads than cores cannot run at once (TBB would only warn): the arena gets the cores.
@@ -147,17 +147,17 @@ void Archipelago::Run::evolve_epoch() {
 }
 
 std::optional<int> Archipelago::Run::merge(int first, int last) {
-  // Every island has reached `last`; the deterministic stopping rules see each generation.
+  // Every island has reached `last`; the deterministic stopping rules see each generation. Logs
+  // past a generation a rule stops at stay with the islands, for the final checkpoint.
   const int k = options_.islands;
   const std::vector<std::unique_ptr<Island>>& islands = progress_.islands;
-  std::vector<std::vector<IslandGeneration>> logs(static_cast<std::size_t>(k));
-  for (int i = 0; i < k; ++i) logs[i] = islands[i]->take_log(last);
-  for (int g = first; g <= last; ++g) {
+  int g = first;
+  for (; g <= last && !status_; ++g) {
     GenerationRecord row;
     row.generation = g;
     double sum = 0.0;
     for (int i = 0; i < k; ++i) {
-      const IslandGeneration& s = logs[i][static_cast<std::size_t>(g - first)];
+      const IslandGeneration& s = islands[i]->log()[static_cast<std::size_t>(g - first)];
       row.evaluations += s.evaluations;
       row.cache_hits += s.cache_hits;
       row.island_best.push_back(s.best);
@@ -166,10 +166,12 @@ std::optional<int> Archipelago::Run::merge(int first, int last) {
     }
     row.mean = sum / k;
     row.best = islands[best_island_at(islands, g)]->best_at(g).evaluation.objective;
-    progress_.history.push_back(std::move(row));
-    status_ = progress_.stop.after_generation(g, progress_.history.back().best);
-    if (status_) return g;
+    status_ = progress_.stop.after_generation(g, row.best);
+    if (control_.on_generation) control_.on_generation(row);
+    progress_.history.push(std::move(row));
   }
+  for (int i = 0; i < k; ++i) islands[i]->take_log(g - 1);
+  if (status_) return g - 1;
   return std::nullopt;
 }
 
@@ -260,6 +262,13 @@ SearchResult Archipelago::Run::search() {
     start();
     if (auto g = merge(0, 0)) stopped_at = *g;
     progress_.epoch_end = std::min(options_.migration_interval, options_.stopping.generations);
+  } else {
+    if (control_.on_generation)
+      for (const GenerationRecord& row : progress_.history.rows()) control_.on_generation(row);
+    // A final state (a rule stopped it at `done`) ends again at once, unless a larger budget
+    // extends it; the rules' progress is unchanged by asking again.
+    status_ = progress_.stop.after_generation(progress_.done, progress_.history.back().best);
+    if (status_) stopped_at = progress_.done;
   }
   report();
   bool by_flag = false;
@@ -292,7 +301,6 @@ SearchResult Archipelago::Run::result(bool by_flag, int stopped_at) {
   if (by_flag) {
     const bool interrupted = control_.interrupt && control_.interrupt->load();
     status_ = interrupted ? Status::interrupted : Status::time_limit;
-    if (interrupted) checkpoint();
     // Best-so-far over everything evaluated, also past the last generation all islands completed.
     stopped_at = progress_.done;
     best_i = best_island_overall(islands);
@@ -312,7 +320,9 @@ SearchResult Archipelago::Run::result(bool by_flag, int stopped_at) {
     r.best_generation = b.generation;
     r.evaluations = progress_.history.back().evaluations;
     r.cache_hits = progress_.history.back().cache_hits;
+    progress_.done = stopped_at;
   }
+  checkpoint();  // the final state: extended by a larger budget, resumed after a time limit
   for (const auto& island : islands) {
     const StrategyStats stats = island->strategy().stats();
     r.local_search += stats.local_search;
@@ -322,7 +332,7 @@ SearchResult Archipelago::Run::result(bool by_flag, int stopped_at) {
   r.status = *status_;
   r.generations = stopped_at;
   r.threads = threads_;
-  r.history = std::move(progress_.history);
+  r.history = progress_.history.take_rows();
   r.wall_time_s = seconds_since(t0_);
   return r;
 }

@@ -20,6 +20,18 @@ std::string shown(const json& v) {
   return s;
 }
 
+/// The settings a checkpoint must hold: this run's, but a larger generation budget extends the
+/// stored one (the run goes on to the new budget; docs/model.md §9).
+json extended_settings(const json& stored, const json& settings) {
+  json expected = settings;
+  const auto s = stored.find("generations");
+  const auto given = settings.find("generations");
+  if (s != stored.end() && given != settings.end() && s->is_number_integer() &&
+      given->is_number_integer() && s->get<std::int64_t>() <= given->get<std::int64_t>())
+    expected["generations"] = *s;
+  return expected;
+}
+
 }  // namespace
 
 std::string cell_hash(const Cell& cell) {
@@ -79,17 +91,18 @@ Checkpoint load_checkpoint(const std::string& path, const Cell& cell, const json
                 ", this config's is " + cell_hash(cell) + ")");
     const state::Reader stored = r.at("settings");
     if (!stored.json().is_object()) stored.fail("expected an object");
-    for (const auto& [key, value] : settings.items()) {
+    const json expected = extended_settings(stored.json(), settings);
+    for (const auto& [key, value] : expected.items()) {
       if (!stored.has(key) || stored.json()[key] != value)
         throw bad("the checkpoint was made with other search settings: search." + key + " was " +
                   (stored.has(key) ? shown(stored.json()[key]) : std::string("not given")) +
                   ", this run has " + shown(value) +
                   " (resume with the options of the interrupted run)");
     }
-    if (stored.json().size() != settings.size())
-      stored.fail("expected the " + std::to_string(settings.size()) +
+    if (stored.json().size() != expected.size())
+      stored.fail("expected the " + std::to_string(expected.size()) +
                   " settings this cellsched writes, got " + std::to_string(stored.json().size()));
-    if (r.at("config_hash").string() != config_hash(cell, settings))
+    if (r.at("config_hash").string() != config_hash(cell, expected))
       r.at("config_hash").fail("does not match the cell and settings");
     Checkpoint c;
     const state::Reader seeded = r.at("seeded_from");

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "cellsched/evaluator.hpp"
+#include "cellsched/ga/history.hpp"
 #include "cellsched/ga/island.hpp"
 #include "cellsched/ga/local_search.hpp"
 #include "cellsched/ga/settings.hpp"
@@ -24,17 +25,6 @@ namespace cellsched::ga {
 
 /// Threads a request stands for: itself, or all cores for 0.
 int resolve_threads(int requested) noexcept;
-
-/// One row of the history: the archipelago after a generation.
-struct GenerationRecord {
-  int generation = 0;               ///< 0 = initial populations
-  std::int64_t evaluations = 0;     ///< evaluator calls so far, all islands
-  std::int64_t cache_hits = 0;      ///< members taken from the caches so far
-  double best = 0.0;                ///< best-ever E so far
-  double mean = 0.0;                ///< mean E over all members
-  std::vector<double> island_best;  ///< least E of each island's population
-  std::vector<double> island_mean;  ///< mean E of each island's population
-};
 
 /// What the progress callback sees after each epoch.
 struct EpochReport {
@@ -59,6 +49,8 @@ struct RunControl {
   std::function<bool(double elapsed_s)> checkpoint_due;
   /// The whole state (restore() reads it) where checkpoint_due said so, and on `interrupt`.
   std::function<void(const state::Json& state)> on_checkpoint;
+  /// Every generation's row as merged (a resumed run first passes its checkpoint's kept rows).
+  std::function<void(const GenerationRecord&)> on_generation;
 };
 
 /// The outcome of a run.
@@ -73,9 +65,9 @@ struct SearchResult {
   std::int64_t cache_hits = 0;
   int threads = 1;  ///< arena size used: the request, capped at the cores
   double wall_time_s = 0.0;
-  std::vector<GenerationRecord> history;
-  LocalSearchStats local_search;  ///< summed over the memetic islands (zero without any)
-  int restarts = 0;               ///< restarts on stagnation, all memetic islands
+  std::vector<GenerationRecord> history;  ///< bounded (BoundedHistory)
+  LocalSearchStats local_search;          ///< summed over the memetic islands (zero without any)
+  int restarts = 0;                       ///< restarts on stagnation, all memetic islands
 };
 
 /// K islands of the paper's GA with migration.
@@ -99,7 +91,7 @@ class Archipelago {
   /// The search between two steps of run(): what a checkpoint holds and restore() reads back.
   struct Progress {
     std::vector<std::unique_ptr<Island>> islands;  ///< the islands, each at its own generation
-    std::vector<GenerationRecord> history;         ///< rows 0…done
+    BoundedHistory history;                        ///< kept rows of 0…done
     GenerationStop stop;                           ///< the deterministic rules' progress
     int done = 0;                                  ///< generations merged into the history
     int epoch_end = 0;       ///< generation the islands evolve to before the next migration

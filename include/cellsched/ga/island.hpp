@@ -50,6 +50,8 @@ class Island {
   void forget_improvements_before(int g);
   /// Per-generation statistics of generations up to `through` not yet taken; later ones stay.
   std::vector<IslandGeneration> take_log(int through);
+  /// Per-generation statistics not yet taken, oldest first.
+  const std::vector<IslandGeneration>& log() const noexcept { return log_; }
   /// Generation of the oldest improvement kept (see forget_improvements_before).
   int oldest_improvement() const noexcept { return improvements_.front().generation; }
 

@@ -83,6 +83,16 @@ target_link_libraries(cellsched PRIVATE cellsched_core)
 if(TARGET CLI11::CLI11)
   target_link_libraries(cellsched PRIVATE CLI11::CLI11)
 endif()
+# `cellsched serve` (src/cli/serve_*.cpp): HTTP with Debian's cpp-httplib (its compiled library,
+# with the defines its pkg-config file names) and the job records in SQLite.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB IMPORTED_TARGET cpp-httplib)
+find_package(SQLite3)
+if(NOT HTTPLIB_FOUND OR NOT SQLite3_FOUND)
+  message(FATAL_ERROR "cellsched serve needs libcpp-httplib-dev and libsqlite3-dev "
+                      "(scripts/setup.sh installs them)")
+endif()
+target_link_libraries(cellsched PRIVATE PkgConfig::HTTPLIB SQLite::SQLite3)
 set_target_properties(cellsched PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 # `cellsched report`: the page's files and three.js embedded at build time.
 include(${PROJECT_SOURCE_DIR}/cmake/report.cmake)
@@ -113,6 +123,13 @@ if(CELLSCHED_BUILD_TESTS)
     add_test(NAME Structure.LayersCyclesAndSizes
              COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/tests/structure/check_structure.py
                      ${PROJECT_SOURCE_DIR})
+    # `cellsched serve` over real HTTP on 127.0.0.1 (tests/serve/test_serve.py, stdlib only).
+    foreach(serve_case Lifecycle Restart BadRequests Token)
+      add_test(NAME Serve.${serve_case}
+               COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/tests/serve/test_serve.py
+                       $<TARGET_FILE:cellsched> ${PROJECT_SOURCE_DIR} ${serve_case})
+      set_tests_properties(Serve.${serve_case} PROPERTIES TIMEOUT 120)
+    endforeach()
   else()
     message(STATUS "python3 not found: the structure test is skipped")
   endif()

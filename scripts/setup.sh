@@ -16,6 +16,8 @@ packages=(cmake ninja-build g++ libeigen3-dev libtbb-dev libspdlog-dev nlohmann-
 # Installing and packaging (cmake/install.cmake, cmake/package.cmake and their tests): the man
 # page (help2man), the .deb's computed Depends (dpkg-shlibdeps), the pkg-config consumer.
 packages+=(help2man dpkg-dev pkgconf)
+# `cellsched serve`: HTTP (cpp-httplib) and the job records (SQLite).
+packages+=(libcpp-httplib-dev libsqlite3-dev)
 # The HTML report (`cellsched report`): three.js, inlined at build time (cmake/report.cmake), and
 # its browser tests (tests/browser): headless chromium driven by playwright-core under Node.js.
 packages+=(libjs-three chromium)

@@ -33,5 +33,7 @@ void register_two_phase(CLI::App& app, Outcome& outcome);
 void register_report(CLI::App& app, Outcome& outcome);
 /// `solve CONFIG [--out RESULT.json] [search options] [--report FILE]`: the GA on the island model.
 void register_solve(CLI::App& app, Outcome& outcome);
+/// `serve [--listen HOST:PORT] [--data DIR] [--jobs K] …`: the job service (cmd_serve.cpp).
+void register_serve(CLI::App& app, Outcome& outcome);
 
 }  // namespace cellsched::cli

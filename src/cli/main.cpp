@@ -32,7 +32,7 @@ int main(int argc, char** argv) {
   Outcome outcome = Outcome::done;
   for (auto* register_command :
        {register_fk, register_ik, register_inspect, register_generate, register_evaluate,
-        register_solve, register_exact, register_two_phase, register_report})
+        register_solve, register_exact, register_two_phase, register_report, register_serve})
     register_command(app, outcome);
 
   try {

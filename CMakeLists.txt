@@ -117,6 +117,12 @@ if(CELLSCHED_BUILD_TESTS)
     endif()
     gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
   endforeach()
+  # The dashboard of `cellsched serve` in headless chromium (tests/browser, as report_browser).
+  add_test(NAME Serve.Dashboard
+           COMMAND ${CELLSCHED_NODE} ${PROJECT_SOURCE_DIR}/tests/browser/dashboard_test.mjs
+                   --cli $<TARGET_FILE:cellsched> --source ${PROJECT_SOURCE_DIR}
+                   --screenshot ${CMAKE_BINARY_DIR}/dashboard.png)
+  set_tests_properties(Serve.Dashboard PROPERTIES TIMEOUT 120)
   # The structural rules of docs/architecture.md (layers, include cycles, file and function sizes).
   find_package(Python3 COMPONENTS Interpreter QUIET)
   if(Python3_Interpreter_FOUND)

@@ -22,15 +22,15 @@ function startServer(data) {
   const proc = spawn(o.cli, ['serve', '--listen', '127.0.0.1:0', '--data', data], { stdio: ['ignore', 'pipe', 'pipe'] });
   return new Promise((resolve, reject) => {
     let log = '';
+    const timer = setTimeout(() => reject(new Error('serve did not start: ' + log)), 20000);
     const onData = (chunk) => {
       log += chunk;
       const m = log.match(/listening on (http:\/\/127\.0\.0\.1:\d+)/);
-      if (m) resolve({ proc, base: m[1] });
+      if (m) { clearTimeout(timer); resolve({ proc, base: m[1] }); }
     };
     proc.stdout.on('data', onData);
     proc.stderr.on('data', onData);
     proc.on('exit', (code) => reject(new Error('serve exited with ' + code + ': ' + log)));
-    setTimeout(() => reject(new Error('serve did not start: ' + log)), 20000);
   });
 }
 

@@ -4,6 +4,7 @@
 #include <signal.h>
 
 #include <atomic>
+#include <filesystem>
 #include <memory>
 #include <string>
 #include <thread>
@@ -49,6 +50,11 @@ Outcome run_serve(ServeCommand& c) {
   if (c.options.max_queued < 0) throw InputError(at("--max-queued"), "must be 0 or more");
   if (!(c.options.checkpoint_every_s >= 0))
     throw InputError(at("--checkpoint-every"), "must be a number of seconds, 0 or more");
+  std::error_code made;
+  std::filesystem::create_directories(c.options.data, made);
+  if (made || !std::filesystem::is_directory(c.options.data))
+    throw InputError(at("--data"), "cannot use " + c.options.data + " as the data directory" +
+                                       (made ? ": " + made.message() : std::string()));
   // The signals go to one thread that asks the server to stop; every other thread blocks them.
   sigset_t signals;
   sigemptyset(&signals);

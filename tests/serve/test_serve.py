@@ -270,11 +270,15 @@ class BadRequests(ServeTest):
 
     def test_a_full_queue_is_429(self):
         body = {"config": config(), "options": LONG}
-        self.assertEqual(self.s.request("POST", "/jobs", body)[0], 202)  # runs
-        first = self.s.request("POST", "/jobs", body)[1]["id"]
-        # The first may still be waiting for the worker: then this one is the 429.
-        codes = [self.s.request("POST", "/jobs", body)[0] for _ in range(2)]
-        self.assertIn(429, codes)
+        status, running = self.s.request("POST", "/jobs", body)
+        self.assertEqual(status, 202)
+        wait_for(self.s, running["id"], lambda j: j["status"] == "running")
+        status, first = self.s.request("POST", "/jobs", body)  # queued: the queue is full
+        self.assertEqual(status, 202)
+        first = first["id"]
+        status, body = self.s.request("POST", "/jobs", body)
+        self.assertEqual(status, 429)
+        self.assertIn("the queue is full", body["error"])
         self.assertEqual(self.s.request("DELETE", "/jobs/" + first)[1]["status"], "interrupted")
 
     def test_stalled_clients_time_out(self):

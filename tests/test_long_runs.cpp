@@ -12,7 +12,12 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cellsched/evaluator.hpp"
+#include "cellsched/ga/archipelago.hpp"
 #include "cellsched/ga/history.hpp"
+#include "cellsched/ga/state.hpp"
+#include "cellsched/generate.hpp"
+#include "cellsched/problem.hpp"
 #include "test_support.hpp"
 
 namespace cellsched {
@@ -94,6 +99,56 @@ TEST(BoundedHistory, ASavedAndRestoredHistoryKeepsTheRowsOfTheUninterruptedOne) 
   EXPECT_FALSE(bad.restore(whole.rows(), std::vector<bool>(whole.rows().size()), 3));
   EXPECT_FALSE(bad.restore(whole.rows(), std::vector<bool>(whole.rows().size()), 1))
       << "a thinned set lacks rows of the stride-1 grid";
+}
+
+TEST(BoundedHistory, ACheckpointWithEveryRowIsThinnedOnReadingAsTheRunWouldHave) {
+  // Checkpoints written before the history was bounded hold every row and no history_stride.
+  const Problem problem(generate_cell(9, 3, "facing"));
+  const BatchEvaluator evaluator(problem);
+  ga::SearchSettings o;
+  o.seed = 11;
+  o.ga.population = 8;
+  o.islands = 2;
+  o.migrants = 2;
+  o.migration_interval = 5;
+  o.stopping.generations = 2600;
+  std::vector<ga::GenerationRecord> every_row;
+  json saved;
+  int boundaries = 0;
+  ga::RunControl control;
+  control.on_generation = [&](const ga::GenerationRecord& r) { every_row.push_back(r); };
+  control.checkpoint_due = [&](double) { return ++boundaries == 420; };  // after generation 2100
+  control.on_checkpoint = [&](const json& state) {
+    if (saved.is_null()) saved = state;
+  };
+  const ga::SearchResult whole = ga::Archipelago(evaluator, o).run(control);
+  ASSERT_EQ(saved["done"], 2100);
+  ASSERT_EQ(every_row.size(), 2601u);
+  json old = saved;
+  old.erase("history_stride");
+  old["history"] = json::array();
+  for (int g = 0; g <= 2100; ++g) {
+    const ga::GenerationRecord& r = every_row[static_cast<std::size_t>(g)];
+    json best = json::array(), mean = json::array();
+    for (double v : r.island_best) best.push_back(ga::state::real(v));
+    for (double v : r.island_mean) mean.push_back(ga::state::real(v));
+    old["history"].push_back({{"generation", g},
+                              {"evaluations", r.evaluations},
+                              {"cache_hits", r.cache_hits},
+                              {"best", ga::state::real(r.best)},
+                              {"mean", ga::state::real(r.mean)},
+                              {"island_best", best},
+                              {"island_mean", mean}});
+  }
+  ga::Archipelago resumed(evaluator, o);
+  resumed.restore(json::parse(old.dump()));
+  const ga::SearchResult r = resumed.run();
+  EXPECT_EQ(r.best, whole.best);
+  ASSERT_EQ(r.history.size(), whole.history.size());
+  for (std::size_t i = 0; i < r.history.size(); ++i) {
+    EXPECT_EQ(r.history[i].generation, whole.history[i].generation) << i;
+    EXPECT_EQ(r.history[i].best, whole.history[i].best) << i;
+  }
 }
 
 // ---------------------------------------------------------------------------------------------

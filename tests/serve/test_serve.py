@@ -141,9 +141,11 @@ class Lifecycle(ServeTest):
         res = conn.getresponse()
         self.assertEqual(res.status, 200)
         self.assertIn("text/event-stream", res.getheader("Content-Type"))
-        times, generations, t0 = [], [], time.time()
+        times, generations, names, t0 = [], [], [], time.time()
         while time.time() - t0 < 2.5:
             line = res.fp.readline().decode()
+            if line.startswith("event: "):
+                names.append(line[7:].strip())
             if line.startswith("data: "):
                 times.append(time.time())
                 generations.append(json.loads(line[6:])["generation"])
@@ -152,6 +154,8 @@ class Lifecycle(ServeTest):
         gaps = [b - a for a, b in zip(times, times[1:])]
         self.assertLess(max(gaps), 1.3, gaps)
         self.assertGreater(generations[-1], generations[0], "progress changes")
+        self.assertEqual(names[0], "best", "the best so far comes first")
+        self.assertIn("progress", names)
         # The list and the best so far while it runs.
         status, listing = s.request("GET", "/jobs")
         self.assertEqual([j["id"] for j in listing["jobs"]], [job_id])
@@ -211,6 +215,24 @@ class Restart(ServeTest):
         s3 = self.server("data")
         status, again = s3.request("GET", "/jobs/" + a["id"] + "/result")
         self.assertEqual((status, again["objective"]), (200, served["objective"]))
+
+
+    def test_sigterm_saves_the_running_job_and_a_restart_finishes_it(self):
+        s = self.server("data")
+        opts = {"generations": 1500, "population": 30, "islands": 2, "migrants": 3, "seed": 3}
+        _, a = s.request("POST", "/jobs", {"config": config(), "options": opts})
+        wait_for(s, a["id"], lambda j: j["generation"] >= 200)
+        s.stop()
+        self.assertEqual(s.proc.returncode, 0)
+        s2 = self.server("data")
+        done = wait_for(s2, a["id"], ended)
+        self.assertEqual(done["status"], "completed")
+        with open(s.data + ".log") as f:
+            self.assertIn("job " + a["id"] + ": resumed from its checkpoint", f.read())
+        _, served = s2.request("GET", "/jobs/" + a["id"] + "/result")
+        reference = self.solve_cli(config(), opts)
+        self.assertEqual(json.dumps(served["robots"]), json.dumps(reference["robots"]))
+        self.assertEqual(repr(served["objective"]), repr(reference["objective"]))
 
 
 class BadRequests(ServeTest):

@@ -83,6 +83,16 @@ target_link_libraries(cellsched PRIVATE cellsched_core)
 if(TARGET CLI11::CLI11)
   target_link_libraries(cellsched PRIVATE CLI11::CLI11)
 endif()
+# `cellsched serve` (src/cli/serve_*.cpp): HTTP with Debian's cpp-httplib (its compiled library,
+# with the defines its pkg-config file names) and the job records in SQLite.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB IMPORTED_TARGET cpp-httplib)
+find_package(SQLite3)
+if(NOT HTTPLIB_FOUND OR NOT SQLite3_FOUND)
+  message(FATAL_ERROR "cellsched serve needs libcpp-httplib-dev and libsqlite3-dev "
+                      "(scripts/setup.sh installs them)")
+endif()
+target_link_libraries(cellsched PRIVATE PkgConfig::HTTPLIB SQLite::SQLite3)
 set_target_properties(cellsched PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 # `cellsched report`: the page's files and three.js embedded at build time.
 include(${PROJECT_SOURCE_DIR}/cmake/report.cmake)
@@ -107,6 +117,12 @@ if(CELLSCHED_BUILD_TESTS)
     endif()
     gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
   endforeach()
+  # The dashboard of `cellsched serve` in headless chromium (tests/browser, as report_browser).
+  add_test(NAME Serve.Dashboard
+           COMMAND ${CELLSCHED_NODE} ${PROJECT_SOURCE_DIR}/tests/browser/dashboard_test.mjs
+                   --cli $<TARGET_FILE:cellsched> --source ${PROJECT_SOURCE_DIR}
+                   --screenshot ${CMAKE_BINARY_DIR}/dashboard.png)
+  set_tests_properties(Serve.Dashboard PROPERTIES TIMEOUT 120)
   # The structural rules of docs/architecture.md (layers, include cycles, file and function sizes).
   find_package(Python3 COMPONENTS Interpreter QUIET)
   if(Python3_Interpreter_FOUND)
@@ -118,6 +134,13 @@ if(CELLSCHED_BUILD_TESTS)
              COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/tests/schema/validate_configs.py
                      ${PROJECT_SOURCE_DIR})
     set_tests_properties(Schema.ExampleConfigsValidate PROPERTIES SKIP_RETURN_CODE 77)
+    # `cellsched serve` over real HTTP on 127.0.0.1 (tests/serve/test_serve.py, stdlib only).
+    foreach(serve_case Lifecycle Restart BadRequests Token)
+      add_test(NAME Serve.${serve_case}
+               COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/tests/serve/test_serve.py
+                       $<TARGET_FILE:cellsched> ${PROJECT_SOURCE_DIR} ${serve_case})
+      set_tests_properties(Serve.${serve_case} PROPERTIES TIMEOUT 120)
+    endforeach()
   else()
     message(STATUS "python3 not found: the structure and schema tests are skipped")
   endif()

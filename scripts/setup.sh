@@ -18,6 +18,8 @@ packages+=(python3-jsonschema)
 # Installing and packaging (cmake/install.cmake, cmake/package.cmake and their tests): the man
 # page (help2man), the .deb's computed Depends (dpkg-shlibdeps), the pkg-config consumer.
 packages+=(help2man dpkg-dev pkgconf)
+# `cellsched serve`: HTTP (cpp-httplib) and the job records (SQLite).
+packages+=(libcpp-httplib-dev libsqlite3-dev)
 # The HTML report (`cellsched report`): three.js, inlined at build time (cmake/report.cmake), and
 # its browser tests (tests/browser): headless chromium driven by playwright-core under Node.js.
 packages+=(libjs-three chromium)

@@ -558,7 +558,16 @@ TEST(BatchEvaluator, UnreachableTasksArePenalisedAndLeftOut) {
   EXPECT_DOUBLE_EQ(e.robot_cycle_time[0], 0.0);  // one task, no move, no dwell
   const Schedule s = decode(problem, c);
   EXPECT_DOUBLE_EQ(e.robot_cycle_time[1], s.tours[1].cycle_time);
-  EXPECT_DOUBLE_EQ(e.objective, std::exp(5.0) * e.cycle_time);
+  // Both tours take no time (one visit each, no move, no dwell): with a penalty, E saturates
+  // rather than scoring 0 and beating every real schedule (MODEL.md §4).
+  ASSERT_EQ(e.cycle_time, 0.0);
+  EXPECT_EQ(e.objective, kMaxObjective);
+  // With two visits for robot 0 (its tour moves), E is Eq. 7.
+  c.split = {1};  // N1 = 2: left gets tasks 1 and 2, right task 3
+  const Evaluation f = eval.evaluate(c);
+  EXPECT_EQ(f.unreachable, 1);
+  ASSERT_GT(f.cycle_time, 0.0);
+  EXPECT_DOUBLE_EQ(f.objective, std::exp(5.0) * f.cycle_time);
 }
 
 void expect_same(const Evaluation& a, const Evaluation& b) {

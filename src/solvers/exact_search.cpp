@@ -364,6 +364,31 @@ SearchEnd relaxed_over(Search& search, double penalty, SearchEnd end, Result& re
   return end;
 }
 
+/// Least positive cycle time of any schedule: a positive T needs a dwell or a tour of two or more
+/// visits, whose moves take at least 2·τ between two of its tasks (τ is a metric on joint vectors).
+double positive_cycle_floor(const Problem& problem) {
+  double floor = kInf;
+  for (int p = 0; p < problem.n_tasks(); ++p)
+    if (problem.dwell(p) > 0) floor = std::min(floor, problem.dwell(p));
+  const int nodes = problem.n_tasks() * kConfigs;
+  for (int b = 0; b < problem.n_robots(); ++b) {
+    const RobotTables& t = problem.robot(b);
+    for (int u = 0; u < nodes; ++u)
+      for (int v = 0; v < nodes; ++v)
+        if (u / kConfigs != v / kConfigs && t.valid[u] && t.valid[v])
+          floor = std::min(floor, 2 * t.tau(u, v));
+  }
+  return floor;
+}
+
+/// e^ct·max(T_drop, least positive T): E of every schedule that gives a task to a robot that
+/// cannot reach it, those of T = 0 having E_max (MODEL.md §4).
+double drop_bound(const Problem& problem, double t_drop) {
+  if (!(t_drop < kInf)) return kInf;
+  return std::exp(problem.cell().collision.penalty) *
+         lower(std::max(t_drop, positive_cycle_floor(problem)));
+}
+
 /// M > 2 robots: the subset DP over robots, and e^ct·T_drop where some robot misses a task.
 struct RobotBounds {
   RobotDp dp;
@@ -377,8 +402,7 @@ RobotBounds robot_bounds(const SearchInput& in) {
   for (const HeldKarp& h : in.hk) shared &= h.reachable_mask();
   if (shared != bit(n) - 1) {
     // T_drop: schedules that give a task to a robot that cannot reach it drop it from the tour.
-    const double t_drop = robot_dp(in.hk, n, true, in.threads).optimum;
-    out.penalised_bound = std::exp(in.problem.cell().collision.penalty) * lower(t_drop);
+    out.penalised_bound = drop_bound(in.problem, robot_dp(in.hk, n, true, in.threads).optimum);
   }
   return out;
 }
@@ -399,7 +423,7 @@ SearchEnd search_relaxed(const SearchInput& in, Result& result) {
     return relaxed_over(search, penalty, std::move(end), result);
   }
   SplitOrder order = order_splits(in.hk0, in.hk1, bit(in.problem.n_tasks()) - 1);
-  end.penalised_bound = std::exp(penalty) * order.t_drop;
+  end.penalised_bound = drop_bound(in.problem, order.t_drop);
   PairSearch search(in.problem, in.hk0, in.hk1, std::move(order.splits));
   return relaxed_over(search, penalty, std::move(end), result);
 }
@@ -415,7 +439,7 @@ SearchEnd search_exact(const SearchInput& in, const CollisionCount& collisions, 
     return ExactSearch<MultiSearch>(in, collisions, std::move(start), search, result).run();
   }
   SplitOrder order = order_splits(in.hk0, in.hk1, bit(in.problem.n_tasks()) - 1);
-  start.penalised_bound = std::exp(in.problem.cell().collision.penalty) * order.t_drop;
+  start.penalised_bound = drop_bound(in.problem, order.t_drop);
   PairSearch search(in.problem, in.hk0, in.hk1, std::move(order.splits));
   return ExactSearch<PairSearch>(in, collisions, std::move(start), search, result).run();
 }

@@ -32,8 +32,8 @@ tsan_dir="${CELLSCHED_TSAN_BUILD_DIR:-$root/build-tsan}"
 # The ThreadSanitizer run: its tests (a ctest -R regex over Suite.Test names: the archipelago and
 # islands, the batch evaluator and collision checker, the parallel exact solver, and solve's
 # byte-identical results over thread counts) and the test programs that hold them.
-tsan_tests='^(Archipelago|Island|BatchEvaluator|CollisionChecker|LinkPairDistances|Exact|HeldKarp|Checkpoint)\.|^SolveCli\.(ByteIdentical|Memetic)'
-tsan_programs='^test_(archipelago|collision|exact|solve_cli|checkpoint)$'
+tsan_tests='^(Archipelago|Island|BatchEvaluator|CollisionChecker|LinkPairDistances|Exact|HeldKarp|Checkpoint|MultiExact|MultiRelaxed)\.|^SolveCli\.(ByteIdentical|Memetic)|^ManyRobots\.BothPresets'
+tsan_programs='^test_(archipelago|collision|exact|exact_multi|many_robots|solve_cli|checkpoint)$'
 
 "$root/scripts/setup.sh" --sanitize --no-build
 

@@ -206,8 +206,9 @@ TEST(Archipelago, TimeLimitStopsALongRun) {
   EXPECT_LT(r.wall_time_s, 5.0);
   // Every generation while they fit, then the bounded history (ga/history.hpp).
   EXPECT_EQ(r.history.back().generation, r.generations);
-  if (r.generations < static_cast<int>(BoundedHistory::kMaxRows))
+  if (r.generations < static_cast<int>(BoundedHistory::kMaxRows)) {
     EXPECT_EQ(static_cast<int>(r.history.size()), r.generations + 1);
+  }
   EXPECT_LE(r.history.size(), BoundedHistory::kMaxRows);
 }
 

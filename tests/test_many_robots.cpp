@@ -33,15 +33,23 @@ int env_int(const char* name, int fallback) {
   return v ? std::atoi(v) : fallback;
 }
 
+/// "prefix" followed by the decimal digits of i (appended, not concatenated: GCC 12's -Wrestrict
+/// misreads `"r" + std::to_string(i)` once inlined).
+std::string numbered(const char* prefix, int i) {
+  std::string s(prefix);
+  s.append(std::to_string(i));
+  return s;
+}
+
 /// M PUMAs on a circle of `radius` facing its centre, and N tasks in the shared middle that some
 /// robot reaches; every third task, when `eligibility`, only for the two robots nearest to it.
 Cell ring_cell(int m, int n, std::uint64_t seed, double radius, bool eligibility = false) {
   Cell cell;
-  cell.name = "ring" + std::to_string(m);
+  cell.name = numbered("ring", m);
   for (int b = 0; b < m; ++b) {
     const double a = 2 * kPi * b / m;
     cell.robots.push_back(
-        Robot{"r" + std::to_string(b),
+        Robot{numbered("r", b),
               *builtin_model("puma560"),
               make_pose(Vec3(radius * std::cos(a), radius * std::sin(a), 0), Vec3(0, 0, a + kPi)),
               {}});
@@ -351,16 +359,20 @@ std::string config_error(const std::string& json) {
 }
 
 std::string puma_json(const std::string& name, double x, double y) {
-  return R"({"name": ")" + name + R"(", "model": "puma560", "base": {"xyz": [)" +
-         std::to_string(x) + ", " + std::to_string(y) + R"(, 0]}})";
+  nlohmann::json j = {{"name", name}, {"model", "puma560"}, {"base", {{"xyz", {x, y, 0.0}}}}};
+  return j.dump();
 }
 
 std::string cell_json(int robots, const std::string& task_extra = "") {
   std::string r;
-  for (int b = 0; b < robots; ++b)
-    r += (b ? ", " : "") + puma_json("r" + std::to_string(b), 1.3 * b, 0.0);
-  return R"({"robots": [)" + r + R"(], "tasks": [{"xyz": [0.6, 0.3, 0.3])" + task_extra +
-         R"(}, {"xyz": [0.7, -0.3, 0.3]}]})";
+  for (int b = 0; b < robots; ++b) {
+    if (b) r.append(", ");
+    r.append(puma_json(numbered("r", b), 1.3 * b, 0.0));
+  }
+  std::string out(R"({"robots": [)");
+  out.append(r).append(R"(], "tasks": [{"xyz": [0.6, 0.3, 0.3])").append(task_extra);
+  out.append(R"(}, {"xyz": [0.7, -0.3, 0.3]}]})");
+  return out;
 }
 
 TEST(ManyRobots, ConfigRefusesBadRobotCountsAndRobotLists) {
@@ -387,10 +399,11 @@ TEST(ManyRobots, ConfigRefusesBadRobotCountsAndRobotLists) {
       << far;
   EXPECT_NE(far.find("robot r2: out of reach"), std::string::npos) << far;
   // The third robot's base column overlaps the second's.
-  const std::string close =
-      config_error(R"({"robots": [)" + puma_json("a", 0, 0) + ", " + puma_json("b", 1.3, 0) + ", " +
-                   puma_json("c", 1.35, 0.05) +
-                   R"(], "tasks": [{"xyz": [0.6, 0.3, 0.3]}, {"xyz": [0.6, -0.3, 0.3]}]})");
+  nlohmann::json crowded = nlohmann::json::parse(cell_json(3));
+  crowded["robots"][0]["name"] = "a";
+  crowded["robots"][1]["name"] = "b";
+  crowded["robots"][2] = nlohmann::json::parse(puma_json("c", 1.35, 0.05));
+  const std::string close = config_error(crowded.dump());
   EXPECT_NE(close.find("/robots/2/base: robots b and c stand too close"), std::string::npos)
       << close;
 }

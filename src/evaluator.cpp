@@ -9,6 +9,7 @@
 #include <string>
 
 #include "cellsched/collision.hpp"
+#include "cellsched/collision_obstacles.hpp"
 #include "cellsched/timeline.hpp"
 
 namespace cellsched {
@@ -42,6 +43,8 @@ BatchEvaluator::BatchEvaluator(const Problem& problem, bool check_collisions)
       check_collisions_(check_collisions),
       collision_(check_collisions ? std::make_unique<CollisionChecker>(problem) : nullptr) {
   has_dwell_ = problem.total_dwell() > 0.0;
+  if (collision_ && !problem.cell().environment.empty())
+    obstacles_ = std::make_unique<ObstacleChecker>(problem, *collision_);
 }
 
 BatchEvaluator::~BatchEvaluator() = default;
@@ -56,7 +59,12 @@ Evaluation BatchEvaluator::evaluate(const Schedule& s) const {
   }
   e.cycle_time = timed.cycle_time();
   e.collisions = check_collisions_ ? collision_->count(timed) : 0;
-  e.objective = objective(e.cycle_time, e.collisions + e.unreachable);
+  if (obstacles_) {
+    const std::vector<Timeline> timelines = build_timelines(problem_, timed);
+    for (std::size_t b = 0; b < timelines.size(); ++b)
+      e.obstacle_collisions += obstacles_->count(static_cast<int>(b), timelines[b]);
+  }
+  e.objective = objective(e.cycle_time, e.penalties());
   return e;
 }
 
@@ -128,8 +136,10 @@ Evaluation BatchEvaluator::evaluate_two(const Chromosome& c) const {
       append_timeline(problem_, b, ws->nodes[b], e.cycle_time, ws->timeline[b]);
     }
     e.collisions = collision_->count(0, ws->timeline[0], 1, ws->timeline[1]);
+    if (obstacles_)
+      for (int b = 0; b < 2; ++b) e.obstacle_collisions += obstacles_->count(b, ws->timeline[b]);
   }
-  e.objective = objective(e.cycle_time, e.collisions + e.unreachable);
+  e.objective = objective(e.cycle_time, e.penalties());
   return e;
 }
 
@@ -183,8 +193,10 @@ Evaluation BatchEvaluator::evaluate_many(const Chromosome& c) const {
     for (int a = 0; a < m; ++a)
       for (int b = a + 1; b < m; ++b)
         e.collisions += collision_->count(a, ws->timeline[a], b, ws->timeline[b]);
+    if (obstacles_)
+      for (int b = 0; b < m; ++b) e.obstacle_collisions += obstacles_->count(b, ws->timeline[b]);
   }
-  e.objective = objective(e.cycle_time, e.collisions + e.unreachable);
+  e.objective = objective(e.cycle_time, e.penalties());
   return e;
 }
 

@@ -320,7 +320,83 @@ std::string cell_name(int n_points, std::uint64_t seed, const GenerateSpec& spec
   if (m_layout) name += "-M" + std::to_string(spec.robots);
   name += "-N" + std::to_string(n_points) + "-seed" + std::to_string(seed);
   if (spec.eligibility > 0) name += "-eligibility" + shortest(spec.eligibility);
+  if (spec.obstacles > 0) name += "-obstacles" + std::to_string(spec.obstacles);
   return name;
+}
+
+/// Whether every task stays reachable (an allowed robot, a configuration no obstacle blocks) and
+/// no base column touches an obstacle (MODEL.md §3a: what the config reader refuses).
+bool environment_fits(const Cell& cell) {
+  const Environment& env = cell.environment;
+  constexpr double kMargin = 0.01;  // keep the columns and poses 1 cm clear
+  for (const Robot& r : cell.robots) {
+    const auto p = link_points(r.model, r.home);
+    const Capsule column{r.base * p[0], r.base * p[1], r.model.link_radius[0]};
+    for (int o = 0; o < env.count(); ++o)
+      if (env.link_gap(o, 0, column) < kMargin) return false;
+  }
+  for (const Task& t : cell.tasks) {
+    bool reached = false;
+    for (std::size_t b = 0; b < cell.robots.size() && !reached; ++b) {
+      if (!t.allows(static_cast<int>(b))) continue;
+      const Robot& r = cell.robots[b];
+      const IkSolutions s = ik(r.model, task_in_base(r, t));
+      for (int k = 0; k < kConfigs && !reached; ++k) {
+        if (!s.valid[k]) continue;
+        std::array<Vec3, kLinkPoints> pts = link_points(r.model, s.joints[k]);
+        for (Vec3& x : pts) x = r.base * x;
+        reached = env.blocking(pts, r.model.link_radius, kMargin) < 0;
+      }
+    }
+    if (!reached) return false;
+  }
+  return true;
+}
+
+/// `generate --obstacles K`: a table under the tasks (lowered until it fits), then K − 1 posts
+/// drawn on it (each redrawn up to 50 times until it fits, else left out); own random stream.
+void add_obstacles(Cell& cell, int k, std::uint64_t seed) {
+  std::mt19937_64 rng(seed ^ 0x6f627374616c6573ULL);
+  Vec3 lo = Vec3::Constant(1e9), hi = -lo;
+  for (const Task& t : cell.tasks) lo = lo.cwiseMin(t.xyz), hi = hi.cwiseMax(t.xyz);
+  Obstacle table;
+  table.name = "table";
+  table.kind = ShapeKind::box;
+  const double top0 = grid_m(lo.z() - 0.2);
+  for (int step = 0; step < 40; ++step) {
+    const double shrink = 1.0 - 0.02 * step;  // also narrower, away from the columns
+    const Vec3 half(0.5 * (hi.x() - lo.x()) * shrink + 0.05,
+                    0.5 * (hi.y() - lo.y()) * shrink + 0.05, 0.025);
+    const double top = grid_m(top0 - 0.005 * step);
+    table.size = Vec3(grid_m(2 * half.x()), grid_m(2 * half.y()), 0.05);
+    table.pose = make_pose(
+        Vec3(grid_m(0.5 * (lo.x() + hi.x())), grid_m(0.5 * (lo.y() + hi.y())), grid_m(top - 0.025)),
+        Vec3::Zero());
+    cell.environment.obstacles = {table};
+    if (environment_fits(cell)) break;
+    cell.environment.obstacles.clear();
+  }
+  if (cell.environment.obstacles.empty()) return;
+  const double top = table.pose.translation().z() + 0.025;
+  for (int post = 1; post < k; ++post) {
+    for (int attempt = 0; attempt < 50; ++attempt) {
+      Obstacle o;
+      o.name = "post" + std::to_string(post);
+      o.kind = ShapeKind::cylinder;
+      o.radius = grid_m(0.02 + 0.03 * static_cast<double>(uniform_below(rng, 100)) / 100);
+      o.length = grid_m(0.1 + 0.3 * static_cast<double>(uniform_below(rng, 100)) / 100);
+      const double x =
+          table.pose.translation().x() +
+          table.size.x() * (static_cast<double>(uniform_below(rng, 1000)) / 1000 - 0.5);
+      const double y =
+          table.pose.translation().y() +
+          table.size.y() * (static_cast<double>(uniform_below(rng, 1000)) / 1000 - 0.5);
+      o.pose = make_pose(Vec3(grid_m(x), grid_m(y), grid_m(top + 0.5 * o.length)), Vec3::Zero());
+      cell.environment.obstacles.push_back(o);
+      if (environment_fits(cell)) break;
+      cell.environment.obstacles.pop_back();
+    }
+  }
 }
 
 }  // namespace
@@ -341,17 +417,22 @@ Cell generate_cell(int n_points, std::uint64_t seed, const GenerateSpec& spec) {
   if (!(spec.eligibility >= 0.0 && spec.eligibility <= 1.0))
     throw InputError("generate: --eligibility must be a share in [0, 1], got " +
                      shortest(spec.eligibility));
+  if (spec.obstacles < 0 || spec.obstacles > kGenerateMaxObstacles)
+    throw InputError("generate: --obstacles must be in [0, " +
+                     std::to_string(kGenerateMaxObstacles) + "], got " +
+                     std::to_string(spec.obstacles));
   Plan plan = make_plan(spec);
   Cell cell;
   cell.name = cell_name(n_points, seed, spec, spec.layout == "line" || spec.layout == "ring");
   cell.robots = std::move(plan.robots);
   const std::vector<std::uint8_t> reach = sample_tasks(cell, plan, n_points, seed, spec.layout);
   if (spec.eligibility > 0) make_robot_specific(cell, reach, spec.eligibility, seed);
+  if (spec.obstacles > 0) add_obstacles(cell, spec.obstacles, seed);
   return cell;
 }
 
 Cell generate_cell(int n_points, std::uint64_t seed, const std::string& layout) {
-  return generate_cell(n_points, seed, GenerateSpec{layout, kMinRobots, 0.0});
+  return generate_cell(n_points, seed, GenerateSpec{layout, kMinRobots, 0.0, 0});
 }
 
 }  // namespace cellsched

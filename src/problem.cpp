@@ -1,5 +1,6 @@
 #include "cellsched/problem.hpp"
 
+#include <array>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -21,19 +22,31 @@ Problem::Problem(const Cell& cell) : cell_(cell) {
     t.resolve.assign(nodes, kNoConfig);
     t.joints.assign(nodes + 1, Joints{});
     t.n_valid.assign(n, 0);
+    t.blocked_by.assign(static_cast<std::size_t>(nodes), -1);
+    const Environment& env = cell_.environment;
+    const double clearance = cell_.collision.enabled ? cell_.collision.clearance : 0.0;
     for (int p = 0; p < n; ++p) {
       // A task the robot may not do (tasks[].robots) is one it cannot reach (MODEL.md §2).
       if (!cell_.tasks[p].allows(static_cast<int>(b))) continue;
       const IkSolutions s = ik(robot.model, task_in_base(robot, cell_.tasks[p]));
+      std::array<bool, kConfigs> valid = s.valid;
       for (int k = 0; k < kConfigs; ++k) {
-        t.valid[t.node(p, k)] = s.valid[k];
+        // A configuration whose pose touches an obstacle is not in V(β, p) (MODEL.md §3a).
+        if (valid[k] && !env.empty()) {
+          std::array<Vec3, kLinkPoints> pts = link_points(robot.model, s.joints[k]);
+          for (Vec3& x : pts) x = robot.base * x;
+          const int o = env.blocking(pts, robot.model.link_radius, clearance);
+          t.blocked_by[t.node(p, k)] = static_cast<std::int16_t>(o);
+          valid[k] = o < 0;
+        }
+        t.valid[t.node(p, k)] = valid[k];
         t.joints[t.node(p, k)] = s.joints[k];
-        t.n_valid[p] += s.valid[k];
+        t.n_valid[p] += valid[k];
       }
       for (int g = 0; g < kConfigs; ++g) {
         for (int step = 0; step < kConfigs; ++step) {
           const int k = (g + step) % kConfigs;
-          if (s.valid[k]) {
+          if (valid[k]) {
             t.resolve[t.node(p, g)] = static_cast<std::uint8_t>(k);
             break;
           }

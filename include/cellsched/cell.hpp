@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "cellsched/kinematics.hpp"
+#include "cellsched/obstacle.hpp"
 
 namespace cellsched {
 
@@ -47,6 +48,7 @@ struct Cell {
   std::vector<Robot> robots;  ///< kMinRobots…kMaxRobots, in config order
   std::vector<Task> tasks;    ///< N ≥ 2, unique ids
   CollisionOptions collision;
+  Environment environment;  ///< static obstacles and the floor (MODEL.md §3a)
 
   /// Index of the task with this id, or −1.
   int task_index(int id) const noexcept;

@@ -1,4 +1,5 @@
-// The objective E = exp(ct·(n_coll + n_unreach))·T of whole populations at once (MODEL.md §4).
+// The objective E = exp(ct·(n_coll + n_obst + n_unreach))·T of whole populations at once (MODEL.md
+// §4).
 #pragma once
 
 #include <array>
@@ -15,8 +16,11 @@ struct Evaluation {
   double cycle_time = 0.0;                            ///< T
   std::array<double, kMaxRobots> robot_cycle_time{};  ///< t_β (0 past the cell's robots)
   int collisions = 0;                                 ///< n_coll
+  int obstacle_collisions = 0;                        ///< n_obst (MODEL.md §3a)
   int unreachable = 0;                                ///< n_unreach
 
+  /// n_coll + n_obst + n_unreach, the count in E's exponent.
+  int penalties() const noexcept { return collisions + obstacle_collisions + unreachable; }
   /// Σ_β t_β over the cell's robots (entries past them are 0), in robot order.
   double robot_time_sum() const noexcept {
     double sum = 0.0;
@@ -32,6 +36,7 @@ inline constexpr double kMaxObjective = 1e300;
 double penalised_objective(double penalty, int penalties, double cycle_time) noexcept;
 
 class CollisionChecker;
+class ObstacleChecker;
 
 /// Const, thread-safe evaluator over a shared Problem.
 class BatchEvaluator {
@@ -52,7 +57,7 @@ class BatchEvaluator {
 
   const Problem& problem() const noexcept { return problem_; }
   bool checks_collisions() const noexcept { return check_collisions_; }
-  /// penalised_objective with the cell's ct, for penalties = n_coll + n_unreach.
+  /// penalised_objective with the cell's ct, for penalties = n_coll + n_obst + n_unreach.
   double objective(double cycle_time, int penalties) const noexcept;
 
  private:
@@ -63,6 +68,7 @@ class BatchEvaluator {
   bool check_collisions_;
   bool has_dwell_ = false;                       ///< some task has a dwell time
   std::unique_ptr<CollisionChecker> collision_;  ///< only when checking collisions
+  std::unique_ptr<ObstacleChecker> obstacles_;   ///< only when checking a cell with obstacles
 };
 
 }  // namespace cellsched

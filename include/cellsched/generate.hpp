@@ -26,7 +26,11 @@ struct GenerateSpec {
   std::string layout = "facing";
   int robots = kMinRobots;   ///< M; only line and ring take more than two
   double eligibility = 0.0;  ///< share of the tasks made robot-specific (tasks[].robots), [0, 1]
+  int obstacles = 0;         ///< K: a table under the tasks and K − 1 posts (0: none), at most 64
 };
+
+/// Most obstacles `generate --obstacles` places.
+inline constexpr int kGenerateMaxObstacles = 64;
 
 /// A cell of the layout's robots and `n_points` tasks its robots reach; InputError for bad input.
 Cell generate_cell(int n_points, std::uint64_t seed, const GenerateSpec& spec);

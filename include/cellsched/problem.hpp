@@ -35,6 +35,8 @@ struct RobotTables {
   std::vector<Joints> joints;         ///< [node]: joint values (rad); home at index N·8
   std::vector<double> move_time;      ///< [from_node·(8N) + to_node]: τ between task nodes (s)
   std::vector<std::uint8_t> n_valid;  ///< [p]: number of valid configurations at task p
+  /// [p·8 + k]: obstacle that a configuration valid by IK touches there (MODEL.md §3a), or −1.
+  std::vector<std::int16_t> blocked_by;
 
   int node(int task, int config) const noexcept { return task * kConfigs + config; }
   int home_node() const noexcept { return n_tasks * kConfigs; }

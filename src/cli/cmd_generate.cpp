@@ -69,6 +69,10 @@ void register_generate(CLI::App& app, Outcome& outcome) {
                   "Share of the tasks (0…1) made robot-specific: each allowed to one robot that "
                   "reaches it (tasks[].robots)")
       ->capture_default_str();
+  sub->add_option("--obstacles", opts->spec.obstacles,
+                  "Static obstacles K: a table under the tasks and K - 1 posts on it, placed so "
+                  "that every task stays reachable (0: none)")
+      ->capture_default_str();
   sub->add_option("--out", opts->out, "Write the config to this file instead of stdout");
   sub->callback([opts, &outcome] {
     run_generate(*opts);

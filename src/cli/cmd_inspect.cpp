@@ -2,6 +2,7 @@
 // V(β, p)), which robots may do it (tasks[].robots) and why the others cannot, a per-robot summary
 // and warnings for tasks only one of their allowed robots can reach.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -30,6 +31,8 @@ struct Reach {
   int n_valid = 0;
   bool any_real = false;
   bool allowed = true;
+  std::array<int, kConfigs> blocked_by{-1, -1, -1, -1, -1, -1, -1, -1};  ///< obstacle, or −1
+  int n_blocked = 0;  ///< IK-valid configurations an obstacle blocks (MODEL.md §3a)
 };
 
 /// Per robot: tasks reached and configurations over them.
@@ -76,11 +79,13 @@ std::string pad(std::string s, std::size_t width) {
 std::string reason_key(const Reach& r) {
   if (!r.allowed) return "not_allowed";
   if (r.n_valid > 0) return "";
+  if (r.n_blocked > 0) return "blocked";
   return r.any_real ? "joint_limits" : "out_of_reach";
 }
 
 std::string why_unreachable(const Reach& r) {
   if (!r.allowed) return "none (not allowed: tasks[].robots does not name it)";
+  if (r.n_blocked > 0) return "none (every valid configuration is blocked by an obstacle)";
   return r.any_real ? "none (every solution violates the joint limits)" : "none (out of reach)";
 }
 
@@ -99,6 +104,23 @@ struct ReachTable {
   std::vector<std::string> warnings;
 };
 
+/// Takes configurations whose pose touches an obstacle out of the valid ones (Problem's rule).
+void mark_blocked(const Cell& cell, std::size_t b, Reach& r) {
+  const Environment& env = cell.environment;
+  if (env.empty() || !r.allowed) return;
+  const Robot& robot = cell.robots[b];
+  const double clearance = cell.collision.enabled ? cell.collision.clearance : 0.0;
+  for (int k = 0; k < kConfigs; ++k) {
+    if (!r.ik.valid[k]) continue;
+    std::array<Vec3, kLinkPoints> pts = link_points(robot.model, r.ik.joints[k]);
+    for (Vec3& x : pts) x = robot.base * x;
+    r.blocked_by[k] = env.blocking(pts, robot.model.link_radius, clearance);
+    if (r.blocked_by[k] < 0) continue;
+    r.ik.valid[k] = false;
+    ++r.n_blocked;
+  }
+}
+
 ReachTable reach_table(const Cell& cell) {
   const std::size_t n_robots = cell.robots.size(), n_tasks = cell.tasks.size();
   ReachTable t{std::vector<std::vector<Reach>>(n_tasks, std::vector<Reach>(n_robots)),
@@ -110,6 +132,7 @@ ReachTable reach_table(const Cell& cell) {
       Reach& r = t.reach[p][b];
       r.allowed = cell.tasks[p].allows(static_cast<int>(b));
       r.ik = ik(cell.robots[b].model, task_in_base(cell.robots[b], cell.tasks[p]));
+      mark_blocked(cell, b, r);
       for (int k = 0; k < kConfigs; ++k) {
         r.n_valid += r.ik.valid[k] && r.allowed ? 1 : 0;
         r.any_real = r.any_real || r.ik.reachable[k];
@@ -161,11 +184,21 @@ Json task_json(const Cell& cell, const ReachTable& t, std::size_t p) {
     }
     if (re.n_valid > 0) reached_by.push_back(r.name);
     const std::string reason = reason_key(re);
-    per_robot.push_back({{"robot", r.name},
-                         {"allowed", re.allowed},
-                         {"in_reach", re.any_real},
-                         {"valid_configs", configs},
-                         {"cannot", reason.empty() ? Json(nullptr) : Json(reason)}});
+    Json entry = {{"robot", r.name},
+                  {"allowed", re.allowed},
+                  {"in_reach", re.any_real},
+                  {"valid_configs", configs},
+                  {"cannot", reason.empty() ? Json(nullptr) : Json(reason)}};
+    if (!cell.environment.empty()) {
+      Json blocked = Json::array();
+      for (int k = 0; k < kConfigs; ++k)
+        if (re.blocked_by[k] >= 0)
+          blocked.push_back({{"config", k},
+                             {"label", config_label_json(r.model, k)},
+                             {"blocked_by", cell.environment.name(re.blocked_by[k])}});
+      entry["blocked_configs"] = blocked;
+    }
+    per_robot.push_back(entry);
   }
   const Task& task = cell.tasks[p];
   return {{"id", task.id},
@@ -203,16 +236,15 @@ void task_text(std::ostream& out, const Cell& cell, const ReachTable& t, std::si
   for (std::size_t b = 0; b < cell.robots.size(); ++b) {
     const Robot& r = cell.robots[b];
     const Reach& re = t.reach[p][b];
-    if (re.n_valid == 0) {
-      out << "  " << pad(r.name, name_w) << why_unreachable(re) << '\n';
-      continue;
-    }
-    bool first = true;
+    if (re.n_valid == 0) out << "  " << pad(r.name, name_w) << why_unreachable(re) << '\n';
+    bool first = re.n_valid > 0;
     for (int k = 0; k < kConfigs; ++k) {
-      if (!re.ik.valid[k] || !re.allowed) continue;
+      const bool blocked = re.blocked_by[k] >= 0;
+      if ((!re.ik.valid[k] && !blocked) || !re.allowed) continue;
       out << "  " << pad(first ? r.name : "", name_w) << k << ' '
           << pad(config_label(r.model, k), 4);
       for (double x : re.ik.joints[k]) out << angle_text(x * kRadToDeg);
+      if (blocked) out << "  blocked by " << cell.environment.name(re.blocked_by[k]);
       out << '\n';
       first = false;
     }

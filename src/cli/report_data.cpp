@@ -264,17 +264,19 @@ json history_json(const json& result) {
 json summary_json(const Problem& problem, const Schedule& schedule, const json& result) {
   const Evaluation e = BatchEvaluator(problem).evaluate(schedule);
   auto field = [&](const char* key) { return result.contains(key) ? result[key] : json(nullptr); };
-  return {{"objective", e.objective},
-          {"cycle_time_s", e.cycle_time},
-          {"collisions", e.collisions},
-          {"unreachable", e.unreachable},
-          {"status", field("status")},
-          {"search", field("search")},
-          {"file_objective", field("objective")},
-          {"collision",
-           {{"enabled", problem.cell().collision.enabled},
-            {"penalty", problem.cell().collision.penalty},
-            {"clearance_m", problem.cell().collision.clearance}}}};
+  json out = {{"objective", e.objective},
+              {"cycle_time_s", e.cycle_time},
+              {"collisions", e.collisions},
+              {"unreachable", e.unreachable},
+              {"status", field("status")},
+              {"search", field("search")},
+              {"file_objective", field("objective")},
+              {"collision",
+               {{"enabled", problem.cell().collision.enabled},
+                {"penalty", problem.cell().collision.penalty},
+                {"clearance_m", problem.cell().collision.clearance}}}};
+  if (!problem.cell().environment.empty()) out["obstacle_collisions"] = e.obstacle_collisions;
+  return out;
 }
 
 /// The tasks with position, dwell and the robot that does them (−1: none).

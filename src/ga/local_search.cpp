@@ -22,8 +22,8 @@ constexpr int kOrOptMaxLength = 3;
 
 int at(int i, int m) noexcept { return ((i % m) + m) % m; }
 
-/// Collisions and unreachable tasks: what a move must not add.
-int penalties(const Evaluation& e) noexcept { return e.collisions + e.unreachable; }
+/// Collisions (robot and obstacle) and unreachable tasks: what a move must not add.
+int penalties(const Evaluation& e) noexcept { return e.penalties(); }
 
 /// Unreachable tasks go to the next robot (a + 1, a + 2, … mod M) that reaches them; with two
 /// robots each keeps a task.
@@ -356,7 +356,7 @@ Evaluation LocalSearch::improve(Chromosome& c, int max_checks, LocalSearchStats*
       reoptimise_configs(s, e, max_checks, st);
       continue;
     }
-    if (e.collisions == 0) break;
+    if (e.collisions + e.obstacle_collisions == 0) break;
     screen_repairs(e);
     if (!take_first(s, e, max_checks, st, repairs)) break;
   }

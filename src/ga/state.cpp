@@ -63,11 +63,14 @@ Json chromosome(const Chromosome& c) {
 Json evaluation(const Evaluation& e, int n_robots) {
   Json robots = Json::array();
   for (int b = 0; b < n_robots; ++b) robots.push_back(real(e.robot_cycle_time[b]));
-  return {{"objective", real(e.objective)},
-          {"cycle_time", real(e.cycle_time)},
-          {"robot_cycle_time", std::move(robots)},
-          {"collisions", e.collisions},
-          {"unreachable", e.unreachable}};
+  Json out = {{"objective", real(e.objective)},
+              {"cycle_time", real(e.cycle_time)},
+              {"robot_cycle_time", std::move(robots)},
+              {"collisions", e.collisions},
+              {"unreachable", e.unreachable}};
+  // Written only where there are some, so checkpoints of cells without obstacles keep their bytes.
+  if (e.obstacle_collisions > 0) out["obstacle_collisions"] = e.obstacle_collisions;
+  return out;
 }
 
 std::uint64_t fnv1a64(std::string_view bytes) noexcept {
@@ -215,6 +218,8 @@ Evaluation Reader::evaluation(int n_robots) const {
     e.robot_cycle_time[b] = robots.at(static_cast<std::size_t>(b)).real();
   e.collisions = at("collisions").int_in(0, std::numeric_limits<int>::max());
   e.unreachable = at("unreachable").int_in(0, std::numeric_limits<int>::max());
+  if (has("obstacle_collisions"))
+    e.obstacle_collisions = at("obstacle_collisions").int_in(0, std::numeric_limits<int>::max());
   return e;
 }
 

@@ -115,6 +115,20 @@ json task_json(const Task& t, const Cell& cell) {
   return out;
 }
 
+/// One obstacle entry as the config gives it (MODEL.md §3a).
+json obstacle_json(const Obstacle& o) {
+  json out = {{"name", o.name}, {"pose", pose_json(o.pose)}};
+  switch (o.kind) {
+    case ShapeKind::box: out["box"] = {{"size", vec3_json(o.size)}}; break;
+    case ShapeKind::sphere: out["sphere"] = {{"radius", o.radius}}; break;
+    case ShapeKind::capsule: out["capsule"] = {{"radius", o.radius}, {"length", o.length}}; break;
+    case ShapeKind::cylinder: out["cylinder"] = {{"radius", o.radius}, {"length", o.length}}; break;
+    case ShapeKind::mesh: out["mesh"] = {{"file", o.mesh_file}, {"scale", o.mesh_scale}}; break;
+  }
+  if (o.tool_may_touch) out["tool_may_touch"] = true;
+  return out;
+}
+
 }  // namespace
 
 double exact_degrees(double rad) noexcept {
@@ -148,13 +162,21 @@ nlohmann::json cell_to_json(const Cell& cell) {
   for (const Robot& r : cell.robots) robots.push_back(robot_json(r));
   json tasks = json::array();
   for (const Task& t : cell.tasks) tasks.push_back(task_json(t, cell));
-  return {{"name", cell.name},
-          {"robots", robots},
-          {"tasks", tasks},
-          {"collision",
-           {{"enabled", cell.collision.enabled},
-            {"penalty", cell.collision.penalty},
-            {"clearance_m", cell.collision.clearance}}}};
+  json out = {{"name", cell.name},
+              {"robots", robots},
+              {"tasks", tasks},
+              {"collision",
+               {{"enabled", cell.collision.enabled},
+                {"penalty", cell.collision.penalty},
+                {"clearance_m", cell.collision.clearance}}}};
+  // Only cells with obstacles or a floor have the keys, so other cells keep their hash (§9).
+  if (!cell.environment.obstacles.empty()) {
+    json obstacles = json::array();
+    for (const Obstacle& o : cell.environment.obstacles) obstacles.push_back(obstacle_json(o));
+    out["obstacles"] = obstacles;
+  }
+  if (cell.environment.has_floor) out["floor"] = {{"z", cell.environment.floor_z}};
+  return out;
 }
 
 nlohmann::json config_to_json(const Cell& cell, const ga::SearchSettings& search) {

@@ -19,6 +19,7 @@
 #include "cellsched/io/files.hpp"
 #include "cellsched/problem.hpp"
 #include "json_node.hpp"
+#include "obstacles.hpp"
 #include "search_block.hpp"
 
 namespace cellsched::io {
@@ -286,9 +287,25 @@ CollisionOptions read_collision(const Node& n) {
   return c;
 }
 
-/// Why robot r cannot reach task t in any configuration, for messages.
-std::string unreachable_reason(const Robot& r, const Task& t) {
+/// The obstacle that robot b touches in joint pose q (Problem's rule, MODEL.md §3a), or −1.
+int blocking_obstacle(const Cell& cell, std::size_t b, const Joints& q) {
+  const Environment& env = cell.environment;
+  if (env.empty()) return -1;
+  const Robot& r = cell.robots[b];
+  std::array<Vec3, kLinkPoints> p = link_points(r.model, q);
+  for (Vec3& x : p) x = r.base * x;
+  return env.blocking(p, r.model.link_radius,
+                      cell.collision.enabled ? cell.collision.clearance : 0);
+}
+
+/// Why robot b cannot reach task t in any configuration, for messages.
+std::string unreachable_reason(const Cell& cell, std::size_t b, const Task& t) {
+  const Robot& r = cell.robots[b];
   const IkSolutions s = ik(r.model, task_in_base(r, t));
+  for (int k = 0; k < kConfigs; ++k)
+    if (s.valid[k])
+      return "robot " + r.name + ": every configuration is blocked by an obstacle (" +
+             cell.environment.name(blocking_obstacle(cell, b, s.joints[k])) + ")";
   for (bool reachable : s.reachable)
     if (reachable) return "robot " + r.name + ": every solution violates the joint limits";
   return "robot " + r.name + ": out of reach";
@@ -352,11 +369,45 @@ std::vector<Robot> read_robots(const Node& robots, std::map<std::string, std::si
   return out;
 }
 
+/// `obstacles` and `floor` (MODEL.md §3a).
+void read_environment(const Node& root, const std::string& source, Environment& env) {
+  if (root.has("obstacles")) env.obstacles = read_obstacles(root["obstacles"], source);
+  if (!root.has("floor")) return;
+  const Node f = root["floor"];
+  f.expect_object({"z"});
+  if (!f.has("z")) f.fail("missing \"z\"");
+  env.has_floor = true;
+  env.floor_z = f["z"].number();
+}
+
+/// MODEL.md §2, §4: a task that no robot allowed to do it can reach is rejected on load.
+void check_tasks_reachable(const Node& tasks, const Cell& cell) {
+  for (std::size_t i = 0; i < cell.tasks.size(); ++i) {
+    const Task& t = cell.tasks[i];
+    bool reachable = false;
+    for (std::size_t b = 0; b < cell.robots.size() && !reachable; ++b) {
+      if (!t.allows(static_cast<int>(b))) continue;
+      const IkSolutions s = ik(cell.robots[b].model, task_in_base(cell.robots[b], t));
+      for (int k = 0; k < kConfigs; ++k)
+        reachable = reachable || (s.valid[k] && blocking_obstacle(cell, b, s.joints[k]) < 0);
+    }
+    if (reachable) continue;
+    std::vector<std::string> reasons;
+    for (std::size_t b = 0; b < cell.robots.size(); ++b)
+      if (t.allows(static_cast<int>(b))) reasons.push_back(unreachable_reason(cell, b, t));
+    const bool all =
+        (t.allowed & ((1u << cell.robots.size()) - 1)) == ((1u << cell.robots.size()) - 1);
+    tasks[i].about_task(t.id).fail(std::string(all ? "no robot" : "no robot allowed to do it") +
+                                   " can reach this task in any configuration (" +
+                                   join(reasons, "; ") + ")");
+  }
+}
+
 }  // namespace
 
 Config parse_config(const nlohmann::json& j, const std::string& source) {
   const Node root(j, "", source);
-  root.expect_object({"name", "robots", "tasks", "collision", "search"});
+  root.expect_object({"name", "robots", "tasks", "collision", "obstacles", "floor", "search"});
   Config config;
   Cell& cell = config.cell;
   // A name from the JSON is UTF-8 (the parser checks); one derived from the file name may not be.
@@ -398,31 +449,15 @@ Config parse_config(const nlohmann::json& j, const std::string& source) {
   }
 
   if (root.has("collision")) cell.collision = read_collision(root["collision"]);
+  read_environment(root, source, cell.environment);
   if (root.has("search"))
     config.search = read_search(root["search"], static_cast<int>(cell.tasks.size()));
   check_base_columns(robots, cell);
+  check_obstacles(root, cell);
   for (std::size_t i = 0; i < cell.tasks.size(); ++i)
     check_task_clear_of_columns(tasks[i], cell, i);
 
-  // MODEL.md §2, §4: a task that no robot allowed to do it can reach is rejected on load.
-  for (std::size_t i = 0; i < cell.tasks.size(); ++i) {
-    const Task& t = cell.tasks[i];
-    bool reachable = false;
-    for (std::size_t b = 0; b < cell.robots.size() && !reachable; ++b) {
-      if (!t.allows(static_cast<int>(b))) continue;
-      const IkSolutions s = ik(cell.robots[b].model, task_in_base(cell.robots[b], t));
-      for (bool v : s.valid) reachable = reachable || v;
-    }
-    if (reachable) continue;
-    std::vector<std::string> reasons;
-    for (std::size_t b = 0; b < cell.robots.size(); ++b)
-      if (t.allows(static_cast<int>(b))) reasons.push_back(unreachable_reason(cell.robots[b], t));
-    const bool all =
-        (t.allowed & ((1u << cell.robots.size()) - 1)) == ((1u << cell.robots.size()) - 1);
-    tasks[i].about_task(t.id).fail(std::string(all ? "no robot" : "no robot allowed to do it") +
-                                   " can reach this task in any configuration (" +
-                                   join(reasons, "; ") + ")");
-  }
+  check_tasks_reachable(tasks, cell);
   return config;
 }
 

@@ -287,6 +287,8 @@ nlohmann::json result_to_json(const Problem& problem, const Schedule& schedule,
               {"unreachable", evaluation.unreachable},
               {"robots", robots},
               {"search", info.search.is_null() ? json::object() : info.search}};
+  // Only cells with obstacles or a floor have the count, so other results keep their bytes (§8).
+  if (!cell.environment.empty()) out["obstacle_collisions"] = evaluation.obstacle_collisions;
   if (!info.history.is_null()) out["history"] = info.history;
   return out;
 }
@@ -294,8 +296,8 @@ nlohmann::json result_to_json(const Problem& problem, const Schedule& schedule,
 Schedule read_schedule(const Problem& problem, const nlohmann::json& j, const std::string& source) {
   const Where root{source, "", ""};
   expect_object(j, root,
-                {"format", "status", "objective", "cycle_time_s", "collisions", "unreachable",
-                 "robots", "search", "history"});
+                {"format", "status", "objective", "cycle_time_s", "collisions",
+                 "obstacle_collisions", "unreachable", "robots", "search", "history"});
   if (j.contains("format")) {
     const json& f = j["format"];
     if (!f.is_string() || f.get<std::string>() != kResultFormat)

@@ -111,6 +111,7 @@ CS.makeSummary = function (host) {
                 ['settings', CS.settingsText(search)],
                 ['collision model', 'enabled: ' + s.collision.enabled + ', penalty ct: ' + s.collision.penalty +
                                     ', clearance: ' + s.collision.clearance_m + ' m']];
+  if (s.obstacle_collisions !== undefined) rows.splice(3, 0, ['obstacle collisions', String(s.obstacle_collisions)]);
   const grid = CS.table(['', ''], rows, [1]);
   grid.className = 'summary-grid';
   grid.deleteRow(0);

@@ -169,9 +169,20 @@ class Collisions {
   Collisions(const Problem& problem, const CollisionCount& given) : count_(given) {
     if (count_) return;
     evaluator_ = std::make_unique<BatchEvaluator>(problem);
-    count_ = [ev = evaluator_.get()](const Schedule& s) { return ev->evaluate(s).collisions; };
+    // Obstacle collisions count like robot ones: a schedule with either is not collision-free.
+    count_ = [ev = evaluator_.get()](const Schedule& s) {
+      const Evaluation e = ev->evaluate(s);
+      return e.collisions + e.obstacle_collisions;
+    };
   }
   const CollisionCount& count() const noexcept { return count_; }
+  /// Splits the written count into robot and obstacle collisions (their sum stays).
+  void split(const Schedule& s, Evaluation& e) const {
+    if (!evaluator_ || evaluator_->problem().cell().environment.empty()) return;
+    const Evaluation full = evaluator_->evaluate(s);
+    e.collisions = full.collisions;
+    e.obstacle_collisions = full.obstacle_collisions;
+  }
 
  private:
   std::unique_ptr<BatchEvaluator> evaluator_;
@@ -305,6 +316,7 @@ Result relaxed_optimum(const Problem& problem, const Options& options) {
   r.lower_bound = r.relaxed_optimum;
   r.certified = r.evaluation.collisions == 0 && r.stop == StopReason::optimal &&
                 r.evaluation.objective <= r.objective_lower_bound * (1 + kObjectiveTolerance);
+  collisions.split(r.schedule, r.evaluation);
   return r;
 }
 
@@ -316,6 +328,7 @@ Result solve(const Problem& problem, const Options& options) {
   const detail::SearchInput input = tables.input(problem, options, r);
   const SearchEnd end = detail::search_exact(input, collisions.count(), std::move(best), r);
   assemble(problem, end, collisions.count(), tables.t_search, r);
+  collisions.split(r.schedule, r.evaluation);
   return r;
 }
 

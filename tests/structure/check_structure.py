@@ -24,9 +24,9 @@ LAYERS = [
     (r"(include/cellsched|src)/(schedule|evaluator|collision|timeline|config_choice|random_key)"
      r"[a-z_]*\.", 4, "schedule/evaluator"),
     (r"(include/cellsched|src)/(problem|generate)\.", 3, "problem"),
-    (r"(include/cellsched|src)/cell\.", 2, "cell"),
+    (r"(include/cellsched|src)/(cell|obstacle)\.", 2, "cell"),
     (r"(include/cellsched|src)/kinematics\.", 1, "kinematics"),
-    (r"(include/cellsched|src)/(geometry|error|parallel|json_pointer|clock)\.", 0, "geometry"),
+    (r"(include/cellsched|src)/(geometry|geometry_shapes|error|parallel|json_pointer|clock)\.", 0, "geometry"),
 ]
 CONTROL = re.compile(r"^\s*(if|for|while|switch|catch|else|do|try)\b|^\s*}\s*(else|catch)\b")
 SCOPES = re.compile(r"\b(namespace|class|struct|enum|union)\b|^\s*extern\s+\"C\"\s*{|=\s*{$|\[\]\s*{$")

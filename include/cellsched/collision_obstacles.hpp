@@ -1,0 +1,40 @@
+// Continuous check of robots against the static obstacles and the floor (MODEL.md §3a): which
+// obstacles a move or a still interval touches, memoised per move and per node.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <vector>
+
+#include "cellsched/collision.hpp"
+
+namespace cellsched {
+
+/// Counts obstacle collisions n_obst; const and thread-safe, memoises lazily what it computes.
+class ObstacleChecker {
+ public:
+  /// Uses `checker`'s speed bounds and kinematics (both kept by reference).
+  ObstacleChecker(const Problem& problem, const CollisionChecker& checker);
+  ~ObstacleChecker();
+  ObstacleChecker(const ObstacleChecker&) = delete;
+  ObstacleChecker& operator=(const ObstacleChecker&) = delete;
+
+  /// Σ over the intervals of a robot's timeline of the obstacles each touches.
+  int count(int robot, std::span<const TimelineInterval> timeline) const;
+  /// Obstacles touched by the move (or, from == to, the still pose) between two nodes, memoised.
+  int interval_count(int robot, int from, int to) const;
+  /// Whether interval `iv` of `robot` touches obstacle o; `t_contact`: an instant of contact.
+  bool touches(int robot, const TimelineInterval& iv, int o, double* t_contact = nullptr) const;
+
+ private:
+  const Problem& problem_;
+  const CollisionChecker& checker_;
+  double clearance_ = 0.0;
+  int n_nodes_ = 0;  ///< 8N + 1 per robot (home last)
+  /// [robot][from·n_nodes + to]: 0 not yet known, else 1 + obstacles touched (empty: no memo).
+  std::vector<std::unique_ptr<std::atomic<std::uint8_t>[]>> memo_;
+};
+
+}  // namespace cellsched

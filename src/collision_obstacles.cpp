@@ -7,6 +7,7 @@
 #include "cellsched/collision_obstacles.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 
 namespace cellsched {
@@ -26,13 +27,6 @@ struct Window {
   double a, b;
 };
 
-/// Gap of link l at time t of interval iv (link points by the check's kinematics).
-double link_gap_at(const CollisionChecker& checker, const Environment& env, const RobotModel& model,
-                   int robot, const TimelineInterval& iv, int o, int l, double t) {
-  const std::array<Vec3, kLinkPoints> p = checker.link_points_at(robot, iv, t);
-  return env.link_gap(o, l, {p[l], p[l + 1], model.link_radius[l]});
-}
-
 }  // namespace
 
 ObstacleChecker::ObstacleChecker(const Problem& problem, const CollisionChecker& checker)
@@ -40,6 +34,31 @@ ObstacleChecker::ObstacleChecker(const Problem& problem, const CollisionChecker&
   const Cell& cell = problem.cell();
   clearance_ = cell.collision.clearance;
   n_nodes_ = problem.n_tasks() * kConfigs + 1;
+  const Environment& env = cell.environment;
+  for (int o = 0; o < env.count(); ++o) {
+    bound_centre_.push_back(Vec3::Zero());
+    bound_axis_.push_back({Vec3::Zero(), Vec3::Zero(), 0.0});
+    bound_radius_.push_back(std::numeric_limits<double>::infinity());
+    if (o == static_cast<int>(env.obstacles.size())) continue;  // the floor: no bound
+    const Obstacle& ob = env.obstacles[o];
+    bound_centre_.back() = ob.pose.translation();
+    if (ob.kind == ShapeKind::capsule || ob.kind == ShapeKind::cylinder)
+      bound_axis_.back() = {ob.pose * Vec3(0, 0, -0.5 * ob.length),
+                            ob.pose * Vec3(0, 0, 0.5 * ob.length), ob.radius};
+    switch (ob.kind) {
+      case ShapeKind::box: bound_radius_.back() = 0.5 * ob.size.norm(); break;
+      case ShapeKind::sphere: bound_radius_.back() = ob.radius; break;
+      case ShapeKind::capsule: bound_radius_.back() = 0.5 * ob.length + ob.radius; break;
+      case ShapeKind::cylinder:
+        bound_radius_.back() = std::hypot(0.5 * ob.length, ob.radius);
+        break;
+      case ShapeKind::mesh:
+        bound_centre_.back() =
+            ob.pose * Vec3(0.5 * (ob.mesh->min_corner() + ob.mesh->max_corner()));
+        bound_radius_.back() = 0.5 * (ob.mesh->max_corner() - ob.mesh->min_corner()).norm();
+        break;
+    }
+  }
   const std::size_t entries = static_cast<std::size_t>(n_nodes_) * n_nodes_;
   if (entries * cell.robots.size() > kMaxMemoBytes) return;
   for (std::size_t b = 0; b < cell.robots.size(); ++b) {
@@ -49,6 +68,33 @@ ObstacleChecker::ObstacleChecker(const Problem& problem, const CollisionChecker&
 }
 
 ObstacleChecker::~ObstacleChecker() = default;
+
+bool ObstacleChecker::link_touches(int robot, const TimelineInterval& iv, int o, int l,
+                                   double speed, double* t_contact) const {
+  const Environment& env = problem_.cell().environment;
+  const RobotModel& model = problem_.cell().robots[robot].model;
+  Window stack[kMaxWindows];
+  int top = 0;
+  stack[top++] = {iv.start, iv.end};
+  while (top > 0) {
+    const Window w = stack[--top];
+    const double t = 0.5 * (w.a + w.b);
+    const std::array<Vec3, kLinkPoints> p = checker_.link_points_at(robot, iv, t);
+    const Capsule c{p[l], p[l + 1], model.link_radius[l]};
+    // A lower bound certifies a shorter span, which is safe; contact is decided on the exact gap.
+    double gap = lower_gap(o, c);
+    if (gap < kContactTolerance) gap = env.link_gap(o, l, c) - clearance_;
+    if (gap < kContactTolerance || top + 2 > kMaxWindows) {  // the latter never happens: depth
+      if (t_contact) *t_contact = t;                         // first, each window at most half
+      return true;
+    }
+    if (!(speed > 0) || gap == std::numeric_limits<double>::infinity()) continue;
+    const double r = (gap - kGapSlack) / speed;
+    if (t - r > w.a) stack[top++] = {w.a, t - r};
+    if (t + r < w.b) stack[top++] = {t + r, w.b};
+  }
+  return false;
+}
 
 bool ObstacleChecker::touches(int robot, const TimelineInterval& iv, int o,
                               double* t_contact) const {
@@ -61,29 +107,44 @@ bool ObstacleChecker::touches(int robot, const TimelineInterval& iv, int o,
     return hit;
   }
   const std::array<double, kLinks> speed = checker_.link_speed_bounds(robot, iv.from, iv.to);
-  for (int l = 1; l < kLinks; ++l) {
-    Window stack[kMaxWindows];
-    int top = 0;
-    stack[top++] = {iv.start, iv.end};
-    while (top > 0) {
-      const Window w = stack[--top];
-      const double t = 0.5 * (w.a + w.b);
-      const double gap = link_gap_at(checker_, env, model, robot, iv, o, l, t) - clearance_;
-      if (gap < kContactTolerance) {
-        if (t_contact) *t_contact = t;
-        return true;
+  for (int l = 1; l < kLinks; ++l)
+    if (link_touches(robot, iv, o, l, speed[l], t_contact)) return true;
+  return false;
+}
+
+double ObstacleChecker::lower_gap(int o, const Capsule& c) const noexcept {
+  const Capsule& axis = bound_axis_[o];
+  const double d = axis.radius > 0
+                       ? segment_distance(axis.a, axis.b, c.a, c.b) - axis.radius
+                       : point_segment_distance(bound_centre_[o], c.a, c.b) - bound_radius_[o];
+  return d - c.radius - clearance_;
+}
+
+int ObstacleChecker::move_count(int robot, const TimelineInterval& iv) const {
+  const Environment& env = problem_.cell().environment;
+  const RobotModel& model = problem_.cell().robots[robot].model;
+  const std::array<double, kLinks> speed = checker_.link_speed_bounds(robot, iv.from, iv.to);
+  const double half = 0.5 * (iv.end - iv.start);
+  // The first step of every pair's advancement, shared: one sample at the mid-time.
+  const std::array<Vec3, kLinkPoints> p = checker_.link_points_at(robot, iv, iv.start + half);
+  int n = 0;
+  for (int o = 0; o < env.count(); ++o) {
+    for (int l = 1; l < kLinks; ++l) {
+      const Capsule c{p[l], p[l + 1], model.link_radius[l]};
+      const double sweep = speed[l] * half + kGapSlack;
+      // A sphere or axis about the obstacle bounds its gap from below: no exact distance for far
+      // pairs.
+      const double lower = lower_gap(o, c);
+      if (lower - sweep >= kContactTolerance) continue;
+      const double gap = env.link_gap(o, l, c) - clearance_;
+      if (gap - sweep >= kContactTolerance) continue;
+      if (gap < kContactTolerance || link_touches(robot, iv, o, l, speed[l], nullptr)) {
+        ++n;
+        break;
       }
-      if (!(speed[l] > 0) || gap == std::numeric_limits<double>::infinity()) continue;
-      const double r = (gap - kGapSlack) / speed[l];
-      if (top + 2 > kMaxWindows) {  // never: depth-first, each window at most half its parent
-        if (t_contact) *t_contact = t;
-        return true;
-      }
-      if (t - r > w.a) stack[top++] = {w.a, t - r};
-      if (t + r < w.b) stack[top++] = {t + r, w.b};
     }
   }
-  return false;
+  return n;
 }
 
 int ObstacleChecker::interval_count(int robot, int from, int to) const {
@@ -97,7 +158,11 @@ int ObstacleChecker::interval_count(int robot, int from, int to) const {
   const double tau = from == to ? 1.0 : problem_.robot(robot).tau(from, to);
   const TimelineInterval iv{0.0, tau, from, to};
   int n = 0;
-  for (int o = 0; o < problem_.cell().environment.count(); ++o) n += touches(robot, iv, o);
+  if (from == to) {
+    for (int o = 0; o < problem_.cell().environment.count(); ++o) n += touches(robot, iv, o);
+  } else {
+    n = move_count(robot, iv);
+  }
   if (entry) entry->store(static_cast<std::uint8_t>(n + 1), std::memory_order_relaxed);
   return n;
 }

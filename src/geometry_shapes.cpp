@@ -114,15 +114,17 @@ double segment_cylinder_distance(const Vec3& p0, const Vec3& p1, double r, doubl
   const Vec3 d = p1 - p0;
   const auto f = [&](double s) {
     const Vec3 x = p0 + s * d;
-    const double radial = std::max(0.0, std::hypot(x.x(), x.y()) - r);
+    const double radial = std::max(0.0, std::sqrt(x.x() * x.x() + x.y() * x.y()) - r);
     const double axial = std::max(0.0, std::abs(x.z()) - h);
-    return std::hypot(radial, axial);
+    return std::sqrt(radial * radial + axial * axial);
   };
   constexpr double kInvPhi = 0.6180339887498949;
   double a = 0.0, b = 1.0;
   double c = b - kInvPhi * (b - a), e = a + kInvPhi * (b - a);
   double fc = f(c), fe = f(e);
-  for (int step = 0; step < kGoldenSteps && b - a > 1e-16; ++step) {
+  // f changes by at most |d| per unit of s: stop once the bracket moves it by under 10⁻¹³ m.
+  const double stop = 1e-13 / std::max(d.norm(), 1e-300);
+  for (int step = 0; step < kGoldenSteps && b - a > stop; ++step) {
     if (fc <= fe) {
       b = e, e = c, fe = fc;
       c = b - kInvPhi * (b - a), fc = f(c);

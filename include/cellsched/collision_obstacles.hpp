@@ -29,10 +29,24 @@ class ObstacleChecker {
   bool touches(int robot, const TimelineInterval& iv, int o, double* t_contact = nullptr) const;
 
  private:
+  /// Obstacles touched by a move: one sample at its mid-time settles most link–obstacle pairs.
+  int move_count(int robot, const TimelineInterval& iv) const;
+  /// Whether link l touches obstacle o during the move iv (conservative advancement).
+  bool link_touches(int robot, const TimelineInterval& iv, int o, int l, double speed,
+                    double* t_contact) const;
+
+  /// A lower bound of the gap − clearance of capsule c to obstacle o (bounding sphere or axis).
+  double lower_gap(int o, const Capsule& c) const noexcept;
+
   const Problem& problem_;
   const CollisionChecker& checker_;
   double clearance_ = 0.0;
   int n_nodes_ = 0;  ///< 8N + 1 per robot (home last)
+  /// [o]: world centre and radius of a sphere holding obstacle o (radius +∞: none, the floor).
+  std::vector<Vec3> bound_centre_;
+  std::vector<double> bound_radius_;
+  /// [o]: capsules and cylinders: world axis ends and radius (their capsule bounds them tighter).
+  std::vector<Capsule> bound_axis_;
   /// [robot][from·n_nodes + to]: 0 not yet known, else 1 + obstacles touched (empty: no memo).
   std::vector<std::unique_ptr<std::atomic<std::uint8_t>[]>> memo_;
 };

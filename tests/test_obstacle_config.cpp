@@ -12,7 +12,10 @@
 #include <nlohmann/json.hpp>
 
 #include "cellsched/io/cell_json.hpp"
+#include "cellsched/evaluator.hpp"
 #include "cellsched/io/config.hpp"
+#include "cellsched/io/result.hpp"
+#include "cellsched/timeline.hpp"
 #include "cellsched/kinematics.hpp"
 #include "cellsched/problem.hpp"
 #include "test_support.hpp"
@@ -196,10 +199,50 @@ TEST_F(ObstacleConfigTest, InspectShowsBlockedConfigurationsAndResultsCountObsta
                     dir_.path());
   ASSERT_EQ(solve.exit_code, 0) << solve.err;
   const json result = json::parse(test::read_file(out));
-  EXPECT_TRUE(result.contains("obstacle_collisions"));
+  ASSERT_TRUE(result.contains("obstacle_collisions"));
+  ASSERT_TRUE(result.contains("contacts"));
+  EXPECT_EQ(result["contacts"].size(), result["collisions"].get<std::size_t>() +
+                                           result["obstacle_collisions"].get<std::size_t>());
   const test::CliResult eval = test::run_cli(
       "evaluate " + test::shell_quote(path) + " " + test::shell_quote(out), dir_.path());
   EXPECT_EQ(eval.exit_code, 0) << eval.err;
+  EXPECT_EQ(json::parse(eval.out)["contacts"], result["contacts"]);
+}
+
+TEST_F(ObstacleConfigTest, ContactsNameTheObstacleAndAnInstantOfContact) {
+  // A low wall across y = 0 under task 1 (z 0.25…0.36): robot left's tool passes through it on the
+  // way between tasks 2 and 3 (y = ±0.25, z = 0.35).
+  const std::string path = config_with(json::parse(
+      R"({"name": "wall", "pose": {"xyz": [0.6, 0, 0.305]}, "box": {"size": [0.3, 0.02, 0.11]}})"));
+  const Problem problem(io::load_cell(path));
+  Schedule s;
+  s.tours.resize(2);
+  const auto visit = [&](int robot, int task) {
+    int k = 0;
+    while (!problem.robot(robot).valid[problem.robot(robot).node(task, k)]) ++k;
+    s.tours[robot].visits.push_back({task, k, 0.0});
+  };
+  visit(0, 1);
+  visit(0, 2);
+  visit(1, 0);
+  compute_times(problem, s);
+  const Evaluation e = BatchEvaluator(problem).evaluate(s);
+  ASSERT_GT(e.obstacle_collisions, 0);
+  const json r = io::result_to_json(problem, s, e, io::ResultInfo{});
+  ASSERT_EQ(r["contacts"].size(), static_cast<std::size_t>(e.collisions + e.obstacle_collisions));
+  const std::vector<Timeline> tl = build_timelines(problem, s);
+  for (const json& c : r["contacts"]) {
+    if (c["obstacle"].is_null()) continue;
+    EXPECT_EQ(c["obstacle"], "wall");
+    EXPECT_EQ(c["robots"], json::array({"left"}));
+    const TimelineInterval& iv = tl[0][c["intervals"][0].get<std::size_t>()];
+    const double t = c["t_s"].get<double>();
+    EXPECT_GE(t, iv.start);
+    EXPECT_LE(t, iv.end);
+    const auto p = world_link_points_at(problem, 0, iv, t);
+    EXPECT_LT(problem.cell().environment.arm_gap(0, p, problem.cell().robots[0].model.link_radius),
+              1e-3);
+  }
 }
 
 TEST_F(ObstacleConfigTest, BadObstacleIsExitCode2WithOneMessage) {

@@ -12,6 +12,7 @@
 
 #include "cellsched/error.hpp"
 #include "cellsched/io/files.hpp"
+#include "contacts.hpp"
 
 namespace cellsched::io {
 
@@ -288,7 +289,10 @@ nlohmann::json result_to_json(const Problem& problem, const Schedule& schedule,
               {"robots", robots},
               {"search", info.search.is_null() ? json::object() : info.search}};
   // Only cells with obstacles or a floor have the count, so other results keep their bytes (§8).
-  if (!cell.environment.empty()) out["obstacle_collisions"] = evaluation.obstacle_collisions;
+  if (!cell.environment.empty()) {
+    out["obstacle_collisions"] = evaluation.obstacle_collisions;
+    out["contacts"] = contacts_json(problem, schedule);
+  }
   if (!info.history.is_null()) out["history"] = info.history;
   return out;
 }
@@ -297,7 +301,7 @@ Schedule read_schedule(const Problem& problem, const nlohmann::json& j, const st
   const Where root{source, "", ""};
   expect_object(j, root,
                 {"format", "status", "objective", "cycle_time_s", "collisions",
-                 "obstacle_collisions", "unreachable", "robots", "search", "history"});
+                 "obstacle_collisions", "contacts", "unreachable", "robots", "search", "history"});
   if (j.contains("format")) {
     const json& f = j["format"];
     if (!f.is_string() || f.get<std::string>() != kResultFormat)

@@ -323,5 +323,28 @@ TEST(GenerateMRobots, EligibilityMakesAShareRobotSpecificAndMovesNoTask) {
   EXPECT_NE(text.find("\"robots\":[\"arm"), std::string::npos) << "tasks[].robots is written";
 }
 
+TEST(GenerateObstacles, TableAndPostsLeaveEveryTaskReachableAndRoundTrip) {
+  for (const char* layout : {"facing", "side-by-side", "ring"}) {
+    GenerateSpec spec{layout, std::string(layout) == "ring" ? 4 : 2, 0.0, 6};
+    const Cell plain = generate_cell(12, 5, GenerateSpec{spec.layout, spec.robots, 0.0, 0});
+    const Cell cell = generate_cell(12, 5, spec);
+    ASSERT_FALSE(cell.environment.obstacles.empty()) << layout;
+    EXPECT_EQ(cell.environment.obstacles[0].name, "table");
+    EXPECT_LE(cell.environment.obstacles.size(), 6u);
+    EXPECT_NE(cell.name.find("-obstacles6"), std::string::npos);
+    // Robots and tasks are those of K = 0 (own stream), and the config reader accepts the cell:
+    // every task reachable past the obstacles, no base column in one.
+    const std::string text = io::cell_to_json(cell).dump(2);
+    const nlohmann::json plain_json = io::cell_to_json(plain);
+    const nlohmann::json cell_json = nlohmann::json::parse(text);
+    EXPECT_EQ(plain_json["tasks"], cell_json["tasks"]);
+    EXPECT_EQ(plain_json["robots"], cell_json["robots"]);
+    const Cell back = io::parse_cell_text(text, "generated.json");
+    EXPECT_EQ(io::cell_to_json(back).dump(2), text) << layout;
+    EXPECT_EQ(io::cell_to_json(generate_cell(12, 5, spec)).dump(2), text);
+  }
+  EXPECT_THROW(generate_cell(5, 1, GenerateSpec{"facing", 2, 0.0, 65}), InputError);
+}
+
 }  // namespace
 }  // namespace cellsched

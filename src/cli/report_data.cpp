@@ -299,6 +299,34 @@ json tasks_json(const Problem& problem, const Schedule& schedule) {
 
 }  // namespace
 
+/// Most mesh triangles the page draws per obstacle (a larger mesh is drawn as its first ones).
+constexpr std::size_t kMaxDrawnTriangles = 50000;
+
+/// The obstacles for the 3D view (MODEL.md §3a): kind, pose rows, dimensions, mesh triangles.
+json obstacles_json(const Environment& env) {
+  json out = json::array();
+  static constexpr const char* kKinds[] = {"box", "sphere", "capsule", "cylinder", "mesh"};
+  for (const Obstacle& o : env.obstacles) {
+    json j = {{"name", o.name},
+              {"kind", kKinds[static_cast<int>(o.kind)]},
+              {"pose", pose_rows(o.pose)},
+              {"size", {o.size.x(), o.size.y(), o.size.z()}},
+              {"radius", o.radius},
+              {"length", o.length},
+              {"tool_may_touch", o.tool_may_touch}};
+    if (o.kind == ShapeKind::mesh) {
+      json flat = json::array();
+      const auto& tris = o.mesh->triangles();
+      for (std::size_t i = 0; i < std::min(tris.size(), kMaxDrawnTriangles); ++i)
+        for (const Vec3* v : {&tris[i].a, &tris[i].b, &tris[i].c})
+          for (int k = 0; k < 3; ++k) flat.push_back(static_cast<float>((*v)[k]));
+      j["triangles"] = std::move(flat);
+    }
+    out.push_back(std::move(j));
+  }
+  return out;
+}
+
 json report_data(const Problem& problem, const Schedule& schedule, const json& result) {
   const std::vector<Timeline> timelines = build_timelines(problem, schedule);
   const double T = schedule.cycle_time();
@@ -316,14 +344,19 @@ json report_data(const Problem& problem, const Schedule& schedule, const json& r
     robot["fk_samples"] = fk_samples_json(problem, r, timelines[r], T);
     robots.push_back(std::move(robot));
   }
-  return {{"format", "cellsched.report/1"},
-          {"cell", problem.cell().name},
-          {"T", T},
-          {"robots", std::move(robots)},
-          {"tasks", tasks_json(problem, schedule)},
-          {"contacts", contacts_json(problem, timelines)},
-          {"history", history_json(result)},
-          {"summary", summary_json(problem, schedule, result)}};
+  json out = {{"format", "cellsched.report/1"},
+              {"cell", problem.cell().name},
+              {"T", T},
+              {"robots", std::move(robots)},
+              {"tasks", tasks_json(problem, schedule)},
+              {"contacts", contacts_json(problem, timelines)},
+              {"history", history_json(result)},
+              {"summary", summary_json(problem, schedule, result)}};
+  // Only cells with obstacles or a floor carry them, so other reports keep their data.
+  const Environment& env = problem.cell().environment;
+  if (!env.obstacles.empty()) out["obstacles"] = obstacles_json(env);
+  if (env.has_floor) out["floor_z"] = env.floor_z;
+  return out;
 }
 
 }  // namespace cellsched::cli

@@ -16,6 +16,7 @@ CS.start = function () {
   CS.addFloor(view);
   CS.addRobots(view);
   CS.addTasks(view);
+  CS.addObstacles(view);
   const player = { t: 0, playing: false, speed: 1, loop: true, last: null };
   const scrub = document.getElementById('scrub'), clock = document.getElementById('clock');
   const play = document.getElementById('play');

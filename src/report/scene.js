@@ -104,6 +104,42 @@ CS.makeLabel = function (text, colour, wide) {
   return sprite;
 };
 
+/** Static obstacles (docs/model.md §3a), grey; a tool_may_touch workpiece green. */
+CS.addObstacles = function (view) {
+  (CS.data.obstacles || []).forEach((o) => {
+    const colour = o.tool_may_touch ? 0x7fb27f : 0x9a9a9a;
+    const material = new THREE.MeshLambertMaterial({ color: colour, transparent: true, opacity: 0.75,
+                                                     side: THREE.DoubleSide });
+    const group = new THREE.Group();
+    const upright = (mesh) => { mesh.rotation.x = Math.PI / 2; return mesh; };  // three's y → z
+    if (o.kind === 'box') {
+      group.add(new THREE.Mesh(new THREE.BoxGeometry(o.size[0], o.size[1], o.size[2]), material));
+    } else if (o.kind === 'sphere') {
+      group.add(new THREE.Mesh(new THREE.SphereGeometry(o.radius, 24, 16), material));
+    } else if (o.kind === 'cylinder' || o.kind === 'capsule') {
+      group.add(upright(new THREE.Mesh(new THREE.CylinderGeometry(o.radius, o.radius, o.length, 24), material)));
+      if (o.kind === 'capsule') {
+        [-0.5, 0.5].forEach((f) => {
+          const end = new THREE.Mesh(new THREE.SphereGeometry(o.radius, 24, 16), material);
+          end.position.set(0, 0, f * o.length);
+          group.add(end);
+        });
+      }
+    } else if (o.kind === 'mesh') {
+      const geometry = new THREE.BufferGeometry();
+      const positions = new THREE.Float32BufferAttribute(o.triangles, 3);
+      if (geometry.setAttribute) geometry.setAttribute('position', positions);
+      else geometry.addAttribute('position', positions);
+      geometry.computeVertexNormals();
+      group.add(new THREE.Mesh(geometry, material));
+    }
+    const p = o.pose;
+    group.matrixAutoUpdate = false;
+    group.matrix.set(p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], p[8], p[9], p[10], p[11], 0, 0, 0, 1);
+    view.scene.add(group);
+  });
+};
+
 /** Task markers (small spheres) and their id labels, coloured by the robot doing the task. */
 CS.addTasks = function (view) {
   for (const task of CS.data.tasks) {

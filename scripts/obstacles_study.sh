@@ -2,7 +2,7 @@
 # Members per second of the paper preset with and without static obstacles (issue 14, docs/model.md
 # §3a): `generate --points 18 --obstacles 10` (a table and 9 posts) plus the 1,344-triangle fixture
 # mesh on the table, against the same cell with no obstacles. Each run is a full `solve` (400
-# generations, one island); members/s = (evaluations + cache hits) / wall time, medians of REPEAT.
+# generations, one island); members/s = (evaluations + cache hits) / wall time, seeds 1…REPEAT.
 #
 #   scripts/obstacles_study.sh [BUILD_DIR] [REPEAT] [THREADS]
 set -euo pipefail
@@ -30,12 +30,14 @@ plain.pop("obstacles"); plain.pop("floor", None)
 json.dump(plain, open(f"{work}/without.json", "w"), indent=2)
 print("obstacles:", len(cell["obstacles"]), "(", ", ".join(o["name"] for o in cell["obstacles"]), ")")
 PY
-for kind in without with; do
-  for i in $(seq "$repeat"); do
+# Seeds outer, the two cells alternating inside, so that drifting load on a shared machine falls
+# on both alike; the figure is the median of the per-seed ratios (the searches differ by seed).
+for i in $(seq "$repeat"); do
+  for kind in without with; do
     "$bin" solve "$work/$kind.json" --seed "$i" --threads "$threads" --quiet --out "$work/r.json"
     python3 -c "
 import json; r = json.load(open('$work/r.json')); s = r['search']
-print('$kind', s['evaluations'] + s.get('cache_hits', 0), s['wall_time_s'],
+print('$kind', $i, s['evaluations'] + s.get('cache_hits', 0), s['wall_time_s'],
       (s['evaluations'] + s.get('cache_hits', 0)) / s['wall_time_s'], r['objective'],
       r['collisions'], r.get('obstacle_collisions', '-'))"
   done
@@ -43,7 +45,10 @@ done | tee "$work/rows.txt"
 python3 - "$work/rows.txt" <<'PY'
 import statistics, sys
 rows = [l.split() for l in open(sys.argv[1])]
-rate = {k: statistics.median(float(r[3]) for r in rows if r[0] == k) for k in ("without", "with")}
-print(f"members/s without {rate['without']:.0f}, with {rate['with']:.0f}: "
-      f"{100 * rate['with'] / rate['without']:.1f} %")
+rate = {(r[0], r[1]): float(r[4]) for r in rows}
+seeds = sorted({r[1] for r in rows}, key=int)
+ratios = [rate[("with", s)] / rate[("without", s)] for s in seeds]
+print(f"members/s median without {statistics.median(rate[('without', s)] for s in seeds):.0f}, "
+      f"with {statistics.median(rate[('with', s)] for s in seeds):.0f}; median per-seed ratio "
+      f"{100 * statistics.median(ratios):.1f} % (range {100 * min(ratios):.0f}-{100 * max(ratios):.0f} %)")
 PY

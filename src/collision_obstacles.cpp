@@ -136,7 +136,9 @@ int ObstacleChecker::move_count(int robot, const TimelineInterval& iv) const {
       // pairs.
       const double lower = lower_gap(o, c);
       if (lower - sweep >= kContactTolerance) continue;
-      const double gap = env.link_gap(o, l, c) - clearance_;
+      // The exact gap only where the bound cannot exclude contact at this very instant; otherwise
+      // the advancement (on lower bounds first, too) settles the pair.
+      const double gap = lower < kContactTolerance ? env.link_gap(o, l, c) - clearance_ : lower;
       if (gap - sweep >= kContactTolerance) continue;
       if (gap < kContactTolerance || link_touches(robot, iv, o, l, speed[l], nullptr)) {
         ++n;

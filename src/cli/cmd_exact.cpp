@@ -13,6 +13,7 @@
 #include "cellsched/io/files.hpp"
 #include "cellsched/io/result.hpp"
 #include "cellsched/problem.hpp"
+#include "cellsched/solvers/bound.hpp"
 #include "cellsched/solvers/exact.hpp"
 #include "cli_util.hpp"
 #include "commands.hpp"
@@ -28,6 +29,7 @@ struct ExactOptions {
   std::string max_memory = "8G";
   int threads = -1;  // −1: the config's search.threads
   bool relaxed_only = false;
+  bool bound_only = false;
 };
 
 /// "8G", "512M", "1.5GiB", "1048576": bytes (K, M, G, T are powers of 1024).
@@ -70,6 +72,24 @@ nlohmann::json finite_or_null(double v) {
   return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
 }
 
+/// --bound-only: the relaxed lower bound of MODEL.md §7 with a quick balanced schedule, any N.
+void run_bound_only(const ExactOptions& o, const Problem& problem,
+                    std::chrono::steady_clock::time_point start) {
+  const bound::Result b = bound::relaxed_lower_bound(problem);
+  const Schedule s = bound::balanced_schedule(problem);
+  const Evaluation e = BatchEvaluator(problem).evaluate(s);
+  io::ResultInfo info;
+  info.search = {{"solver", "exact"},
+                 {"mode", "bound"},
+                 {"relaxed_lower_bound_s", b.cycle_time},
+                 {"schedule_from", "balanced"},
+                 {"gap_to_schedule", e.cycle_time > 0 ? 1.0 - b.cycle_time / e.cycle_time : 0.0},
+                 {"bound_time_s", b.wall_time_s},
+                 {"wall_time_s",
+                  std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()}};
+  emit_json(io::result_to_json(problem, s, e, info), o.out);
+}
+
 void run_exact(const ExactOptions& o) {
   const auto start = std::chrono::steady_clock::now();
   if (!(o.budget_s >= 0) || !std::isfinite(o.budget_s))
@@ -84,6 +104,7 @@ void run_exact(const ExactOptions& o) {
   if (!o.out.empty()) io::check_output_path(o.out);
   opts.threads = o.threads >= 0 ? o.threads : config.search.threads;
   const Problem problem(cell);
+  if (o.bound_only) return run_bound_only(o, problem, start);
   try {
     exact::check_solvable(problem, opts.max_memory,
                           opts.budget_s);  // before any table is allocated
@@ -108,6 +129,7 @@ void run_exact(const ExactOptions& o) {
                  {"relaxed_optimum_s", finite_or_null(r.relaxed_optimum)},
                  {"lower_bound_s", finite_or_null(r.lower_bound)},
                  {"objective_lower_bound", finite_or_null(r.objective_lower_bound)},
+                 {"relaxed_lower_bound_s", bound::relaxed_lower_bound(problem).cycle_time},
                  {"certified", r.certified},
                  {"stop_reason", exact::to_string(r.stop)},
                  {"budget_s", o.budget_s},
@@ -144,6 +166,9 @@ void register_exact(CLI::App& app, Outcome& outcome) {
                   "Worker threads (default: the config's; 0 = all cores)");
   sub->add_flag("--relaxed-only", opts->relaxed_only,
                 "Stop at T*: write the relaxed optimum schedule with its real collision count");
+  sub->add_flag("--bound-only", opts->bound_only,
+                "Any N: only the cycle-time lower bound (search.relaxed_lower_bound_s), with the "
+                "two-phase schedule");
   sub->callback([opts, &outcome] {
     run_exact(*opts);
     outcome = Outcome::done;

@@ -25,6 +25,7 @@
 #include "cellsched/io/files.hpp"
 #include "cellsched/io/result.hpp"
 #include "cellsched/problem.hpp"
+#include "cellsched/solvers/bound.hpp"
 #include "cli_util.hpp"
 #include "commands.hpp"
 #include "report.hpp"
@@ -217,19 +218,22 @@ class SolveRun {
   std::optional<Chromosome> seed_;
   std::unique_ptr<ga::Archipelago> archipelago_;
   double last_checkpoint_s_ = 0;  ///< a resumed run checkpoints at its first epoch boundary
+  double relaxed_bound_ = 0;      ///< MODEL.md §7: every reachable schedule has T ≥ this
 };
 
 void SolveRun::prepare() {
   seed_ = load_seed(problem_, o_.seed_from);
+  relaxed_bound_ = bound::relaxed_lower_bound(problem_).cycle_time;
   archipelago_ = std::make_unique<ga::Archipelago>(evaluator_, settings_, seed_);
   resume();
   // Checkpoints go to --checkpoint, or back to the file resumed from.
   checkpoint_path_ = o_.checkpoint.empty() ? o_.resume : o_.checkpoint;
   if (!checkpoint_path_.empty()) require_writable(checkpoint_path_, "--checkpoint");
   log_->info(
-      "solve {}: {} tasks, preset {}, {} island(s) × {} members, {} generations, seed {}{}{}",
-      o_.config, problem_.n_tasks(), ga::to_string(settings_.preset), settings_.islands,
-      settings_.ga.population, settings_.stopping.generations, settings_.seed,
+      "solve {}: {} tasks (T ≥ {:.4f} s), preset {}, {} island(s) × {} members, {} generations, "
+      "seed {}{}{}",
+      o_.config, problem_.n_tasks(), relaxed_bound_, ga::to_string(settings_.preset),
+      settings_.islands, settings_.ga.population, settings_.stopping.generations, settings_.seed,
       seed_ ? ", seeded from " + o_.seed_from : std::string(),
       o_.resume.empty() ? std::string() : ", resumed from " + o_.resume);
 }
@@ -292,6 +296,7 @@ Outcome SolveRun::finish(const ga::SearchResult& result) {
   io::ResultInfo info;
   info.status = std::string(ga::to_string(result.status));
   info.search = search_json(settings_, result, seeded_from_);
+  info.search["relaxed_lower_bound_s"] = relaxed_bound_;
   info.history = history_json(result);
   const nlohmann::json out = io::result_to_json(problem_, schedule, evaluation, info);
   if (!o_.history_csv.empty()) io::write_text_atomically(o_.history_csv, history_csv(result));

@@ -8,6 +8,7 @@
 #include "cellsched/io/files.hpp"
 #include "cellsched/io/result.hpp"
 #include "cellsched/problem.hpp"
+#include "cellsched/solvers/bound.hpp"
 #include "cellsched/solvers/two_phase.hpp"
 #include "cli_util.hpp"
 #include "commands.hpp"
@@ -30,7 +31,8 @@ void run_two_phase(const TwoPhaseOptions& o) {
   info.search = {{"solver", "two-phase"},
                  {"phase1_exact", r.plan.exact},
                  {"phase1_tour_length_m", r.plan.length},
-                 {"wall_time_s", r.wall_time_s}};
+                 {"wall_time_s", r.wall_time_s},
+                 {"relaxed_lower_bound_s", bound::relaxed_lower_bound(problem).cycle_time}};
   const nlohmann::json result = io::result_to_json(problem, r.schedule, r.evaluation, info);
   emit_json(result, o.out);
 }

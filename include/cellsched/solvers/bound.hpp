@@ -1,0 +1,32 @@
+// A lower bound on the cycle time of every schedule, for any N and any M (MODEL.md §7,
+// `relaxed_lower_bound_s`): half-sums of the two cheapest incident moves, a Lagrangian split.
+#pragma once
+
+#include <vector>
+
+#include "cellsched/problem.hpp"
+#include "cellsched/schedule.hpp"
+
+namespace cellsched::bound {
+
+/// Relative slack taken off the bound for the round-off of its sums (≤ 10⁻¹² of T for N ≤ 1024).
+inline constexpr double kSlack = 1e-9;
+
+/// What relaxed_lower_bound yields.
+struct Result {
+  double cycle_time = 0;            ///< every reachable schedule has T ≥ this (s); so T* ≥ it
+  double dwell_bound = 0;           ///< the largest dwell (s), one of the terms
+  std::vector<double> multipliers;  ///< [robot]: λ of the binding case (0 for robots left out)
+  double wall_time_s = 0;           ///< time taken
+};
+
+/// w[β][p]: dwell_p + the least over V(β, p) of half the two cheapest moves to distinct tasks β
+/// reaches (+inf where β cannot reach p or reaches fewer than 3 tasks). [robot · N + task].
+std::vector<double> task_weights(const Problem& problem);
+/// The bound of MODEL.md §7 (cheap: O(N²·64·M) for the weights, then O(2^M · N · M · 200)).
+Result relaxed_lower_bound(const Problem& problem);
+/// A quick valid schedule for any N (exact --bound-only): each task, in id order, to the robot
+/// reaching it with the least weight so far (M = 2: each robot keeps a task), best configurations.
+Schedule balanced_schedule(const Problem& problem);
+
+}  // namespace cellsched::bound

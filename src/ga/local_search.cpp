@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numeric>
 
 #include "cellsched/config_choice.hpp"
 
@@ -277,11 +278,19 @@ void LocalSearch::screen_swaps(const Schedule& s, int a, int b, const Times now)
   }
 }
 
+bool LocalSearch::precedes(int x, int y) const noexcept {
+  const Candidate& a = candidates_[x];
+  const Candidate& b = candidates_[y];
+  if (a.max_time != b.max_time) return a.max_time < b.max_time;
+  if (a.sum_time != b.sum_time) return a.sum_time < b.sum_time;
+  return x < y;
+}
+
 void LocalSearch::sort_candidates() {
-  std::stable_sort(
-      candidates_.begin(), candidates_.end(), [](const Candidate& x, const Candidate& y) {
-        return x.max_time < y.max_time || (x.max_time == y.max_time && x.sum_time < y.sum_time);
-      });
+  // A heap: take_first pops in the stable order of (T, Σ t_β), so only what is tried is ordered.
+  order_.resize(candidates_.size());
+  std::iota(order_.begin(), order_.end(), 0);
+  std::make_heap(order_.begin(), order_.end(), [this](int x, int y) { return precedes(y, x); });
 }
 
 Schedule LocalSearch::apply(const Schedule& s, const Candidate& c) const {
@@ -369,8 +378,12 @@ Evaluation LocalSearch::improve(Chromosome& c, int max_checks, LocalSearchStats*
 template <class Accept>
 bool LocalSearch::take_first(Schedule& s, Evaluation& e, int max_checks, LocalSearchStats& st,
                              const Accept& accept) {
-  for (const Candidate& cand : candidates_) {
+  const auto later = [this](int x, int y) { return precedes(y, x); };
+  while (!order_.empty()) {
     if (st.checked >= max_checks) break;
+    std::pop_heap(order_.begin(), order_.end(), later);
+    const Candidate cand = candidates_[order_.back()];
+    order_.pop_back();
     Schedule next = apply(s, cand);
     const Evaluation ne = evaluate(next);
     ++st.checked;

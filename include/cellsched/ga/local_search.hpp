@@ -95,8 +95,10 @@ class LocalSearch {
   void screen_swaps(const Schedule& s, int a, int b, Times now);
   /// Collision repairs (rotations, reversals, one visit's configuration) into candidates_.
   void screen_repairs(const Evaluation& e);
-  /// Orders candidates_ by (T, t_1 + t_2), stably.
+  /// Orders candidates_ by (T, t_1 + t_2), stably: a heap in order_ that take_first pops.
   void sort_candidates();
+  /// Whether candidate x comes before y: (T, t_1 + t_2), then screening order.
+  bool precedes(int x, int y) const noexcept;
   /// Evaluates candidates_ in order and takes the first that `accept(new, current)` allows.
   template <class Accept>
   bool take_first(Schedule& s, Evaluation& e, int max_checks, LocalSearchStats& st,
@@ -109,6 +111,7 @@ class LocalSearch {
   const BatchEvaluator& evaluator_;
   const Problem& problem_;
   std::vector<Candidate> candidates_;
+  std::vector<int> order_;  ///< heap of candidates_ not yet tried
   int robots_ = 2;
   std::vector<int> nodes_[kMaxRobots];
   std::int64_t screened_ = 0;

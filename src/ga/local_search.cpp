@@ -14,6 +14,8 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 /// Longest segment or-opt moves.
 constexpr int kOrOptMaxLength = 3;
+/// Candidates one round evaluates in full at most from kNeighbourListMinTasks tasks on.
+constexpr int kLargeCellTries = 8;
 
 // A candidate's fields by MoveKind: two_opt robot, i, j; or_opt robot, i, len, j = q, reversed;
 // relocate robot (from), to (the robot it goes to), i (visit), j (insert after, in `to`),
@@ -134,7 +136,22 @@ bool better(const Evaluation& a, const Evaluation& b) noexcept {
 }
 
 LocalSearch::LocalSearch(const BatchEvaluator& evaluator)
-    : evaluator_(evaluator), problem_(evaluator.problem()), robots_(problem_.n_robots()) {}
+    : evaluator_(evaluator), problem_(evaluator.problem()), robots_(problem_.n_robots()) {
+  const int n = problem_.n_tasks();
+  if (n < kNeighbourListMinTasks) return;
+  near_.assign(static_cast<std::size_t>(n) * n, 0);
+  std::vector<std::pair<double, int>> by_distance(n);
+  for (int p = 0; p < n; ++p) {
+    for (int q = 0; q < n; ++q)
+      by_distance[q] = {(problem_.cell().tasks[p].xyz - problem_.cell().tasks[q].xyz).norm(), q};
+    std::partial_sort(by_distance.begin(), by_distance.begin() + kNeighbours + 1,
+                      by_distance.end());
+    for (int k = 0; k <= kNeighbours; ++k) {
+      const int q = by_distance[k].second;
+      near_[static_cast<std::size_t>(p) * n + q] = near_[static_cast<std::size_t>(q) * n + p] = 1;
+    }
+  }
+}
 
 LocalSearch::Times LocalSearch::times_of(const Evaluation& e) const noexcept {
   Times now{};
@@ -207,7 +224,7 @@ void LocalSearch::screen_within(int b, const Times now) {
   // 2-opt within the robot.
   for (int i = 0; i + 1 < m; ++i)
     for (int j = i + 1; j < m; ++j) {
-      if (i == 0 && j == m - 1) continue;
+      if ((i == 0 && j == m - 1) || !joins(nodes[i], nodes[at(j + 1, m)])) continue;
       offer(now, b, now.robot[b] + two_opt_delta(tab, nodes, i, j), -1, 0.0,
             {0, 0, MoveKind::two_opt, robot, 0, 0, 0, 0, i, j, 0});
     }
@@ -215,9 +232,12 @@ void LocalSearch::screen_within(int b, const Times now) {
   for (int len = 1; len <= kOrOptMaxLength && len < m - 1; ++len)
     for (int i = 0; i + len <= m; ++i)
       for (int q = 0; q < m - len - 1; ++q)
-        for (int r = 0; r < (len > 1 ? 2 : 1); ++r)
+        for (int r = 0; r < (len > 1 ? 2 : 1); ++r) {
+          const int u = nodes[at(i + len + q, m)];
+          if (!joins(u, nodes[r != 0 ? i + len - 1 : i])) continue;
           offer(now, b, now.robot[b] + or_opt_delta(tab, nodes, i, len, q, r != 0), -1, 0.0,
                 {0, 0, MoveKind::or_opt, robot, 0, 0, 0, static_cast<std::uint8_t>(r), i, q, len});
+        }
 }
 
 void LocalSearch::screen_relocations(const Schedule& s, int a, int b, const Times now) {
@@ -238,6 +258,7 @@ void LocalSearch::screen_relocations(const Schedule& s, int a, int b, const Time
       if (!tb.valid[tb.node(task, l)]) continue;
       const int node = tb.node(task, l);
       for (int j = 0; j < std::max(mb, 1); ++j) {
+        if (mb > 1 && !joins(node, nb[j]) && !joins(node, nb[(j + 1) % mb])) continue;
         const double db = insertion_delta(tb, nb, j, node) + dwell;
         offer(now, a, now.robot[a] + da, b, now.robot[b] + db,
               {0, 0, MoveKind::relocate, static_cast<std::uint8_t>(a), static_cast<std::uint8_t>(b),
@@ -258,6 +279,8 @@ void LocalSearch::screen_swaps(const Schedule& s, int a, int b, const Times now)
     for (int j = 0; j < static_cast<int>(n1.size()); ++j) {
       const int q = s.tours[b].visits[j].task;
       if (!t0tab.reachable(q)) continue;
+      const int m1 = static_cast<int>(n1.size());
+      if (m1 > 1 && !joins(n0[i], n1[at(j - 1, m1)]) && !joins(n0[i], n1[at(j + 1, m1)])) continue;
       double best0 = kInf, best1 = kInf;
       int l0 = 0, l1 = 0;
       for (int l = 0; l < kConfigs; ++l) {
@@ -359,6 +382,7 @@ Evaluation LocalSearch::improve(Chromosome& c, int max_checks, LocalSearchStats*
   const auto repairs = [](const Evaluation& ne, const Evaluation& cur) {
     return ne.objective < cur.objective;
   };
+  if (!near_.empty()) descend_in_batches(s, e, max_checks, st);
   while (st.checked < max_checks) {
     screen(s, e);
     if (take_first(s, e, max_checks, st, improves)) {
@@ -375,12 +399,46 @@ Evaluation LocalSearch::improve(Chromosome& c, int max_checks, LocalSearchStats*
   return e;
 }
 
+// Large cells: the best screened move is taken on its times alone, kUncheckedBatch in a row, and
+// only the batch's end is evaluated in full; a batch that adds penalties or gains nothing is
+// undone, and the search goes on move by move (improve's loop).
+void LocalSearch::descend_in_batches(Schedule& s, Evaluation& e, int max_checks,
+                                     LocalSearchStats& st) {
+  constexpr int kUncheckedBatch = 16;
+  const auto later = [this](int x, int y) { return precedes(y, x); };
+  while (st.checked < max_checks) {
+    Schedule next = s;
+    Evaluation guess = e;
+    int taken = 0;
+    for (; taken < kUncheckedBatch; ++taken) {
+      screen(next, guess);
+      if (order_.empty()) break;
+      std::pop_heap(order_.begin(), order_.end(), later);
+      next = apply(next, candidates_[order_.back()]);
+      for (int b = 0; b < robots_; ++b) guess.robot_cycle_time[b] = next.tours[b].cycle_time;
+    }
+    if (taken == 0) return;
+    choose_all_configs(next);
+    const Evaluation ne = evaluate(next);
+    ++st.checked;
+    if (penalties(ne) > penalties(e) ||
+        !better_times(ne.cycle_time, ne.robot_time_sum(), e.cycle_time, e.robot_time_sum())) {
+      ++st.rejected;
+      return;
+    }
+    s = std::move(next);
+    e = ne;
+    st.accepted += taken;
+  }
+}
+
 template <class Accept>
 bool LocalSearch::take_first(Schedule& s, Evaluation& e, int max_checks, LocalSearchStats& st,
                              const Accept& accept) {
   const auto later = [this](int x, int y) { return precedes(y, x); };
-  while (!order_.empty()) {
-    if (st.checked >= max_checks) break;
+  // Large cells (neighbour lists): at most kLargeCellTries candidates a round, best first.
+  for (int tried = 0; !order_.empty(); ++tried) {
+    if (st.checked >= max_checks || (!near_.empty() && tried >= kLargeCellTries)) break;
     std::pop_heap(order_.begin(), order_.end(), later);
     const Candidate cand = candidates_[order_.back()];
     order_.pop_back();

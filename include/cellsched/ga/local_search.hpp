@@ -15,6 +15,10 @@ namespace cellsched::ga {
 
 /// Screened time changes smaller than this (s) do not count as improvements.
 inline constexpr double kLocalSearchEpsilon = 1e-9;
+/// From this many tasks on, moves are screened only where they join neighbours (MODEL.md §6a).
+inline constexpr int kNeighbourListMinTasks = 64;
+/// Nearest tasks (Euclidean, between task positions) each task lists as its neighbours.
+inline constexpr int kNeighbours = 10;
 
 /// Sum of the closed tour's move times Σ τ over node indices p·8 + k (0 for fewer than 2 nodes).
 double tour_move_time(const RobotTables& t, std::span<const int> nodes) noexcept;
@@ -97,12 +101,19 @@ class LocalSearch {
   void screen_repairs(const Evaluation& e);
   /// Orders candidates_ by (T, t_1 + t_2), stably: a heap in order_ that take_first pops.
   void sort_candidates();
+  /// Whether the move joining the tasks of nodes a and b is screened (always below the size).
+  bool joins(int node_a, int node_b) const noexcept {
+    return near_.empty() || near_[static_cast<std::size_t>(node_a / kConfigs) * problem_.n_tasks() +
+                                  node_b / kConfigs] != 0;
+  }
   /// Whether candidate x comes before y: (T, t_1 + t_2), then screening order.
   bool precedes(int x, int y) const noexcept;
   /// Evaluates candidates_ in order and takes the first that `accept(new, current)` allows.
   template <class Accept>
   bool take_first(Schedule& s, Evaluation& e, int max_checks, LocalSearchStats& st,
                   const Accept& accept);
+  /// From kNeighbourListMinTasks on: moves taken by screened times, batches checked in full.
+  void descend_in_batches(Schedule& s, Evaluation& e, int max_checks, LocalSearchStats& st);
   /// Best configurations for the tours of s after a move, taken when they gain and add nothing.
   void reoptimise_configs(Schedule& s, Evaluation& e, int max_checks, LocalSearchStats& st);
   Schedule apply(const Schedule& s, const Candidate& c) const;
@@ -111,7 +122,9 @@ class LocalSearch {
   const BatchEvaluator& evaluator_;
   const Problem& problem_;
   std::vector<Candidate> candidates_;
-  std::vector<int> order_;  ///< heap of candidates_ not yet tried
+  std::vector<int> order_;          ///< heap of candidates_ not yet tried
+  std::vector<std::uint8_t> near_;  ///< [p·N + q]: q among p's neighbours or p among q's; empty
+                                    ///< below kNeighbourListMinTasks (every move screened)
   int robots_ = 2;
   std::vector<int> nodes_[kMaxRobots];
   std::int64_t screened_ = 0;

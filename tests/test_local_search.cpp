@@ -157,7 +157,7 @@ std::vector<Schedule> brute_neighbours(const Problem& problem, const Schedule& s
 /// configurations: what the local search must not end above.
 Evaluation random_start(const Problem& problem, const BatchEvaluator& evaluator,
                         const ga::LocalSearch& search, ga::Rng& rng, Chromosome& c) {
-  ga::randomise(c, problem.n_tasks(), rng);
+  ga::randomise(c, problem.n_tasks(), rng, problem.n_robots());
   Schedule start = decode(problem, c);
   search.choose_all_configs(start);
   return evaluator.evaluate(start);
@@ -215,6 +215,30 @@ TEST(LocalSearch, AddsNoCollisionsAndRespectsTheBudget) {
     EXPECT_LE(e.objective, before.objective);
     EXPECT_LE(e.collisions + e.unreachable, before.collisions + before.unreachable);
     EXPECT_EQ(e.objective, evaluator.evaluate(c).objective);
+  }
+}
+
+TEST(LocalSearch, LargeCellsWithNeighbourListsAddNoPenaltiesAndRespectTheBudget) {
+  // N ≥ kNeighbourListMinTasks: batched descent and restricted screening (MODEL.md §6a).
+  for (int m : {2, 3}) {
+    const Problem problem(generate_cell(ga::kNeighbourListMinTasks + 6, 2,
+                                        GenerateSpec{m == 2 ? "facing" : "line", m, 0.0}));
+    const BatchEvaluator evaluator(problem);
+    ga::LocalSearch search(evaluator);
+    ga::Rng rng(5);
+    int improved = 0;
+    for (int trial = 0; trial < 3; ++trial) {
+      Chromosome c;
+      const Evaluation before = random_start(problem, evaluator, search, rng, c);
+      ga::LocalSearchStats stats;
+      const Evaluation e = search.improve(c, 60, &stats);
+      EXPECT_LE(stats.checked, 60);
+      EXPECT_LE(e.objective, before.objective);
+      improved += e.objective < before.objective ? 1 : 0;
+      EXPECT_LE(e.collisions + e.unreachable, before.collisions + before.unreachable);
+      EXPECT_EQ(e.objective, evaluator.evaluate(c).objective);
+    }
+    EXPECT_GT(improved, 0);
   }
 }
 

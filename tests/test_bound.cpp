@@ -23,7 +23,9 @@ double check_cell(const Cell& cell) {
   const bound::Result b = bound::relaxed_lower_bound(problem);
   EXPECT_LE(b.cycle_time, t_star) << cell.name;
   EXPECT_GE(b.cycle_time, b.dwell_bound) << cell.name;
-  if (cell.tasks.size() > 2 * cell.robots.size()) EXPECT_GT(b.cycle_time, 0.0) << cell.name;
+  if (cell.tasks.size() > 2 * cell.robots.size()) {
+    EXPECT_GT(b.cycle_time, 0.0) << cell.name;
+  }
   return b.cycle_time / t_star;
 }
 

@@ -22,7 +22,8 @@ struct Result {
 
 /// w[β][p]: dwell_p + the least over V(β, p) of half the two cheapest moves to distinct tasks β
 /// reaches (+inf where β cannot reach p or reaches fewer than 3 tasks). [robot · N + task].
-std::vector<double> task_weights(const Problem& problem);
+/// `penalised`: moves priced τ + π_p + π_q, minus 2π_p per task, π by subgradient steps.
+std::vector<double> task_weights(const Problem& problem, bool penalised);
 /// The bound of MODEL.md §7 (cheap: O(N²·64·M) for the weights, then O(2^M · N · M · 200)).
 Result relaxed_lower_bound(const Problem& problem);
 /// A quick valid schedule for any N (exact --bound-only): each task, in id order, to the robot

@@ -49,7 +49,11 @@ libdir="$(dirname "$lib")"
 LD_LIBRARY_PATH="$libdir" ldd "$bin" >"$tmp/ldd"
 if grep -q 'not found' "$tmp/ldd"; then cat "$tmp/ldd"; fail "missing libraries"; fi
 grep -q "libcellsched_core.* => $libdir/" "$tmp/ldd" || { cat "$tmp/ldd"; fail "not our library"; }
-# Every other library belongs to a package in Depends (or to one of those, via libc6's loader).
+# Every library the program or our library links directly (DT_NEEDED) belongs to a package in
+# Depends; what those libraries pull in (httplib's brotli, say) is their packages' own Depends.
+needed="$(readelf -d "$bin" "$lib" | sed -nE 's/.*\(NEEDED\).*\[(.*)\]/\1/p' | sort -u |
+          grep -v '^libcellsched_core')"
+grep -q '^libtbb' <<<"$needed" || fail "readelf found no oneTBB among the NEEDED libraries: $needed"
 while read -r path; do
   owner="$(dpkg -S "$path" 2>/dev/null || dpkg -S "$(readlink -f "$path")" 2>/dev/null ||
            dpkg -S "/usr$path" 2>/dev/null || true)"
@@ -61,7 +65,8 @@ while read -r path; do
   provides="$(dpkg-query -W -f='${Provides}' "$owner" | tr ',' '\n' | sed -E 's/\(.*\)//; s/ //g')"
   printf '%s\n' "$owner" $provides | grep -qxFf <(printf '%s\n' "${dep_names[@]}") ||
     fail "$path comes from $owner, which Depends does not name"
-done < <(grep -vF "$root" "$tmp/ldd" | grep -oE '/[^ ]+\.so[^ ]*' | sort -u)
+done < <(grep -vF "$root" "$tmp/ldd" | grep -F -f <(sed 's/^/\t/; s/$/ =>/' <<<"$needed") |
+         grep -oE '/[^ ]+\.so[^ ]*' | sort -u)
 
 [ "$(LD_LIBRARY_PATH="$libdir" "$bin" --version)" = "cellsched $version" ] || fail "unpacked --version"
 LD_LIBRARY_PATH="$libdir" "$bin" inspect "$root/usr/share/cellsched/configs/paper_case1.json" >/dev/null ||

@@ -328,8 +328,9 @@ TEST(MultiExact, MatchesBruteForceWithSyntheticCollisions) {
 }
 
 TEST(MultiExact, MatchesBruteForceWithTheRealCollisionModel) {
-  for (const auto& [n, m, seed] : std::vector<std::tuple<int, int, std::uint64_t>>{
+  for (const auto& [n, robots, seed] : std::vector<std::tuple<int, int, std::uint64_t>>{
            {3, 3, 51}, {4, 3, 52}, {4, 3, 53}, {3, 4, 54}, {4, 4, 55}}) {
+    const int m = robots;  // a named copy: clang 14 cannot capture a structured binding
     const Problem problem(ring_cell(n, seed, m));
     const BatchEvaluator evaluator(problem);
     const double cap = 1.25 * brute_relaxed(problem);

@@ -134,7 +134,9 @@ TEST(ShapeDistance, AgreesWithSlowMethodOnRandomCases) {
   std::mt19937_64 rng(20261218);
   std::uniform_real_distribution<double> size(0.01, 0.6);
   for (int k = 0; k < cases; ++k) {
-    const auto [a, b] = random_segment(rng);
+    // Named variables, not a structured binding: clang 14 cannot capture those in a lambda.
+    const auto segment = random_segment(rng);
+    const Vec3 a = segment.first, b = segment.second;
     const auto at = [&](double s) { return Vec3(a + s * (b - a)); };
     const Vec3 h(size(rng), size(rng), size(rng));
     const double box = segment_box_distance(a, b, h);

@@ -1,12 +1,21 @@
 #pragma once
-// tbb::parallel_for made visible to ThreadSanitizer: libtbb.so (not built with TSan) orders the
-// caller's and the tasks' memory unseen, so these wrappers state that order with TSan annotations;
-// in other builds they are exactly tbb::parallel_for. Every parallel loop of the library uses them.
+// tbb::parallel_for made visible to ThreadSanitizer. In ordinary builds these wrappers are exactly
+// tbb::parallel_for. Debian's libtbb.so is not built with TSan, so its scheduler hands work and
+// completion from thread to thread unseen; in TSan builds the wrappers therefore run the same
+// splitting (the range's own split until it is indivisible, as simple_partitioner does) on
+// tbb::task_group, where every hand-over is one TSan can see or one we state:
+//   - the caller's writes before the loop reach each task through the task functor, which
+//     releases itself when built or copied and acquires itself before it reads anything;
+//   - a finished task's last touch of its parent is the release of the group's wait_context (an
+//     atomic in TBB's header, so instrumented), which ~task_group acquires.
+// tbb::parallel_for cannot give the second: the worker that finishes last reads the root
+// wait_node on the caller's stack (fold_tree reads its my_parent) after every release a body can
+// state and wakes the caller through libtbb.so, so TSan reported the caller's next use of that
+// stack as a race with it (CI, SolveCli.MemeticAndMixedPresets…, twice).
+// Every parallel loop of the library uses these wrappers.
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
-#include <cstddef>
-#include <cstdint>
 #include <utility>
 
 #if defined(__SANITIZE_THREAD__)
@@ -18,77 +27,68 @@
 #endif
 #ifdef CELLSCHED_TSAN_ANNOTATIONS
 #include <sanitizer/tsan_interface.h>
-// libtsan's dynamic annotation (tsan_interface_ann.cpp): forget every access to [mem, mem+size).
-extern "C" void AnnotateNewMemory(const char* file, int line, const volatile void* mem,
-                                  std::size_t size);
+#include <tbb/task_group.h>
 #endif
 
 namespace cellsched {
 
+#ifdef CELLSCHED_TSAN_ANNOTATIONS
 namespace detail {
-inline void tsan_acquire([[maybe_unused]] const void* p) noexcept {
-#ifdef CELLSCHED_TSAN_ANNOTATIONS
-  __tsan_acquire(const_cast<void*>(p));
-#endif
-}
-inline void tsan_release([[maybe_unused]] const void* p) noexcept {
-#ifdef CELLSCHED_TSAN_ANNOTATIONS
-  __tsan_release(const_cast<void*>(p));
-#endif
-}
-
-/// After tbb::parallel_for has returned, the stack below the frame holding `frame_local` is dead.
-/// The worker that finishes a loop last still reads the root wait node that tbb::parallel_for keeps
-/// there (fold_tree reads its my_parent, then releases its count) after the last body ran, so after
-/// every release FencedBody can state; the caller learns of it through libtbb's uninstrumented
-/// wait. Without this TSan reports the caller's next use of that stack (any call as deep) as a race
-/// with that read. The root node lies a few hundred bytes below; 16 KiB covers it with room to
-/// spare.
-inline void tsan_forget_stack_below([[maybe_unused]] const void* frame_local) noexcept {
-#ifdef CELLSCHED_TSAN_ANNOTATIONS
-  constexpr std::size_t kDeadStack = 16 * 1024;
-  const auto top = reinterpret_cast<std::uintptr_t>(frame_local);
-  AnnotateNewMemory(__FILE__, __LINE__, reinterpret_cast<const void*>(top - kDeadStack),
-                    kDeadStack);
-#endif
-}
-
-/// The body tbb::parallel_for copies into its tasks, each hand-over ordered for TSan.
 template <class Range, class Body>
-class FencedBody {
- public:
-  FencedBody(const Body& body, const char& done) noexcept : body_(&body), done_(&done) {
-    tsan_release(this);  // after the caller's writes; every copy or use acquires what it reads
-  }
-  FencedBody(const FencedBody& o) noexcept {
-    tsan_acquire(&o);
-    body_ = o.body_;
-    done_ = o.done_;
-    tsan_release(this);
-  }
-  FencedBody& operator=(const FencedBody&) = delete;
-  ~FencedBody() = default;
+void split_and_run(const Range& range, const Body& body);
 
-  void operator()(const Range& r) const {
-    tsan_acquire(this);
-    (*body_)(r);
-    tsan_release(done_);  // acquired by the caller after the loop
+/// One piece of a loop as a task_group functor: its range and the loop's body.
+template <class Range, class Body>
+class SplitTask {
+ public:
+  SplitTask(const Range& range, const Body& body) : range_(range), body_(&body) {
+    __tsan_release(this);  // after the spawning thread's writes; every copy or use acquires
+  }
+  SplitTask(const SplitTask& o) : range_(acquired(o).range_), body_(o.body_) {
+    __tsan_release(this);
+  }
+  SplitTask& operator=(const SplitTask&) = delete;
+  ~SplitTask() = default;
+
+  void operator()() const {
+    __tsan_acquire(const_cast<SplitTask*>(this));
+    split_and_run(range_, *body_);
   }
 
  private:
+  static const SplitTask& acquired(const SplitTask& o) {
+    __tsan_acquire(const_cast<SplitTask*>(&o));
+    return o;
+  }
+
+  Range range_;
   const Body* body_;
-  const char* done_;
 };
+
+/// Splits off and spawns right halves while the range divides, runs the rest here, then waits.
+template <class Range, class Body>
+void split_and_run(const Range& range, const Body& body) {
+  tbb::task_group group;
+  Range rest(range);
+  while (rest.is_divisible()) {
+    Range right(rest, tbb::split());
+    group.run(SplitTask<Range, Body>(right, body));
+  }
+  body(static_cast<const Range&>(rest));
+  group.wait();
+}  // ~task_group acquires what every finished task released
 }  // namespace detail
+#endif
 
 /// tbb::parallel_for(range, body, partitioner…): body(subrange) over pieces of `range`.
 template <class Range, class Body, class... Partitioner>
-void parallel_for_range(const Range& range, const Body& body, Partitioner&&... partitioner) {
-  const char done = 0;
-  tbb::parallel_for(range, detail::FencedBody<Range, Body>(body, done),
-                    std::forward<Partitioner>(partitioner)...);
-  detail::tsan_acquire(&done);
-  detail::tsan_forget_stack_below(&done);
+void parallel_for_range(const Range& range, const Body& body,
+                        [[maybe_unused]] Partitioner&&... partitioner) {
+#ifdef CELLSCHED_TSAN_ANNOTATIONS
+  if (!range.empty()) detail::split_and_run(range, body);
+#else
+  tbb::parallel_for(range, body, std::forward<Partitioner>(partitioner)...);
+#endif
 }
 
 /// tbb::parallel_for(first, last, f): f(i) for every i in [first, last).

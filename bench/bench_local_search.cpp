@@ -183,7 +183,7 @@ BENCHMARK(BM_TwoOpt)->Arg(12)->Arg(18);
 BENCHMARK(BM_OrOpt)->Arg(12)->Arg(18);
 BENCHMARK(BM_Relocate)->Arg(12)->Arg(18);
 BENCHMARK(BM_Swap)->Arg(12)->Arg(18);
-BENCHMARK(BM_Improve)->Arg(12)->Arg(18)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Improve)->Arg(12)->Arg(18)->Arg(100)->Arg(200)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace cellsched

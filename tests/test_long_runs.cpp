@@ -61,9 +61,11 @@ TEST(BoundedHistory, KeepsEveryImprovementTheFirstAndTheLastRowWithinTheBound) {
     const std::vector<int> kept = generations_of(h);
     EXPECT_EQ(kept.front(), 0);
     EXPECT_EQ(kept.back(), generations);
-    for (int g = 1; g <= generations; ++g)
-      if (rows[g].best < rows[g - 1].best)
+    for (int g = 1; g <= generations; ++g) {
+      if (rows[g].best < rows[g - 1].best) {
         EXPECT_TRUE(std::binary_search(kept.begin(), kept.end(), g)) << "improvement at " << g;
+      }
+    }
     // Evenly thinned: every multiple of the stride is there.
     for (int g = 0; g <= generations; g += h.stride())
       EXPECT_TRUE(std::binary_search(kept.begin(), kept.end(), g)) << g;

@@ -151,6 +151,24 @@ LocalSearch::LocalSearch(const BatchEvaluator& evaluator)
       near_[static_cast<std::size_t>(p) * n + q] = near_[static_cast<std::size_t>(q) * n + p] = 1;
     }
   }
+  near_list_.resize(n);
+  for (int p = 0; p < n; ++p)
+    for (int q = 0; q < n; ++q)
+      if (near_[static_cast<std::size_t>(p) * n + q] != 0) near_list_[p].push_back(q);
+  position_.assign(n, -1);
+}
+
+void LocalSearch::neighbour_positions(const Schedule& s, int b, int task,
+                                      std::span<const int> offsets) {
+  scratch_.clear();
+  const int m = static_cast<int>(nodes_[b].size());
+  for (const int q : near_list_[task]) {
+    const int k = position_[q];
+    if (k < 0 || k >= m || s.tours[b].visits[k].task != q) continue;
+    for (const int d : offsets) scratch_.push_back(at(k + d, m));
+  }
+  std::sort(scratch_.begin(), scratch_.end());
+  scratch_.erase(std::unique(scratch_.begin(), scratch_.end()), scratch_.end());
 }
 
 LocalSearch::Times LocalSearch::times_of(const Evaluation& e) const noexcept {
@@ -185,8 +203,11 @@ void LocalSearch::screen(const Schedule& s, const Evaluation& e) {
     const RobotTables& tab = problem_.robot(b);
     nodes_[b].clear();
     for (const Visit& v : s.tours[b].visits) nodes_[b].push_back(tab.node(v.task, v.config));
+    if (!near_.empty())
+      for (std::size_t k = 0; k < s.tours[b].visits.size(); ++k)
+        position_[s.tours[b].visits[k].task] = static_cast<int>(k);
   }
-  for (int b = 0; b < robots_; ++b) screen_within(b, now);
+  for (int b = 0; b < robots_; ++b) screen_within(s, b, now);
   for (int a = 0; a < robots_; ++a)
     for (int b = 0; b < robots_; ++b)
       if (b != a) screen_relocations(s, a, b, now);
@@ -216,48 +237,91 @@ void LocalSearch::offer(const Times& now, int a, double ta, int b, double tb, co
   taken.sum_time = sm;
 }
 
-void LocalSearch::screen_within(int b, const Times now) {
+// From kNeighbourListMinTasks on (near_ set) the screens below visit only the moves that join
+// neighbours, found from each task's neighbour list, in the same order as the full loops (which
+// skip every other move): the same candidates, in O(m · neighbours) instead of O(m²) per tour.
+
+void LocalSearch::screen_within(const Schedule& s, int b, const Times now) {
   const RobotTables& tab = problem_.robot(b);
   const std::span<const int> nodes(nodes_[b]);
   const int m = static_cast<int>(nodes.size());
   const auto robot = static_cast<std::uint8_t>(b);
-  // 2-opt within the robot.
-  for (int i = 0; i + 1 < m; ++i)
-    for (int j = i + 1; j < m; ++j) {
-      if ((i == 0 && j == m - 1) || !joins(nodes[i], nodes[at(j + 1, m)])) continue;
-      offer(now, b, now.robot[b] + two_opt_delta(tab, nodes, i, j), -1, 0.0,
-            {0, 0, MoveKind::two_opt, robot, 0, 0, 0, 0, i, j, 0});
+  const bool listed = !near_.empty();
+  const auto two_opt = [&](int i, int j) {
+    if (i == 0 && j == m - 1) return;
+    offer(now, b, now.robot[b] + two_opt_delta(tab, nodes, i, j), -1, 0.0,
+          {0, 0, MoveKind::two_opt, robot, 0, 0, 0, 0, i, j, 0});
+  };
+  // 2-opt within the robot: reversing nodes[i…j] joins nodes[i] and nodes[j + 1].
+  for (int i = 0; i + 1 < m; ++i) {
+    if (listed) {
+      const int before[] = {-1};
+      neighbour_positions(s, b, nodes[i] / kConfigs, before);
+      for (const int j : scratch_)
+        if (j > i) two_opt(i, j);
+      continue;
     }
-  // Or-opt: segments of 1…3 visits moved elsewhere in the tour, either way round.
+    for (int j = i + 1; j < m; ++j)
+      if (joins(nodes[i], nodes[at(j + 1, m)])) two_opt(i, j);
+  }
+  // Or-opt: segments of 1…3 visits moved elsewhere in the tour, either way round, after
+  // u = nodes[i + len + q], which they join at nodes[i] (r = 0) or nodes[i + len − 1] (r = 1).
+  const auto or_opt = [&](int len, int i, int q, int r) {
+    offer(now, b, now.robot[b] + or_opt_delta(tab, nodes, i, len, q, r != 0), -1, 0.0,
+          {0, 0, MoveKind::or_opt, robot, 0, 0, 0, static_cast<std::uint8_t>(r), i, q, len});
+  };
+  std::vector<int> keys;
   for (int len = 1; len <= kOrOptMaxLength && len < m - 1; ++len)
-    for (int i = 0; i + len <= m; ++i)
-      for (int q = 0; q < m - len - 1; ++q)
-        for (int r = 0; r < (len > 1 ? 2 : 1); ++r) {
-          const int u = nodes[at(i + len + q, m)];
-          if (!joins(u, nodes[r != 0 ? i + len - 1 : i])) continue;
-          offer(now, b, now.robot[b] + or_opt_delta(tab, nodes, i, len, q, r != 0), -1, 0.0,
-                {0, 0, MoveKind::or_opt, robot, 0, 0, 0, static_cast<std::uint8_t>(r), i, q, len});
-        }
+    for (int i = 0; i + len <= m; ++i) {
+      const int ways = len > 1 ? 2 : 1;
+      if (!listed) {
+        for (int q = 0; q < m - len - 1; ++q)
+          for (int r = 0; r < ways; ++r)
+            if (joins(nodes[at(i + len + q, m)], nodes[r != 0 ? i + len - 1 : i]))
+              or_opt(len, i, q, r);
+        continue;
+      }
+      keys.clear();
+      for (int r = 0; r < ways; ++r) {
+        const int shift[] = {-(i + len)};
+        neighbour_positions(s, b, nodes[r != 0 ? i + len - 1 : i] / kConfigs, shift);
+        for (const int q : scratch_)
+          if (q < m - len - 1) keys.push_back(q * 2 + r);
+      }
+      std::sort(keys.begin(), keys.end());
+      for (const int key : keys) or_opt(len, i, key / 2, key % 2);
+    }
 }
 
 void LocalSearch::screen_relocations(const Schedule& s, int a, int b, const Times now) {
-  // A visit of robot a to robot b, in each valid configuration there; with two robots each keeps
-  // a task.
+  // A visit of robot a to robot b, in each valid configuration there, inserted after nb[j] where
+  // it joins nb[j] or nb[j + 1]; with two robots each keeps a task.
   const RobotTour& from = s.tours[a];
   if (robots_ == 2 && from.visits.size() + from.unreachable_tasks.size() < 2) return;
   const RobotTables& ta = problem_.robot(a);
   const RobotTables& tb = problem_.robot(b);
   const std::span<const int> na(nodes_[a]), nb(nodes_[b]);
   const int ma = static_cast<int>(na.size()), mb = static_cast<int>(nb.size());
+  std::vector<int> places;
   for (int i = 0; i < ma; ++i) {
     const int task = from.visits[i].task;
     if (!tb.reachable(task)) continue;
     const double dwell = problem_.dwell(task);
     const double da = removal_delta(ta, na, i) - dwell;
+    places.clear();
+    if (mb <= 1) {
+      places.push_back(0);
+    } else if (!near_.empty()) {
+      const int at_or_before[] = {0, -1};
+      neighbour_positions(s, b, task, at_or_before);
+      places = scratch_;
+    } else {
+      for (int j = 0; j < mb; ++j) places.push_back(j);
+    }
     for (int l = 0; l < kConfigs; ++l) {
       if (!tb.valid[tb.node(task, l)]) continue;
       const int node = tb.node(task, l);
-      for (int j = 0; j < std::max(mb, 1); ++j) {
+      for (const int j : places) {
         if (mb > 1 && !joins(node, nb[j]) && !joins(node, nb[(j + 1) % mb])) continue;
         const double db = insertion_delta(tb, nb, j, node) + dwell;
         offer(now, a, now.robot[a] + da, b, now.robot[b] + db,
@@ -269,17 +333,27 @@ void LocalSearch::screen_relocations(const Schedule& s, int a, int b, const Time
 }
 
 void LocalSearch::screen_swaps(const Schedule& s, int a, int b, const Times now) {
-  // A visit of robot a with one of robot b, each in its best configuration at the new place.
+  // A visit of robot a with one of robot b (whose neighbour in b's tour it joins), each in its
+  // best configuration at the new place.
   const RobotTables& t0tab = problem_.robot(a);
   const RobotTables& t1tab = problem_.robot(b);
   const std::span<const int> n0(nodes_[a]), n1(nodes_[b]);
+  const int m1 = static_cast<int>(n1.size());
+  std::vector<int> places;
   for (int i = 0; i < static_cast<int>(n0.size()); ++i) {
     const int p = s.tours[a].visits[i].task;
     if (!t1tab.reachable(p)) continue;
-    for (int j = 0; j < static_cast<int>(n1.size()); ++j) {
+    places.clear();
+    if (m1 > 1 && !near_.empty()) {
+      const int beside[] = {1, -1};
+      neighbour_positions(s, b, p, beside);
+      places = scratch_;
+    } else {
+      for (int j = 0; j < m1; ++j) places.push_back(j);
+    }
+    for (const int j : places) {
       const int q = s.tours[b].visits[j].task;
       if (!t0tab.reachable(q)) continue;
-      const int m1 = static_cast<int>(n1.size());
       if (m1 > 1 && !joins(n0[i], n1[at(j - 1, m1)]) && !joins(n0[i], n1[at(j + 1, m1)])) continue;
       double best0 = kInf, best1 = kInf;
       int l0 = 0, l1 = 0;

@@ -92,7 +92,7 @@ class LocalSearch {
   /// Counts a screened move (robot a at ta, b at tb); keeps it when its (T, Σ t_β) beats `now`.
   void offer(const Times& now, int a, double ta, int b, double tb, const Candidate& c);
   /// 2-opt and or-opt within robot b's tour.
-  void screen_within(int b, Times now);
+  void screen_within(const Schedule& s, int b, Times now);
   /// Relocations of a visit of robot a to robot b.
   void screen_relocations(const Schedule& s, int a, int b, Times now);
   /// Swaps of a visit of robot a with one of robot b.
@@ -125,6 +125,12 @@ class LocalSearch {
   std::vector<int> order_;          ///< heap of candidates_ not yet tried
   std::vector<std::uint8_t> near_;  ///< [p·N + q]: q among p's neighbours or p among q's; empty
                                     ///< below kNeighbourListMinTasks (every move screened)
+  std::vector<std::vector<int>> near_list_;  ///< [p]: the q with near_[p·N + q], ascending
+  std::vector<int> position_;  ///< [task]: its visit's index in its robot's tour (screen())
+  std::vector<int> scratch_;   ///< sorted positions or keys of one screening step
+  /// Large cells: the sorted distinct visit indices (mod m) k + d, d ∈ `offsets`, over the visits
+  /// k of robot b whose tasks neighbour `task`, into scratch_.
+  void neighbour_positions(const Schedule& s, int b, int task, std::span<const int> offsets);
   int robots_ = 2;
   std::vector<int> nodes_[kMaxRobots];
   std::int64_t screened_ = 0;

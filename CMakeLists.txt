@@ -77,11 +77,14 @@ target_link_libraries(cellsched_core PUBLIC Eigen3::Eigen TBB::tbb nlohmann_json
 target_compile_definitions(cellsched_core PUBLIC CELLSCHED_VERSION="${PROJECT_VERSION}")
 
 file(GLOB CELLSCHED_CLI_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/cli/*.cpp)
-add_executable(cellsched ${CELLSCHED_CLI_SOURCES})
-target_include_directories(cellsched PRIVATE ${PROJECT_SOURCE_DIR}/src/cli)
-target_link_libraries(cellsched PRIVATE cellsched_core)
+# The command line, compiled once and linked into `cellsched` (every island in this process:
+# src/cli/ranks/local.cpp) and, with CELLSCHED_MPI, into `cellsched-mpi` (islands spread over the
+# ranks of an Open MPI job: src/cli/ranks/mpi.cpp).
+add_library(cellsched_cli OBJECT ${CELLSCHED_CLI_SOURCES})
+target_include_directories(cellsched_cli PUBLIC ${PROJECT_SOURCE_DIR}/src/cli)
+target_link_libraries(cellsched_cli PUBLIC cellsched_core)
 if(TARGET CLI11::CLI11)
-  target_link_libraries(cellsched PRIVATE CLI11::CLI11)
+  target_link_libraries(cellsched_cli PUBLIC CLI11::CLI11)
 endif()
 # `cellsched serve` (src/cli/serve_*.cpp): HTTP with Debian's cpp-httplib (its compiled library,
 # with the defines its pkg-config file names) and the job records in SQLite.
@@ -92,7 +95,16 @@ if(NOT HTTPLIB_FOUND OR NOT SQLite3_FOUND)
   message(FATAL_ERROR "cellsched serve needs libcpp-httplib-dev and libsqlite3-dev "
                       "(scripts/setup.sh installs them)")
 endif()
-target_link_libraries(cellsched PRIVATE PkgConfig::HTTPLIB SQLite::SQLite3)
+target_link_libraries(cellsched_cli PUBLIC PkgConfig::HTTPLIB SQLite::SQLite3)
+add_executable(cellsched ${PROJECT_SOURCE_DIR}/src/cli/ranks/local.cpp)
+target_link_libraries(cellsched PRIVATE cellsched_cli)
+option(CELLSCHED_MPI "Also build cellsched-mpi, whose islands spread over Open MPI ranks" OFF)
+if(CELLSCHED_MPI)
+  find_package(MPI REQUIRED COMPONENTS CXX)
+  add_executable(cellsched-mpi ${PROJECT_SOURCE_DIR}/src/cli/ranks/mpi.cpp)
+  target_link_libraries(cellsched-mpi PRIVATE cellsched_cli MPI::MPI_CXX)
+  set_target_properties(cellsched-mpi PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+endif()
 set_target_properties(cellsched PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 # `cellsched report`: the page's files and three.js embedded at build time.
 include(${PROJECT_SOURCE_DIR}/cmake/report.cmake)
@@ -134,6 +146,16 @@ if(CELLSCHED_BUILD_TESTS)
              COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/tests/schema/validate_configs.py
                      ${PROJECT_SOURCE_DIR})
     set_tests_properties(Schema.ExampleConfigsValidate PROPERTIES SKIP_RETURN_CODE 77)
+    # cellsched-mpi against in-process solve over real mpirun jobs of 1–3 ranks (tests/mpi).
+    if(CELLSCHED_MPI)
+      foreach(mpi_case Paper Memetic Checkpoint Stop)
+        add_test(NAME Mpi.${mpi_case}
+                 COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/tests/mpi/test_mpi.py
+                         $<TARGET_FILE:cellsched> $<TARGET_FILE:cellsched-mpi>
+                         ${MPIEXEC_EXECUTABLE} ${PROJECT_SOURCE_DIR} ${mpi_case})
+        set_tests_properties(Mpi.${mpi_case} PROPERTIES TIMEOUT 300 RESOURCE_LOCK mpi)
+      endforeach()
+    endif()
     # `cellsched serve` over real HTTP on 127.0.0.1 (tests/serve/test_serve.py, stdlib only).
     foreach(serve_case Lifecycle Restart BadRequests Token)
       add_test(NAME Serve.${serve_case}

@@ -34,8 +34,8 @@ add_custom_command(
           -DFILES=${report_files_arg} -P ${PROJECT_SOURCE_DIR}/cmake/embed_files.cmake
   DEPENDS ${report_files} ${PROJECT_SOURCE_DIR}/cmake/embed_files.cmake
   COMMENT "Embedding the HTML report's files" VERBATIM)
-target_sources(cellsched PRIVATE ${report_header})
-target_include_directories(cellsched PRIVATE ${CMAKE_BINARY_DIR}/generated)
+target_sources(cellsched_cli PRIVATE ${report_header})
+target_include_directories(cellsched_cli PRIVATE ${CMAKE_BINARY_DIR}/generated)
 
 # Tests of the page in Node.js and a real browser (tests/browser/): report_examples makes the
 # example reports (a CTest fixture), report_fk checks the page's forward kinematics against the

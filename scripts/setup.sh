@@ -6,6 +6,8 @@
 #   --fuzz       also install clang and libFuzzer (scripts/fuzz.sh)
 #   --sanitize   also install the sanitizer runtimes of g++ and clang (scripts/test.sh --sanitize)
 #   --lint       also install clang-tidy (scripts/lint.sh)
+#   --mpi        also install Open MPI and build cellsched-mpi (-DCELLSCHED_MPI=ON: islands over
+#                the ranks of an MPI job, docs/model.md §6b); scripts/test.sh asks for it
 #   --no-build   install packages only; configure and build nothing
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -26,13 +28,15 @@ packages+=(libjs-three chromium)
 command -v node >/dev/null || packages+=(nodejs)
 command -v npm >/dev/null || packages+=(npm)
 build=1
+mpi=0
 for arg in "$@"; do
   case "$arg" in
     --fuzz) packages+=(clang-14 libclang-rt-14-dev libfuzzer-14-dev) ;;
     --sanitize) packages+=(libasan8 libubsan1 libtsan2 clang-14 libclang-rt-14-dev) ;;
     --lint) packages+=(clang-14 clang-tidy-14) ;;
+    --mpi) packages+=(libopenmpi-dev openmpi-bin) mpi=1 ;;
     --no-build) build=0 ;;
-    *) echo "setup: unknown option $arg (known: --fuzz --sanitize --lint --no-build)" >&2; exit 2 ;;
+    *) echo "setup: unknown option $arg (known: --fuzz --sanitize --lint --mpi --no-build)" >&2; exit 2 ;;
   esac
 done
 missing=()
@@ -58,6 +62,9 @@ fi
 
 if [ ! -f "$build_dir/build.ninja" ]; then
   cmake -S "$root" -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release ${CELLSCHED_CMAKE_ARGS:-} >/dev/null
+fi
+if ((mpi)) && ! grep -q '^CELLSCHED_MPI:BOOL=ON' "$build_dir/CMakeCache.txt"; then
+  cmake -S "$root" -B "$build_dir" -DCELLSCHED_MPI=ON >/dev/null
 fi
 # pipefail: the pipeline fails when the build does (grep finding no line is not a failure; the
 # former `|| true; test "${PIPESTATUS[0]}"` read the status of `true` and let a failed build pass).

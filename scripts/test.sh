@@ -19,7 +19,8 @@ case "${1:-}" in
   --asan) run_asan=1 ;;
   --tsan) run_tsan=1 ;;
   *)
-    "$root/scripts/setup.sh"
+    # With cellsched-mpi and its tests (Mpi.*, real mpirun jobs of 1–3 ranks).
+    "$root/scripts/setup.sh" --mpi
     cd "$build_dir"
     ctest --output-on-failure -j"$(nproc)" "$@"
     exit

@@ -28,6 +28,7 @@
 #include "cellsched/solvers/bound.hpp"
 #include "cli_util.hpp"
 #include "commands.hpp"
+#include "ranks.hpp"
 #include "report.hpp"
 #include "solve_output.hpp"
 
@@ -189,9 +190,11 @@ class BestSoFarFile {
 /// Everything one `solve` run holds: the problem, the settings, the archipelago and its files.
 class SolveRun {
  public:
-  SolveRun(const SolveOptions& o, const io::Config& config)
+  SolveRun(const SolveOptions& o, const io::Config& config, const ga::Ranks& ranks)
       : o_(o),
         config_(config),
+        ranks_(ranks),
+        lead_(ranks.rank() == 0),
         log_(make_logger(o)),
         problem_(config.cell),
         evaluator_(problem_),
@@ -209,6 +212,8 @@ class SolveRun {
 
   const SolveOptions& o_;
   const io::Config& config_;
+  const ga::Ranks& ranks_;
+  const bool lead_;  ///< rank 0 (in-process: always): the only one that logs and writes files
   std::shared_ptr<spdlog::logger> log_;
   Problem problem_;
   BatchEvaluator evaluator_;
@@ -223,13 +228,14 @@ class SolveRun {
 };
 
 void SolveRun::prepare() {
+  if (!lead_) log_->set_level(spdlog::level::off);
   seed_ = load_seed(problem_, o_.seed_from);
   relaxed_bound_ = bound::relaxed_lower_bound(problem_).cycle_time;
   archipelago_ = std::make_unique<ga::Archipelago>(evaluator_, settings_, seed_);
   resume();
   // Checkpoints go to --checkpoint, or back to the file resumed from.
   checkpoint_path_ = o_.checkpoint.empty() ? o_.resume : o_.checkpoint;
-  if (!checkpoint_path_.empty()) require_writable(checkpoint_path_, "--checkpoint");
+  if (!checkpoint_path_.empty() && lead_) require_writable(checkpoint_path_, "--checkpoint");
   log_->info(
       "solve {}: {} tasks (T ≥ {:.4f} s), preset {}, {} island(s) × {} members, {} generations, "
       "seed {}{}{}",
@@ -271,6 +277,8 @@ void SolveRun::write_checkpoint(const nlohmann::json& state) {
 ga::RunControl SolveRun::control(BestSoFarFile& best, ProgressLog& progress) {
   ga::RunControl control;
   control.interrupt = &g_interrupt;
+  control.ranks = &ranks_;
+  if (!lead_) return control;  // the other ranks search; rank 0 reports and writes
   control.on_epoch = [&best, &progress](const ga::EpochReport& e) {
     progress(e);
     best.write(*e.best_chromosome, *e.best, e.generation);  // where an earlier write failed
@@ -301,6 +309,8 @@ Outcome SolveRun::finish(const ga::SearchResult& result) {
   info.search = search_json(settings_, result, seeded_from_);
   info.search["relaxed_lower_bound_s"] = relaxed_bound_;
   info.history = history_json(result);
+  const bool interrupted = result.status == ga::Status::interrupted;
+  if (!lead_) return interrupted ? Outcome::interrupted : Outcome::done;
   const nlohmann::json out = io::result_to_json(problem_, schedule, evaluation, info);
   if (!o_.history_csv.empty()) io::write_text_atomically(o_.history_csv, history_csv_.text());
   emit_json(out, o_.out);
@@ -308,7 +318,6 @@ Outcome SolveRun::finish(const ga::SearchResult& result) {
     write_report(problem_, out, o_.report);
     log_->info("report in {}", o_.report);
   }
-  const bool interrupted = result.status == ga::Status::interrupted;
   if (!checkpoint_path_.empty())
     log_->info("search state saved in {}; continue with --resume {}{}", checkpoint_path_,
                checkpoint_path_, interrupted ? "" : " and a larger --generations");
@@ -334,11 +343,24 @@ Outcome run_solve(const SolveOptions& o) {
   if (!(o.checkpoint_every_s >= 0) || !std::isfinite(o.checkpoint_every_s))
     throw InputError("--checkpoint-every: must be a number of seconds, 0 or more");
   const io::Config config = read_config(o.config);
-  // Output paths fail before the search, not after it.
-  if (!o.out.empty()) require_writable(o.out, "--out");
-  if (!o.history_csv.empty()) require_writable(o.history_csv, "--history");
-  if (!o.report.empty()) require_writable(o.report, "--report");
-  SolveRun run(o, config);
+  const std::unique_ptr<ga::Ranks> ranks = make_ranks();
+  // Output paths fail before the search, not after it (rank 0 writes them; the other ranks stop
+  // with it).
+  std::optional<InputError> unwritable;
+  if (ranks->rank() == 0) {
+    try {
+      if (!o.out.empty()) require_writable(o.out, "--out");
+      if (!o.history_csv.empty()) require_writable(o.history_csv, "--history");
+      if (!o.report.empty()) require_writable(o.report, "--report");
+    } catch (const InputError& e) {
+      unwritable = e;
+    }
+  }
+  if (ranks->any(unwritable.has_value())) {
+    if (unwritable) throw *unwritable;
+    return Outcome::rejected;
+  }
+  SolveRun run(o, config, *ranks);
   return run.run();
 }
 

@@ -13,6 +13,7 @@ namespace cellsched::cli {
 enum class Outcome {
   done,         ///< its work is done (exit code 0)
   interrupted,  ///< stopped by SIGINT/SIGTERM, its best-so-far output written (exit code 130)
+  rejected,     ///< bad input that another rank reported (exit code 2, nothing printed)
 };
 
 /// `fk --model M --joints-deg q1…q6 [--tool-xyz X Y Z]`: flange, TCP and link points.

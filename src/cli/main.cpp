@@ -17,7 +17,12 @@ constexpr int kExitInternalError = 1;
 constexpr int kExitInterrupted = 130;
 
 int exit_code(cellsched::cli::Outcome outcome) {
-  return outcome == cellsched::cli::Outcome::interrupted ? kExitInterrupted : 0;
+  switch (outcome) {
+    case cellsched::cli::Outcome::interrupted: return kExitInterrupted;
+    case cellsched::cli::Outcome::rejected: return kExitInputError;
+    case cellsched::cli::Outcome::done: break;
+  }
+  return 0;
 }
 
 }  // namespace

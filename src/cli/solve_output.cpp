@@ -90,6 +90,19 @@ nlohmann::json search_json(const ga::SearchSettings& s, const ga::SearchResult& 
   j["best_island"] = r.best_island;
   j["wall_time_s"] = r.wall_time_s;
   j["members_per_s"] = r.wall_time_s > 0 ? total / r.wall_time_s : 0.0;
+  if (r.ranks > 1) {  // cellsched-mpi: island i ran on rank i mod ranks
+    j["ranks"] = r.ranks;
+    nlohmann::json rank_islands = nlohmann::json::array();
+    for (int rank = 0; rank < r.ranks; ++rank) {
+      nlohmann::json own = nlohmann::json::array();
+      for (int i = rank; i < s.islands; i += r.ranks) own.push_back(i);
+      rank_islands.push_back(std::move(own));
+    }
+    j["rank_islands"] = std::move(rank_islands);
+    j["exchanges"] = r.exchanges;
+    j["shared_bytes"] = r.shared_bytes;
+    j["share_s"] = r.share_s;
+  }
   if (!any_memetic(s)) return j;  // a paper-only run's result stays as it was
   nlohmann::json presets = nlohmann::json::array();
   for (int i = 0; i < s.islands; ++i)

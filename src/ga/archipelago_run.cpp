@@ -53,6 +53,8 @@ class Archipelago::Run {
  private:
   /// Initial populations of new islands, in parallel, and generation 0 merged.
   void start();
+  /// The islands this rank runs, in index order.
+  std::vector<int> owned() const;
   /// Every island evolved to epoch_end in parallel (or until the flag stops them).
   void evolve_epoch();
   /// The generations all islands completed merged and reported; the one a rule stopped at.
@@ -69,6 +71,10 @@ class Archipelago::Run {
   void report() const;
   /// RunControl::on_checkpoint with the whole state.
   void checkpoint();
+  /// Over several ranks: every rank's islands' states to every rank (the search() thread).
+  void share();
+  /// Whether any rank passes true (this one's alone in-process).
+  bool any_rank(bool mine) const { return ranks_.any(mine); }
   /// RunControl::on_improvement, where the island's best beats every best offered before.
   void offer_improvement(const Island& island);
   /// The outcome: stopped by a rule at `stopped_at`, or by the flag (`by_flag`).
@@ -76,6 +82,8 @@ class Archipelago::Run {
 
   const SearchSettings& options_;
   const RunControl& control_;
+  const Ranks local_ranks_;
+  const Ranks& ranks_;
   const BatchEvaluator& evaluator_;
   const Chromosome* seed_;
   const bool resumed_;
@@ -88,12 +96,16 @@ class Archipelago::Run {
   std::atomic<bool> stop_flag_{false};
   std::optional<Status> status_;
   std::mutex improvement_mutex_;
+  std::int64_t shared_bytes_ = 0;
+  int exchanges_ = 0;
+  double share_s_ = 0.0;
   double offered_best_ = std::numeric_limits<double>::infinity();
 };
 
 Archipelago::Run::Run(Archipelago& archipelago, const RunControl& control)
     : options_(archipelago.options_),
       control_(control),
+      ranks_(control.ranks ? *control.ranks : local_ranks_),
       evaluator_(archipelago.evaluator_),
       seed_(archipelago.seed_ ? &*archipelago.seed_ : nullptr),
       resumed_(archipelago.restored_ != nullptr),
@@ -129,21 +141,57 @@ void Archipelago::Run::start() {
     islands.push_back(std::make_unique<Island>(
         evaluator_, options_.ga, Rng::stream(options_.seed, static_cast<std::uint64_t>(i)),
         island_preset(options_, i)));
-  arena_.execute(
-      [&] { parallel_for_index(0, k, [&](int i) { islands[i]->initialise(seed_, parallel_); }); });
+  const std::vector<int> own = owned();
+  arena_.execute([&] {
+    parallel_for_index(std::size_t{0}, own.size(),
+                       [&](std::size_t o) { islands[own[o]]->initialise(seed_, parallel_); });
+  });
+  share();
+}
+
+std::vector<int> Archipelago::Run::owned() const {
+  std::vector<int> own;
+  for (int i = 0; i < options_.islands; ++i)
+    if (ranks_.owns(i)) own.push_back(i);
+  return own;
+}
+
+void Archipelago::Run::share() {
+  if (ranks_.size() == 1) return;
+  const Clock::time_point t = Clock::now();
+  std::vector<std::unique_ptr<Island>>& islands = progress_.islands;
+  state::Json mine = state::Json::array();
+  for (const int i : owned()) mine.push_back(islands[i]->save_state());
+  const std::vector<std::uint8_t> bytes = state::Json::to_cbor(mine);
+  const std::vector<std::string> all = ranks_.all_gather(std::string(bytes.begin(), bytes.end()));
+  ++exchanges_;
+  for (const std::string& blob : all) shared_bytes_ += static_cast<std::int64_t>(blob.size());
+  for (int r = 0; r < ranks_.size(); ++r) {
+    if (r == ranks_.rank()) continue;
+    const state::Json theirs = state::Json::from_cbor(all[static_cast<std::size_t>(r)]);
+    const state::Reader reader(theirs);
+    std::size_t next = 0;
+    for (int i = r; i < options_.islands; i += ranks_.size()) {
+      islands[i]->restore_state(reader.at(next++));
+      if (ranks_.rank() == 0) offer_improvement(*islands[i]);
+    }
+  }
+  share_s_ += seconds_since(t);
 }
 
 void Archipelago::Run::evolve_epoch() {
   const int epoch_end = progress_.epoch_end;
+  const std::vector<int> own = owned();
   arena_.execute([&] {
-    parallel_for_index(0, options_.islands, [&](int i) {
-      Island& island = *progress_.islands[i];
+    parallel_for_index(std::size_t{0}, own.size(), [&](std::size_t o) {
+      Island& island = *progress_.islands[own[o]];
       while (island.generation() < epoch_end && !should_stop()) {
         island.evolve(parallel_);
         offer_improvement(island);
       }
     });
   });
+  share();
 }
 
 std::optional<int> Archipelago::Run::merge(int first, int last) {
@@ -276,7 +324,7 @@ SearchResult Archipelago::Run::search() {
   // saved at the top of the loop, or after the merge when the flag stopped it (islands may then
   // stand anywhere in the epoch, migration still to come), resumes at the top.
   while (!status_) {
-    if (should_stop()) {
+    if (any_rank(should_stop())) {
       by_flag = true;
       break;
     }
@@ -285,7 +333,7 @@ SearchResult Archipelago::Run::search() {
       stopped_at = *g;
       break;
     }
-    if (stop_flag_.load()) {
+    if (any_rank(stop_flag_.load())) {
       by_flag = true;
       break;
     }
@@ -299,7 +347,7 @@ SearchResult Archipelago::Run::result(bool by_flag, int stopped_at) {
   SearchResult r;
   int best_i = 0;
   if (by_flag) {
-    const bool interrupted = control_.interrupt && control_.interrupt->load();
+    const bool interrupted = any_rank(control_.interrupt && control_.interrupt->load());
     status_ = interrupted ? Status::interrupted : Status::time_limit;
     // Best-so-far over everything evaluated, also past the last generation all islands completed.
     stopped_at = progress_.done;
@@ -332,6 +380,10 @@ SearchResult Archipelago::Run::result(bool by_flag, int stopped_at) {
   r.status = *status_;
   r.generations = stopped_at;
   r.threads = threads_;
+  r.ranks = ranks_.size();
+  r.shared_bytes = shared_bytes_;
+  r.exchanges = exchanges_;
+  r.share_s = share_s_;
   r.history = progress_.history.take_rows();
   r.wall_time_s = seconds_since(t0_);
   return r;

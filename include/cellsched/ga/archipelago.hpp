@@ -16,6 +16,7 @@
 #include "cellsched/ga/history.hpp"
 #include "cellsched/ga/island.hpp"
 #include "cellsched/ga/local_search.hpp"
+#include "cellsched/ga/ranks.hpp"
 #include "cellsched/ga/settings.hpp"
 #include "cellsched/ga/state.hpp"
 #include "cellsched/ga/stopping.hpp"
@@ -51,6 +52,10 @@ struct RunControl {
   std::function<void(const state::Json& state)> on_checkpoint;
   /// Every generation's row as merged (a resumed run first passes its checkpoint's kept rows).
   std::function<void(const GenerationRecord&)> on_generation;
+  /// The ranks the islands are spread over (null: this process runs them all). Every rank calls
+  /// run() with the same settings and state and gets the same result; the callbacks above are
+  /// called on every rank (the caller keeps files to rank 0).
+  const Ranks* ranks = nullptr;
 };
 
 /// The outcome of a run.
@@ -68,6 +73,10 @@ struct SearchResult {
   std::vector<GenerationRecord> history;  ///< bounded (BoundedHistory)
   LocalSearchStats local_search;          ///< summed over the memetic islands (zero without any)
   int restarts = 0;                       ///< restarts on stagnation, all memetic islands
+  int ranks = 1;                          ///< processes the islands ran on (RunControl::ranks)
+  std::int64_t shared_bytes = 0;          ///< island states all ranks sent at the exchanges
+  int exchanges = 0;                      ///< exchanges of island states between the ranks
+  double share_s = 0.0;                   ///< wall time this rank spent in them
 };
 
 /// K islands of the paper's GA with migration.

@@ -1,0 +1,34 @@
+// The processes a run's islands are spread over (docs/model.md §6b). In-process (the default) one
+// rank holds every island; over MPI (cellsched-mpi, src/mpi/) island i runs on rank i mod R and
+// the ranks exchange the states of their islands at every epoch boundary.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace cellsched::ga {
+
+/// The ranks of a run, and the two collectives the island model needs. Every rank calls the
+/// collectives in the same order, from the thread that runs Archipelago::run.
+class Ranks {
+ public:
+  Ranks() = default;
+  Ranks(const Ranks&) = delete;
+  Ranks& operator=(const Ranks&) = delete;
+  virtual ~Ranks() = default;
+
+  /// This process's rank in [0, size()).
+  virtual int rank() const noexcept { return 0; }
+  /// Number of ranks.
+  virtual int size() const noexcept { return 1; }
+  /// The rank that runs island i.
+  int owner(int island) const noexcept { return island % size(); }
+  /// Whether this rank runs island i.
+  bool owns(int island) const noexcept { return owner(island) == rank(); }
+  /// Every rank's bytes, in rank order (this rank's `mine` at rank()).
+  virtual std::vector<std::string> all_gather(const std::string& mine) const { return {mine}; }
+  /// Whether any rank passes true.
+  virtual bool any(bool mine) const { return mine; }
+};
+
+}  // namespace cellsched::ga

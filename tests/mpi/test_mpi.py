@@ -1,0 +1,126 @@
+#!/usr/bin/env python3
+"""cellsched-mpi against in-process `cellsched solve` (docs/model.md §6b), over real Open MPI jobs
+on this machine: the same islands and seed give the same result for 1, 2 and 3 ranks (3 does not
+divide 4 islands) and any --threads per rank, and a checkpoint written by R ranks resumes with
+R' ranks or in-process to the same result.
+
+    test_mpi.py CELLSCHED CELLSCHED_MPI MPIEXEC SOURCE_DIR CASE
+
+CASE: Paper | Memetic | Checkpoint | Stop. Exit 0 when it holds, 1 (with the difference) otherwise.
+"""
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+
+CLI, MPI_CLI, MPIEXEC, SOURCE, CASE = sys.argv[1:6]
+# Open MPI refuses to start as root unless both of these say so (CI runs as root in a throwaway
+# container; the variables change nothing for other users).
+ENV = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
+           OMPI_MCA_rmaps_base_oversubscribe="1")
+# Fields that differ between runs of the same search: the clock, and where it ran.
+RUN_FIELDS = ("wall_time_s", "members_per_s", "threads", "ranks", "rank_islands", "exchanges",
+              "shared_bytes", "share_s")
+
+
+def solve(ranks, config, out, *args):
+    """`solve` in-process (ranks = 0) or under mpirun with that many ranks; returns the result."""
+    cmd = [CLI] if ranks == 0 else [MPIEXEC, "--oversubscribe", "-np", str(ranks), MPI_CLI]
+    cmd += ["solve", config, "--out", out, *args]
+    done = subprocess.run(cmd, env=ENV, capture_output=True, text=True, timeout=240)
+    if done.returncode != 0:
+        sys.exit(f"{' '.join(cmd)}: exit {done.returncode}\n{done.stderr[-3000:]}")
+    with open(out, encoding="utf-8") as f:
+        return json.load(f)
+
+
+def without_run_fields(result):
+    for key in RUN_FIELDS:
+        result["search"].pop(key, None)
+    return result
+
+
+def expect_same(a, b, what):
+    a, b = without_run_fields(a), without_run_fields(b)
+    if a != b:
+        for key in sorted(set(a) | set(b)):
+            if a.get(key) != b.get(key):
+                print(f"{what}: '{key}' differs:\n  {str(a.get(key))[:300]}\n  {str(b.get(key))[:300]}")
+        sys.exit(1)
+
+
+def generated(tmp, points, *extra):
+    path = os.path.join(tmp, f"cell{points}.json")
+    subprocess.run([CLI, "generate", "--points", str(points), "--seed", "4", "--out", path, *extra],
+                   check=True, capture_output=True)
+    return path
+
+
+def case_paper(tmp):
+    config = generated(tmp, 14)
+    args = ["--islands", "4", "--generations", "40", "--seed", "5"]
+    base = solve(0, config, os.path.join(tmp, "in.json"), *args, "--threads", "2")
+    for ranks, threads in ((1, 1), (2, 1), (3, 1), (2, 2)):
+        got = solve(ranks, config, os.path.join(tmp, f"r{ranks}.json"), *args, "--threads",
+                    str(threads))
+        if got["search"].get("ranks", 1) != ranks or (ranks > 1 and len(got["search"]["rank_islands"]) != ranks):
+            sys.exit(f"{ranks} ranks: the search block says {got['search'].get('ranks')}")
+        expect_same(json.loads(json.dumps(base)), got, f"{ranks} rank(s) × {threads} thread(s)")
+
+
+def case_memetic(tmp):
+    config = generated(tmp, 24, "--layout", "line", "--robots", "3")
+    args = ["--preset", "memetic", "--island-presets", "memetic,paper", "--islands", "5",
+            "--generations", "8", "--seed", "2"]
+    base = solve(0, config, os.path.join(tmp, "in.json"), *args, "--threads", "2")
+    for ranks in (2, 3):
+        got = solve(ranks, config, os.path.join(tmp, f"r{ranks}.json"), *args, "--threads", "1")
+        expect_same(json.loads(json.dumps(base)), got, f"memetic and paper islands, {ranks} ranks")
+
+
+def case_checkpoint(tmp):
+    config = generated(tmp, 14)
+    args = ["--islands", "4", "--seed", "5"]
+    ckpt_in, ckpt_2 = os.path.join(tmp, "in.ckpt"), os.path.join(tmp, "r2.ckpt")
+    solve(0, config, os.path.join(tmp, "a.json"), *args, "--generations", "20", "--checkpoint", ckpt_in)
+    solve(2, config, os.path.join(tmp, "b.json"), *args, "--generations", "20", "--checkpoint", ckpt_2)
+    with open(ckpt_in, encoding="utf-8") as f:
+        state_in = json.load(f)
+    with open(ckpt_2, encoding="utf-8") as f:
+        state_2 = json.load(f)
+    for s in (state_in, state_2):  # the clock, and the checksum that covers it
+        s["state"].pop("elapsed_s", None)
+        s.pop("checksum", None)
+    if state_in != state_2:
+        sys.exit("the checkpoint of 2 ranks differs from the in-process one")
+    # Resumed (cache empty either way) in-process from the in-process checkpoint, and with 3 ranks
+    # and in-process from the 2-rank one: the same run.
+    base = solve(0, config, os.path.join(tmp, "c.json"), *args, "--generations", "40", "--resume", ckpt_in)
+    for ranks in (3, 0):
+        copy = os.path.join(tmp, f"copy{ranks}.ckpt")
+        shutil.copy(ckpt_2, copy)
+        got = solve(ranks, config, os.path.join(tmp, f"d{ranks}.json"), *args, "--generations", "40",
+                    "--resume", copy)
+        expect_same(json.loads(json.dumps(base)), got, f"2-rank checkpoint resumed with {ranks or 'no'} ranks")
+
+
+def case_stop(tmp):
+    config = generated(tmp, 14)
+    got = solve(2, config, os.path.join(tmp, "t.json"), "--islands", "4", "--generations",
+                "100000000", "--time-limit", "1.5", "--threads", "1")
+    if got["search"]["status"] != "time_limit" or got["search"]["generations"] < 1:
+        sys.exit(f"time limit over 2 ranks: status {got['search']['status']}")
+    # Bad input is reported once, by rank 0, with exit code 2 from the job.
+    bad = subprocess.run([MPIEXEC, "--oversubscribe", "-np", "2", MPI_CLI, "solve", config, "--out",
+                          os.path.join(tmp, "no-such-dir", "x.json")],
+                         env=ENV, capture_output=True, text=True, timeout=120)
+    if bad.returncode != 2 or bad.stderr.count("cellsched: error:") != 1:
+        sys.exit(f"unwritable --out over 2 ranks: exit {bad.returncode}, stderr:\n{bad.stderr[-2000:]}")
+
+
+with tempfile.TemporaryDirectory() as tmp:
+    {"Paper": case_paper, "Memetic": case_memetic, "Checkpoint": case_checkpoint,
+     "Stop": case_stop}[CASE](tmp)
+print(f"Mpi.{CASE}: ok")

@@ -1,6 +1,6 @@
 // Dense-sampling collision oracle (MODEL.md §3): slow and deliberately plain, for tests and
-// benchmarks of the fast check. Timelines are rebuilt from the schedule's arrival times; arms are
-// placed with kinematics' link_points and compared with geometry's capsule_distance.
+// benchmarks of the fast check. Timelines are rebuilt from the schedule's arrival times and waits;
+// arms are placed with kinematics' link_points and compared with geometry's capsule_distance.
 #include <algorithm>
 #include <limits>
 #include <stdexcept>
@@ -25,13 +25,13 @@ Timeline dense_timeline(const Problem& problem, int robot, const RobotTour& tour
   auto node = [&](std::size_t i) { return tab.node(v[i].task, v[i].config); };
   for (std::size_t i = 0; i < v.size(); ++i) {
     if (i > 0) {
-      const double leave = v[i - 1].arrive + problem.dwell(v[i - 1].task);
+      const double leave = v[i - 1].depart(problem);
       if (v[i].arrive > leave) out.push_back({leave, v[i].arrive, node(i - 1), node(i)});
     }
-    const double leave = v[i].arrive + problem.dwell(v[i].task);
+    const double leave = v[i].depart(problem);
     if (leave > v[i].arrive) out.push_back({v[i].arrive, leave, node(i), node(i)});
   }
-  const double leave = v.back().arrive + problem.dwell(v.back().task);
+  const double leave = v.back().depart(problem);
   if (v.size() > 1 && tour.cycle_time > leave)
     out.push_back({leave, tour.cycle_time, node(v.size() - 1), node(0)});
   if (T > tour.cycle_time) out.push_back({tour.cycle_time, T, node(0), node(0)});

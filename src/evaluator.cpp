@@ -10,17 +10,19 @@
 
 #include "cellsched/collision.hpp"
 #include "cellsched/collision_obstacles.hpp"
+#include "cellsched/coordination.hpp"
 #include "cellsched/timeline.hpp"
 
 namespace cellsched {
 
-namespace {
-
 /// Per-thread buffers of the collision path.
-struct Workspace {
+struct BatchEvaluator::Workspace {
   std::vector<int> nodes[kMaxRobots];
   Timeline timeline[kMaxRobots];
+  WaitPlan plan;  ///< `wait` mode
 };
+
+namespace {
 
 /// One robot's running tour while the M-robot path walks the sequence once.
 struct TourState {
@@ -28,8 +30,8 @@ struct TourState {
   int first = -1, prev = -1;
 };
 
-Workspace& workspace() {
-  thread_local Workspace ws;
+BatchEvaluator::Workspace& workspace() {
+  thread_local BatchEvaluator::Workspace ws;
   return ws;
 }
 
@@ -43,6 +45,7 @@ BatchEvaluator::BatchEvaluator(const Problem& problem, bool check_collisions)
       check_collisions_(check_collisions),
       collision_(check_collisions ? std::make_unique<CollisionChecker>(problem) : nullptr) {
   has_dwell_ = problem.total_dwell() > 0.0;
+  wait_ = collision_ && problem.cell().coordination == Coordination::wait;
   if (collision_ && !problem.cell().environment.empty())
     obstacles_ = std::make_unique<ObstacleChecker>(problem, *collision_);
 }
@@ -52,7 +55,11 @@ BatchEvaluator::~BatchEvaluator() = default;
 Evaluation BatchEvaluator::evaluate(const Schedule& s) const {
   Evaluation e;
   Schedule timed = s;
-  compute_times(problem_, timed);
+  if (wait_ && !s.waits_given) {
+    coordinate(problem_, timed, collision_.get());
+  } else {
+    compute_times(problem_, timed);
+  }
   for (std::size_t b = 0; b < timed.tours.size(); ++b) {
     if (b < e.robot_cycle_time.size()) e.robot_cycle_time[b] = timed.tours[b].cycle_time;
     e.unreachable += static_cast<int>(timed.tours[b].unreachable_tasks.size());
@@ -133,7 +140,9 @@ Evaluation BatchEvaluator::evaluate_two(const Chromosome& c) const {
     e.robot_cycle_time[b] = t;
   }
   e.cycle_time = std::max(e.robot_cycle_time[0], e.robot_cycle_time[1]);
-  if (ws) {
+  if (ws && wait_) {
+    count_with_waits(*ws, e);
+  } else if (ws) {
     for (int b = 0; b < 2; ++b) {
       ws->timeline[b].clear();
       append_timeline(problem_, b, ws->nodes[b], e.cycle_time, ws->timeline[b]);
@@ -189,7 +198,9 @@ Evaluation BatchEvaluator::evaluate_many(const Chromosome& c) const {
     e.robot_cycle_time[b] = tour.t;
     e.cycle_time = std::max(e.cycle_time, tour.t);
   }
-  if (ws) {
+  if (ws && wait_) {
+    count_with_waits(*ws, e);
+  } else if (ws) {
     for (int b = 0; b < m; ++b) {
       ws->timeline[b].clear();
       append_timeline(problem_, b, ws->nodes[b], e.cycle_time, ws->timeline[b]);
@@ -202,6 +213,19 @@ Evaluation BatchEvaluator::evaluate_many(const Chromosome& c) const {
   }
   e.objective = objective(e.cycle_time, e.penalties());
   return e;
+}
+
+void BatchEvaluator::count_with_waits(Workspace& ws, Evaluation& e) const {
+  const int m = problem_.n_robots();
+  WaitPlan& plan = ws.plan;
+  insert_waits(problem_, collision_.get(), std::span<const std::vector<int>>(ws.nodes, m), plan);
+  e.cycle_time = plan.cycle_time;
+  for (int b = 0; b < m; ++b) e.robot_cycle_time[b] = plan.robot_cycle_time[b];
+  for (int a = 0; a < m; ++a)
+    for (int b = a + 1; b < m; ++b)
+      e.collisions += collision_->count(a, plan.timeline[a], b, plan.timeline[b]);
+  if (obstacles_)
+    for (int b = 0; b < m; ++b) e.obstacle_collisions += obstacles_->count(b, plan.timeline[b]);
 }
 
 void BatchEvaluator::evaluate(std::span<const Chromosome> chromosomes,

@@ -29,6 +29,7 @@ void compute_tour_times(const Problem& problem, const RobotTables& tables, Robot
     }
     v.arrive = t;
     t += problem.dwell(v.task);
+    if (v.wait != 0.0) t += v.wait;  // penalty mode: no wait, t unchanged bit for bit
   }
   if (m > 1) {
     const Visit& last = tour.visits.back();

@@ -7,19 +7,21 @@
 
 namespace cellsched {
 
-double tour_cycle_time(const Problem& problem, int robot, std::span<const int> nodes) {
+double tour_cycle_time(const Problem& problem, int robot, std::span<const int> nodes,
+                       std::span<const double> waits) {
   const RobotTables& tab = problem.robot(robot);
   double t = 0.0;
   for (std::size_t i = 0; i < nodes.size(); ++i) {
     if (i > 0) t += tab.tau(nodes[i - 1], nodes[i]);
     t += problem.dwell(nodes[i] / kConfigs);
+    if (!waits.empty() && waits[i] != 0.0) t += waits[i];
   }
   if (nodes.size() > 1) t += tab.tau(nodes.back(), nodes.front());
   return t;
 }
 
 double append_timeline(const Problem& problem, int robot, std::span<const int> nodes,
-                       double cycle_time, Timeline& out) {
+                       double cycle_time, Timeline& out, std::span<const double> waits) {
   const RobotTables& tab = problem.robot(robot);
   if (nodes.empty()) {
     if (cycle_time > 0.0) out.push_back({0.0, cycle_time, tab.home_node(), tab.home_node()});
@@ -34,6 +36,7 @@ double append_timeline(const Problem& problem, int robot, std::span<const int> n
     }
     const double s = t;
     t += problem.dwell(nodes[i] / kConfigs);
+    if (!waits.empty() && waits[i] != 0.0) t += waits[i];  // one hold: dwell and wait
     if (t > s) out.push_back({s, t, nodes[i], nodes[i]});
   }
   if (nodes.size() > 1) {
@@ -52,6 +55,7 @@ std::vector<Timeline> build_timelines(const Problem& problem, const Schedule& s)
                                 " tours but the cell has " + std::to_string(problem.n_robots()) +
                                 " robots");
   std::vector<std::vector<int>> nodes(robots);
+  std::vector<std::vector<double>> waits(robots);
   double T = 0.0;
   for (int r = 0; r < robots; ++r) {
     const RobotTables& tab = problem.robot(r);
@@ -63,11 +67,12 @@ std::vector<Timeline> build_timelines(const Problem& problem, const Schedule& s)
                                     ": no valid configuration " + std::to_string(visit.config) +
                                     " at task index " + std::to_string(visit.task));
       nodes[r].push_back(tab.node(visit.task, visit.config));
+      waits[r].push_back(visit.wait);
     }
-    T = std::max(T, tour_cycle_time(problem, r, nodes[r]));
+    T = std::max(T, tour_cycle_time(problem, r, nodes[r], waits[r]));
   }
   std::vector<Timeline> out(robots);
-  for (int r = 0; r < robots; ++r) append_timeline(problem, r, nodes[r], T, out[r]);
+  for (int r = 0; r < robots; ++r) append_timeline(problem, r, nodes[r], T, out[r], waits[r]);
   return out;
 }
 

@@ -42,12 +42,17 @@ struct CollisionOptions {
   double clearance = 0.0;  ///< metres
 };
 
+/// How the robots' cycles avoid each other (MODEL.md §3b): `penalty`, the paper's free-running
+/// timelines whose contacts are penalised, or `wait`, timelines with interlock waits.
+enum class Coordination : std::uint8_t { penalty, wait };
+
 /// A validated cell.
 struct Cell {
   std::string name;
   std::vector<Robot> robots;  ///< kMinRobots…kMaxRobots, in config order
   std::vector<Task> tasks;    ///< N ≥ 2, unique ids
   CollisionOptions collision;
+  Coordination coordination = Coordination::penalty;  ///< `coordination.mode`
   Environment environment;  ///< static obstacles and the floor (MODEL.md §3a)
 
   /// Index of the task with this id, or −1.

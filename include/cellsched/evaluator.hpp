@@ -56,6 +56,8 @@ class BatchEvaluator {
   Evaluation evaluate(const Schedule& s) const;
 
   const Problem& problem() const noexcept { return problem_; }
+  /// `coordination.mode` is `wait` and collisions are checked: waits are inserted (MODEL.md §3b).
+  bool waits() const noexcept { return wait_; }
   bool checks_collisions() const noexcept { return check_collisions_; }
   /// penalised_objective with the cell's ct, for penalties = n_coll + n_obst + n_unreach.
   double objective(double cycle_time, int penalties) const noexcept;
@@ -64,9 +66,17 @@ class BatchEvaluator {
   Evaluation evaluate_two(const Chromosome& c) const;   ///< the paper's chromosome, two robots
   Evaluation evaluate_many(const Chromosome& c) const;  ///< robot genes, M > 2 robots
 
+ public:
+  struct Workspace;  ///< per-thread buffers
+
+ private:
+  /// `wait` mode: timelines with waits from the workspace's visit nodes, T and n_coll on them.
+  void count_with_waits(Workspace& ws, Evaluation& e) const;
+
   const Problem& problem_;
   bool check_collisions_;
   bool has_dwell_ = false;                       ///< some task has a dwell time
+  bool wait_ = false;                            ///< `wait` mode with collisions checked
   std::unique_ptr<CollisionChecker> collision_;  ///< only when checking collisions
   std::unique_ptr<ObstacleChecker> obstacles_;   ///< only when checking a cell with obstacles
 };

@@ -35,6 +35,11 @@ struct Visit {
   int task = 0;         ///< task index (not id)
   int config = 0;       ///< configuration index 0…7
   double arrive = 0.0;  ///< arrival time (s) from the cycle start; the dwell starts here
+  double wait = 0.0;    ///< held after the dwell before departing (s, ≥ 0; MODEL.md §3b)
+  /// Departure time d = a + dwell + wait.
+  double depart(const Problem& problem) const noexcept {
+    return arrive + problem.dwell(task) + wait;
+  }
 };
 
 /// One robot's closed tour. The return to the first visit is implied.
@@ -47,12 +52,14 @@ struct RobotTour {
 /// A decoded schedule: one tour per robot, in config order.
 struct Schedule {
   std::vector<RobotTour> tours;
+  /// The visits' waits are as written (`evaluate` given depart_s), not chosen in `wait` mode.
+  bool waits_given = false;
   double cycle_time() const noexcept;  ///< T = max_β t_β (Eq. 5)
 };
 
 /// Decodes a chromosome (MODEL.md §5), with arrival times and t_β filled in.
 Schedule decode(const Problem& problem, const Chromosome& c);
-/// Recomputes arrival times and cycle times of every tour from its visits.
+/// Recomputes arrival times and cycle times of every tour from its visits and their waits.
 void compute_times(const Problem& problem, Schedule& s);
 /// A chromosome that decodes to this schedule: tours in robot order, each robot's unreachable
 /// tasks after its visits. Two robots: each needs a task (std::invalid_argument otherwise).

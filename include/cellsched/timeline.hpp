@@ -28,12 +28,15 @@ using Timeline = std::vector<TimelineInterval>;
 std::array<Vec3, kLinkPoints> world_link_points_at(const Problem& problem, int robot,
                                                    const TimelineInterval& iv, double t);
 
-/// Cycle time t_β of a tour of visit nodes (Eq. 4), bit for bit as compute_times() gives it.
-double tour_cycle_time(const Problem& problem, int robot, std::span<const int> nodes);
+/// Cycle time t_β of a tour of visit nodes (Eq. 4), bit for bit as compute_times() gives it;
+/// `waits` (empty: none) per visit as in MODEL.md §3b.
+double tour_cycle_time(const Problem& problem, int robot, std::span<const int> nodes,
+                       std::span<const double> waits = {});
 
 /// Appends the closed tour `nodes` and a rest at its first node (or home) until T; returns t_β.
+/// With `waits` (per visit; empty: none) each hold [a_i, d_i] is one interval (MODEL.md §3b).
 double append_timeline(const Problem& problem, int robot, std::span<const int> nodes,
-                       double cycle_time, Timeline& out);
+                       double cycle_time, Timeline& out, std::span<const double> waits = {});
 
 /// Timelines of every robot of a schedule (visit nodes from the tours, times recomputed).
 std::vector<Timeline> build_timelines(const Problem& problem, const Schedule& s);

@@ -100,7 +100,9 @@ void run_exact(const ExactOptions& o) {
   opts.max_memory = parse_bytes(o.max_memory);
 
   const io::Config config = read_config(o.config);
-  const Cell& cell = config.cell;
+  // exact solves the paper's penalty model; `coordination.mode` does not apply (MODEL.md §3b).
+  Cell cell = config.cell;
+  cell.coordination = Coordination::penalty;
   if (!o.out.empty()) io::check_output_path(o.out);
   opts.threads = o.threads >= 0 ? o.threads : config.search.threads;
   const Problem problem(cell);

@@ -23,7 +23,9 @@ struct TwoPhaseOptions {
 };
 
 void run_two_phase(const TwoPhaseOptions& o) {
-  const Cell cell = read_cell(o.config);
+  // Two-phase solves the paper's penalty model; `coordination.mode` does not apply (MODEL.md §3b).
+  Cell cell = read_cell(o.config);
+  cell.coordination = Coordination::penalty;
   if (!o.out.empty()) io::check_output_path(o.out);
   const Problem problem(cell);
   const two_phase::Result r = two_phase::solve(problem);

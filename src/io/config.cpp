@@ -287,6 +287,16 @@ CollisionOptions read_collision(const Node& n) {
   return c;
 }
 
+Coordination read_coordination(const Node& n) {
+  n.expect_object({"mode"});
+  if (!n.has("mode")) return Coordination::penalty;
+  const Node m = n["mode"];
+  const std::string mode = m.string();
+  if (mode == "penalty") return Coordination::penalty;
+  if (mode == "wait") return Coordination::wait;
+  m.fail("unknown coordination mode \"" + mode + "\" (expected \"penalty\" or \"wait\")");
+}
+
 /// The obstacle that robot b touches in joint pose q (Problem's rule, MODEL.md §3a), or −1.
 int blocking_obstacle(const Cell& cell, std::size_t b, const Joints& q) {
   const Environment& env = cell.environment;
@@ -407,7 +417,8 @@ void check_tasks_reachable(const Node& tasks, const Cell& cell) {
 
 Config parse_config(const nlohmann::json& j, const std::string& source) {
   const Node root(j, "", source);
-  root.expect_object({"name", "robots", "tasks", "collision", "obstacles", "floor", "search"});
+  root.expect_object(
+      {"name", "robots", "tasks", "collision", "coordination", "obstacles", "floor", "search"});
   Config config;
   Cell& cell = config.cell;
   // A name from the JSON is UTF-8 (the parser checks); one derived from the file name may not be.
@@ -449,6 +460,7 @@ Config parse_config(const nlohmann::json& j, const std::string& source) {
   }
 
   if (root.has("collision")) cell.collision = read_collision(root["collision"]);
+  if (root.has("coordination")) cell.coordination = read_coordination(root["coordination"]);
   read_environment(root, source, cell.environment);
   if (root.has("search"))
     config.search = read_search(root["search"], static_cast<int>(cell.tasks.size()));

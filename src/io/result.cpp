@@ -10,6 +10,7 @@
 #include <string_view>
 #include <vector>
 
+#include "cellsched/coordination.hpp"
 #include "cellsched/error.hpp"
 #include "cellsched/io/files.hpp"
 #include "contacts.hpp"
@@ -26,6 +27,50 @@ constexpr std::array<std::string_view, 6> kStatuses = {"completed", "time_limit"
 constexpr std::size_t kMaxMissingListed = 10;
 
 std::string quoted(const std::string& name) { return "'" + name + "'"; }
+
+json interlocks_json(const Problem& problem, const std::vector<Interlock>& interlocks) {
+  json out = json::array();
+  const Cell& cell = problem.cell();
+  for (const Interlock& l : interlocks)
+    out.push_back({{"robot", cell.robots[l.robot].name},
+                   {"visit", l.visit},
+                   {"wait_s", l.wait},
+                   {"until",
+                    {{"robot", cell.robots[l.until_robot].name},
+                     {"visit", l.until_visit},
+                     {"event", l.until_depart ? "depart" : "arrive"}}}});
+  return out;
+}
+
+/// Interlocks of a schedule whose waits are written out: each wait ends at the first other robot
+/// (config order) that departs from or arrives at a visit at that instant (1 ns); none: left out.
+std::vector<Interlock> interlocks_as_written(const Problem& problem, const Schedule& s) {
+  std::vector<Interlock> out;
+  const int m = static_cast<int>(s.tours.size());
+  for (int b = 0; b < m; ++b)
+    for (std::size_t i = 0; i < s.tours[b].visits.size(); ++i) {
+      const Visit& v = s.tours[b].visits[i];
+      if (!(v.wait > 0.0)) continue;
+      const double d = v.depart(problem);
+      bool found = false;
+      for (int h = 0; h < m && !found; ++h) {
+        if (h == b) continue;
+        const auto& hv = s.tours[h].visits;
+        for (std::size_t j = 0; j < hv.size() && !found; ++j) {
+          // A return to the first visit arrives at t_β; a one-visit tour never departs.
+          const double arrive = j == 0 ? s.tours[h].cycle_time : hv[j].arrive;
+          if (hv.size() > 1 && std::abs(hv[j].depart(problem) - d) <= 1e-9) {
+            out.push_back({b, static_cast<int>(i), v.wait, h, static_cast<int>(j), true});
+            found = true;
+          } else if (hv.size() > 1 && std::abs(arrive - d) <= 1e-9) {
+            out.push_back({b, static_cast<int>(i), v.wait, h, static_cast<int>(j), false});
+            found = true;
+          }
+        }
+      }
+    }
+  return out;
+}
 
 /// Where a value sits: the JSON pointer and, inside a visit, "robot 'x', visit i".
 struct Where {
@@ -133,10 +178,10 @@ int task_of(const Problem& problem, const json& v, const Where& w) {
 }
 
 Visit read_visit(const Problem& problem, int robot, const json& v, const Where& w,
-                 std::vector<FirstSeen>& seen, std::size_t visit_index) {
+                 std::vector<FirstSeen>& seen, std::size_t visit_index, double& depart) {
   const Robot& r = problem.cell().robots[robot];
   const RobotTables& tables = problem.robot(robot);
-  expect_object(v, w, {"task", "config", "label", "joints_deg", "arrive_s"});
+  expect_object(v, w, {"task", "config", "label", "joints_deg", "arrive_s", "depart_s", "wait_s"});
   if (!v.contains("task")) w.fail("missing \"task\"");
   if (!v.contains("config")) w.fail("missing \"config\"");
 
@@ -192,11 +237,17 @@ Visit read_visit(const Problem& problem, int robot, const json& v, const Where& 
     }
   }
   if (v.contains("arrive_s")) number(v["arrive_s"], w.at("arrive_s"));
+  if (v.contains("wait_s")) number(v["wait_s"], w.at("wait_s"));
+  depart = std::numeric_limits<double>::quiet_NaN();
+  if (v.contains("depart_s")) {
+    depart = number(v["depart_s"], w.at("depart_s"));
+    if (!std::isfinite(depart)) w.at("depart_s").fail("expected a finite number");
+  }
   return {task, k, 0.0};
 }
 
 RobotTour read_tour(const Problem& problem, int robot, const json& v, const Where& w,
-                    std::vector<FirstSeen>& seen) {
+                    std::vector<FirstSeen>& seen, std::vector<double>& departs) {
   const Robot& r = problem.cell().robots[robot];
   const RobotTables& tables = problem.robot(robot);
   expect_object(v, w, {"name", "cycle_time_s", "tour", "unreachable_tasks"});
@@ -215,9 +266,10 @@ RobotTour read_tour(const Problem& problem, int robot, const json& v, const Wher
   const Where wt = w.at("tour");
   const json& visits = expect_array(v["tour"], wt, "visits");
   tour.visits.reserve(visits.size());
+  departs.assign(visits.size(), 0.0);
   for (std::size_t i = 0; i < visits.size(); ++i) {
     const Where wv = wt.at(i).about("robot " + quoted(r.name) + ", visit " + std::to_string(i));
-    tour.visits.push_back(read_visit(problem, robot, visits[i], wv, seen, i));
+    tour.visits.push_back(read_visit(problem, robot, visits[i], wv, seen, i, departs[i]));
   }
 
   if (v.contains("unreachable_tasks")) {
@@ -240,6 +292,42 @@ RobotTour read_tour(const Problem& problem, int robot, const json& v, const Wher
   return tour;
 }
 
+/// Explicit depart_s (MODEL.md §3b, §8): the schedule's waits as written, each departure at or
+/// after its arrival plus dwell (1 ns of rounding allowed).
+void read_departures(const Problem& problem, const std::vector<std::vector<double>>& departs,
+                     const Where& wr, Schedule& s) {
+  for (const auto& d : departs)
+    for (double x : d) s.waits_given = s.waits_given || !std::isnan(x);
+  if (!s.waits_given) return;
+  for (int b = 0; b < problem.n_robots(); ++b) {
+    const RobotTables& tables = problem.robot(b);
+    RobotTour& tour = s.tours[b];
+    double t = 0.0;
+    for (std::size_t i = 0; i < tour.visits.size(); ++i) {
+      Visit& v = tour.visits[i];
+      if (i > 0) {
+        const Visit& prev = tour.visits[i - 1];
+        t += tables.tau(tables.node(prev.task, prev.config), tables.node(v.task, v.config));
+      }
+      const double ready = t + problem.dwell(v.task);
+      const double d = departs[b][i];
+      if (!std::isnan(d)) {
+        if (d < ready - 1e-9)
+          wr.at(static_cast<std::size_t>(b))
+              .at("tour")
+              .at(i)
+              .at("depart_s")
+              .about("robot " + quoted(problem.cell().robots[b].name) + ", visit " +
+                     std::to_string(i))
+              .fail("departs at " + number_text(d) + " s, before its arrival " + number_text(t) +
+                    " s plus its dwell " + number_text(problem.dwell(v.task)) + " s");
+        v.wait = std::max(0.0, d - ready);
+      }
+      t = ready + v.wait;
+    }
+  }
+}
+
 }  // namespace
 
 bool is_result_status(const std::string& status) noexcept {
@@ -257,11 +345,22 @@ nlohmann::json result_to_json(const Problem& problem, const Schedule& schedule,
                                 std::to_string(schedule.tours.size()) + " tours for " +
                                 std::to_string(problem.n_robots()) + " robots");
   const Cell& cell = problem.cell();
+  // `wait` mode: the waits the evaluator chose for these visits, unless given as written.
+  Schedule coordinated;
+  std::vector<Interlock> interlocks;
+  const bool waiting = cell.coordination == Coordination::wait && cell.collision.enabled;
+  if (waiting && !schedule.waits_given) {
+    coordinated = schedule;
+    interlocks = coordinate(problem, coordinated);
+  } else if (schedule.waits_given) {
+    interlocks = interlocks_as_written(problem, schedule);
+  }
+  const Schedule& timed = waiting && !schedule.waits_given ? coordinated : schedule;
   json robots = json::array();
   for (int b = 0; b < problem.n_robots(); ++b) {
     const Robot& r = cell.robots[b];
     const RobotTables& tables = problem.robot(b);
-    const RobotTour& tour = schedule.tours[b];
+    const RobotTour& tour = timed.tours[b];
     json visits = json::array();
     for (const Visit& v : tour.visits) {
       json joints = json::array();
@@ -271,7 +370,9 @@ nlohmann::json result_to_json(const Problem& problem, const Schedule& schedule,
                         {"label", r.model.has_puma_labels ? json(std::string(puma_label(v.config)))
                                                           : json(nullptr)},
                         {"joints_deg", joints},
-                        {"arrive_s", v.arrive}});
+                        {"arrive_s", v.arrive},
+                        {"depart_s", v.depart(problem)},
+                        {"wait_s", v.wait}});
     }
     json unreachable = json::array();
     for (int task : tour.unreachable_tasks) unreachable.push_back(cell.tasks[task].id);
@@ -287,11 +388,13 @@ nlohmann::json result_to_json(const Problem& problem, const Schedule& schedule,
               {"collisions", evaluation.collisions},
               {"unreachable", evaluation.unreachable},
               {"robots", robots},
+              {"coordination", cell.coordination == Coordination::wait ? "wait" : "penalty"},
+              {"interlocks", interlocks_json(problem, interlocks)},
               {"search", info.search.is_null() ? json::object() : info.search}};
   // Only cells with obstacles or a floor have the count, so other results keep their bytes (§8).
   if (!cell.environment.empty()) {
     out["obstacle_collisions"] = evaluation.obstacle_collisions;
-    out["contacts"] = contacts_json(problem, schedule);
+    out["contacts"] = contacts_json(problem, timed);
   }
   if (!info.history.is_null()) out["history"] = info.history;
   return out;
@@ -299,9 +402,10 @@ nlohmann::json result_to_json(const Problem& problem, const Schedule& schedule,
 
 Schedule read_schedule(const Problem& problem, const nlohmann::json& j, const std::string& source) {
   const Where root{source, "", ""};
-  expect_object(j, root,
-                {"format", "status", "objective", "cycle_time_s", "collisions",
-                 "obstacle_collisions", "contacts", "unreachable", "robots", "search", "history"});
+  expect_object(
+      j, root,
+      {"format", "status", "objective", "cycle_time_s", "collisions", "obstacle_collisions",
+       "contacts", "unreachable", "robots", "coordination", "interlocks", "search", "history"});
   if (j.contains("format")) {
     const json& f = j["format"];
     if (!f.is_string() || f.get<std::string>() != kResultFormat)
@@ -318,9 +422,10 @@ Schedule read_schedule(const Problem& problem, const nlohmann::json& j, const st
 
   Schedule s;
   std::vector<FirstSeen> seen(static_cast<std::size_t>(problem.n_tasks()));
+  std::vector<std::vector<double>> departs(static_cast<std::size_t>(problem.n_robots()));
   for (int b = 0; b < problem.n_robots(); ++b)
     s.tours.push_back(read_tour(problem, b, robots[static_cast<std::size_t>(b)],
-                                wr.at(static_cast<std::size_t>(b)), seen));
+                                wr.at(static_cast<std::size_t>(b)), seen, departs[b]));
 
   std::string missing;
   std::size_t n_missing = 0;
@@ -334,6 +439,7 @@ Schedule read_schedule(const Problem& problem, const nlohmann::json& j, const st
     wr.fail(std::string(n_missing == 1 ? "task " : "tasks ") + missing +
             (n_missing == 1 ? " is" : " are") + " in no robot's tour or unreachable_tasks");
 
+  read_departures(problem, departs, wr, s);
   compute_times(problem, s);
   return s;
 }

@@ -1,0 +1,162 @@
+// Priority with delay insertion (MODEL.md §3b): the robots are fixed one after another in priority
+// order; each move of a lower robot starts at the earliest event of the fixed robots at which
+// neither its hold nor the move touches them.
+#include "cellsched/coordination.hpp"
+
+#include <algorithm>
+#include <limits>
+#include <memory>
+
+#include "cellsched/collision.hpp"
+
+namespace cellsched {
+
+namespace {
+
+/// Whether interval `iv` of robot b touches the fixed robots 0…b−1.
+bool touches_fixed(const CollisionChecker& checker, int b, const TimelineInterval& iv,
+                   const WaitPlan& plan) {
+  for (int h = 0; h < b; ++h) {
+    const Timeline& th = plan.timeline[h];
+    const auto first = std::partition_point(
+        th.begin(), th.end(), [&iv](const TimelineInterval& x) { return x.end <= iv.start; });
+    const std::span<const TimelineInterval> rest(first, th.end());
+    if (checker.count(b, std::span<const TimelineInterval>(&iv, 1), h, rest) > 0) return true;
+  }
+  return false;
+}
+
+/// Adds the events (interval ends, up to the last arrival) of fixed robot b, kept sorted.
+void add_events(int b, double last, WaitPlan& plan) {
+  const Timeline& tl = plan.timeline[b];
+  for (int i = 0; i < static_cast<int>(tl.size()); ++i)
+    if (tl[i].end <= last) plan.events.push_back({tl[i].end, b, i});
+  std::stable_sort(plan.events.begin(), plan.events.end(),
+                   [](const WaitPlan::Event& x, const WaitPlan::Event& y) {
+                     return x.time < y.time || (x.time == y.time && x.robot < y.robot);
+                   });
+}
+
+}  // namespace
+
+void insert_waits(const Problem& problem, const CollisionChecker* checker,
+                  std::span<const std::vector<int>> nodes, WaitPlan& plan) {
+  const int m = static_cast<int>(nodes.size());
+  plan.events.clear();
+  plan.interlocks.clear();
+  plan.cycle_time = 0.0;
+  // Every robot's t_β with waits is below the sum of all free-running t_β (each wait ends by the
+  // last arrival of a higher robot): the fixed robots rest until this horizon while others insert.
+  double horizon = 1.0;
+  for (int b = 0; b < m; ++b) horizon += 2.0 * tour_cycle_time(problem, b, nodes[b]);
+  for (int b = 0; b < m; ++b) {
+    const RobotTables& tab = problem.robot(b);
+    const std::vector<int>& v = nodes[b];
+    Timeline& tl = plan.timeline[b];
+    std::vector<double>& wait = plan.wait[b];
+    std::vector<int>& end_visit = plan.end_visit[b];
+    tl.clear();
+    end_visit.clear();
+    wait.assign(v.size(), 0.0);
+    auto push = [&tl, &end_visit](const TimelineInterval& iv, int visit) {
+      tl.push_back(iv);
+      end_visit.push_back(visit);
+    };
+    double t = 0.0;
+    const std::size_t k = v.size();
+    if (k == 0) {
+      push({0.0, horizon, tab.home_node(), tab.home_node()}, 0);
+    } else if (k == 1) {
+      t = problem.dwell(v[0] / kConfigs);
+      if (t > 0.0) push({0.0, t, v[0], v[0]}, 0);
+      push({t, horizon, v[0], v[0]}, 0);
+    } else {
+      for (std::size_t i = 0; i < k; ++i) {
+        const int from = v[i], to = v[(i + 1) % k];
+        const double arrive = t;
+        const double ready = t + problem.dwell(from / kConfigs);
+        const double tau = tab.tau(from, to);
+        double depart = ready;
+        if (checker && b > 0) {
+          // The hold [arrive, depart] is static, so its contacts only grow with the wait: a
+          // candidate whose hold touches ends the search (checked piecewise, up to `held`).
+          double held = arrive;
+          auto accepts = [&](double cand) -> int {  // 1: start here, 0: try later, −1: none works
+            if (cand > held) {
+              if (touches_fixed(*checker, b, {held, cand, from, from}, plan)) return -1;
+              held = cand;
+            }
+            if (tau <= 0.0 || !touches_fixed(*checker, b, {cand, cand + tau, from, to}, plan))
+              return 1;
+            return 0;
+          };
+          const WaitPlan::Event* cause = nullptr;
+          if (accepts(ready) == 0) {
+            auto it =
+                std::partition_point(plan.events.begin(), plan.events.end(),
+                                     [ready](const WaitPlan::Event& e) { return e.time <= ready; });
+            double last = ready;
+            for (; it != plan.events.end(); ++it) {
+              if (it->time == last) continue;  // same candidate as the previous event
+              last = it->time;
+              const int r = accepts(ready + (it->time - ready));
+              if (r < 0) break;
+              if (r > 0) {
+                cause = &*it;
+                break;
+              }
+            }
+          }
+          if (cause) {
+            wait[i] = cause->time - ready;
+            depart = ready + wait[i];
+            const WaitPlan::Event& e = *cause;
+            const TimelineInterval& civ = plan.timeline[e.robot][e.interval];
+            plan.interlocks.push_back({b, static_cast<int>(i), wait[i], e.robot,
+                                       plan.end_visit[e.robot][e.interval], civ.is_static()});
+          }
+        }
+        if (depart > arrive) push({arrive, depart, from, from}, static_cast<int>(i));
+        t = depart + tau;
+        if (t > depart) push({depart, t, from, to}, static_cast<int>((i + 1) % k));
+      }
+      push({t, horizon, v[0], v[0]}, 0);
+    }
+    plan.robot_cycle_time[b] = t;
+    plan.cycle_time = std::max(plan.cycle_time, t);
+    if (checker && b + 1 < m) add_events(b, t, plan);
+  }
+  // The rests end at T (a rest that starts at T has no length and goes).
+  for (int b = 0; b < m; ++b) {
+    Timeline& tl = plan.timeline[b];
+    if (tl.back().start < plan.cycle_time) {
+      tl.back().end = plan.cycle_time;
+    } else {
+      tl.pop_back();
+      plan.end_visit[b].pop_back();
+    }
+  }
+}
+
+std::vector<Interlock> coordinate(const Problem& problem, Schedule& s,
+                                  const CollisionChecker* checker) {
+  const int m = static_cast<int>(s.tours.size());
+  std::vector<std::vector<int>> nodes(static_cast<std::size_t>(m));
+  for (int b = 0; b < m; ++b)
+    for (const Visit& v : s.tours[b].visits)
+      nodes[b].push_back(problem.robot(b).node(v.task, v.config));
+  std::unique_ptr<CollisionChecker> own;
+  if (!checker && problem.cell().collision.enabled) {
+    own = std::make_unique<CollisionChecker>(problem);
+    checker = own.get();
+  }
+  WaitPlan plan;
+  insert_waits(problem, checker, nodes, plan);
+  for (int b = 0; b < m; ++b)
+    for (std::size_t i = 0; i < s.tours[b].visits.size(); ++i)
+      s.tours[b].visits[i].wait = plan.wait[b][i];
+  compute_times(problem, s);
+  return plan.interlocks;
+}
+
+}  // namespace cellsched

@@ -20,8 +20,11 @@ bool touches_fixed(const CollisionChecker& checker, int b, const TimelineInterva
     const Timeline& th = plan.timeline[h];
     const auto first = std::partition_point(
         th.begin(), th.end(), [&iv](const TimelineInterval& x) { return x.end <= iv.start; });
-    const std::span<const TimelineInterval> rest(first, th.end());
-    if (checker.count(b, std::span<const TimelineInterval>(&iv, 1), h, rest) > 0) return true;
+    // Only the intervals that overlap iv: the same pairs the whole timeline would give.
+    const auto last = std::partition_point(
+        first, th.end(), [&iv](const TimelineInterval& x) { return x.start < iv.end; });
+    const std::span<const TimelineInterval> overlap(first, last);
+    if (checker.count(b, std::span<const TimelineInterval>(&iv, 1), h, overlap) > 0) return true;
   }
   return false;
 }
@@ -64,6 +67,7 @@ void insert_waits(const Problem& problem, const CollisionChecker* checker,
     };
     double t = 0.0;
     const std::size_t k = v.size();
+    plan.clear[b] = checker && b > 0 && k >= 2;
     if (k == 0) {
       push({0.0, horizon, tab.home_node(), tab.home_node()}, 0);
     } else if (k == 1) {
@@ -81,8 +85,10 @@ void insert_waits(const Problem& problem, const CollisionChecker* checker,
           // The hold [arrive, depart] is static, so its contacts only grow with the wait: a
           // candidate whose hold touches ends the search (checked piecewise, up to `held`).
           double held = arrive;
+          int pieces = 0;
           auto accepts = [&](double cand) -> int {  // 1: start here, 0: try later, −1: none works
             if (cand > held) {
+              ++pieces;
               if (touches_fixed(*checker, b, {held, cand, from, from}, plan)) return -1;
               held = cand;
             }
@@ -91,7 +97,8 @@ void insert_waits(const Problem& problem, const CollisionChecker* checker,
             return 0;
           };
           const WaitPlan::Event* cause = nullptr;
-          if (accepts(ready) == 0) {
+          const int at_once = accepts(ready);
+          if (at_once == 0) {
             auto it =
                 std::partition_point(plan.events.begin(), plan.events.end(),
                                      [ready](const WaitPlan::Event& e) { return e.time <= ready; });
@@ -107,6 +114,10 @@ void insert_waits(const Problem& problem, const CollisionChecker* checker,
               }
             }
           }
+          if (at_once != 1 && !cause) plan.clear[b] = false;  // starts at once, contacts and all
+          if (cause && pieces > 1 &&
+              touches_fixed(*checker, b, {arrive, cause->time, from, from}, plan))
+            plan.clear[b] = false;  // the whole hold, as the full count sees it
           if (cause) {
             wait[i] = cause->time - ready;
             depart = ready + wait[i];

@@ -221,9 +221,16 @@ void BatchEvaluator::count_with_waits(Workspace& ws, Evaluation& e) const {
   insert_waits(problem_, collision_.get(), std::span<const std::vector<int>>(ws.nodes, m), plan);
   e.cycle_time = plan.cycle_time;
   for (int b = 0; b < m; ++b) e.robot_cycle_time[b] = plan.robot_cycle_time[b];
-  for (int a = 0; a < m; ++a)
-    for (int b = a + 1; b < m; ++b)
-      e.collisions += collision_->count(a, plan.timeline[a], b, plan.timeline[b]);
+  for (int b = 1; b < m; ++b) {
+    const Timeline& tb = plan.timeline[b];
+    // A robot whose holds and moves were all found clear of the robots above it: only its final
+    // rest (from t_β to T) can still touch them (MODEL.md §3b).
+    std::span<const TimelineInterval> rest;
+    if (plan.clear[b] && !tb.empty() && tb.back().start == plan.robot_cycle_time[b])
+      rest = std::span<const TimelineInterval>(&tb.back(), 1);
+    for (int a = 0; a < b; ++a)
+      e.collisions += collision_->count(a, plan.timeline[a], b, plan.clear[b] ? rest : tb);
+  }
   if (obstacles_)
     for (int b = 0; b < m; ++b) e.obstacle_collisions += obstacles_->count(b, plan.timeline[b]);
 }

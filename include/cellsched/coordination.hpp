@@ -30,6 +30,9 @@ struct WaitPlan {
   std::array<double, kMaxRobots> robot_cycle_time{};  ///< t_β with waits
   double cycle_time = 0.0;                            ///< T = max t_β
   std::vector<Interlock> interlocks;                  ///< every wait > 0, robot then visit order
+  /// [b]: every hold and move of robot b was checked whole, and found clear, against robots
+  /// 0…b−1 (the same interval pairs and windows as the full count): only its final rest is left.
+  std::array<bool, kMaxRobots> clear{};
 
   // Scratch of the insertion: per interval the visit whose event its end is, and the events of the
   // robots already fixed, by time.

@@ -260,6 +260,31 @@ TEST_F(CoordinationCli, WaitModeBeatsTheCertifiedPenaltyOptimumOnASharedStation)
   EXPECT_EQ(json::parse(computed.out)["objective"], best["objective"]);
 }
 
+TEST_F(CoordinationCli, TwoPhaseIsEvaluatedInTheModeAsked) {
+  // The same plan in both modes: free-running its arms meet at the shared station, with the waits
+  // of wait mode they do not, and evaluate agrees with each.
+  const std::string config = test::config_path("shared_station.json");
+  const test::CliResult pen = cli("two-phase " + quoted(config) + " --coordination penalty");
+  const test::CliResult wait = cli("two-phase " + quoted(config));
+  ASSERT_EQ(pen.exit_code, 0) << pen.err;
+  ASSERT_EQ(wait.exit_code, 0) << wait.err;
+  const json p = json::parse(pen.out), w = json::parse(wait.out);
+  EXPECT_EQ(p["coordination"], "penalty");
+  EXPECT_EQ(w["coordination"], "wait");
+  EXPECT_TRUE(p["interlocks"].empty());
+  for (std::size_t b = 0; b < 2; ++b)
+    for (std::size_t i = 0; i < p["robots"][b]["tour"].size(); ++i) {
+      EXPECT_EQ(p["robots"][b]["tour"][i]["task"], w["robots"][b]["tour"][i]["task"]);
+      EXPECT_EQ(p["robots"][b]["tour"][i]["wait_s"], 0.0);
+    }
+  EXPECT_LE(w["collisions"].get<int>(), p["collisions"].get<int>());
+  const std::string written = dir_.write("two.json", w.dump());
+  const test::CliResult again = cli("evaluate " + quoted(config) + " " + quoted(written));
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  EXPECT_EQ(json::parse(again.out)["objective"], w["objective"]);
+  EXPECT_EQ(cli("two-phase " + quoted(config) + " --coordination later").exit_code, 2);
+}
+
 TEST_F(CoordinationCli, ResumedRunKeepsTheWaits) {
   const std::string config = test::config_path("shared_station.json");
   const std::string args = " --generations 40 --seed 9 --population 40 --quiet --threads 2";

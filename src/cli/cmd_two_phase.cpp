@@ -20,12 +20,15 @@ namespace {
 struct TwoPhaseOptions {
   std::string config;
   std::string out;
+  std::string coordination;  ///< empty: the config's coordination.mode
 };
 
 void run_two_phase(const TwoPhaseOptions& o) {
-  // Two-phase solves the paper's penalty model; `coordination.mode` does not apply (MODEL.md §3b).
+  // The plan ignores collisions; the mode only decides how its schedule is evaluated: free-running
+  // or with the waits the evaluator inserts (MODEL.md §3b).
   Cell cell = read_cell(o.config);
-  cell.coordination = Coordination::penalty;
+  if (!o.coordination.empty())
+    cell.coordination = o.coordination == "wait" ? Coordination::wait : Coordination::penalty;
   if (!o.out.empty()) io::check_output_path(o.out);
   const Problem problem(cell);
   const two_phase::Result r = two_phase::solve(problem);
@@ -49,6 +52,10 @@ void register_two_phase(CLI::App& app, Outcome& outcome) {
       "then the best configurations for those tours; E evaluated with collisions");
   sub->add_option("CONFIG", opts->config, "Cell config (JSON)")->required();
   sub->add_option("--out", opts->out, "Write the result to this file instead of stdout");
+  sub->add_option("--coordination", opts->coordination,
+                  "Evaluate the schedule free-running (penalty) or with the waits of wait mode "
+                  "(default: the config's coordination.mode)")
+      ->check(CLI::IsMember({"penalty", "wait"}));
   sub->callback([opts, &outcome] {
     run_two_phase(*opts);
     outcome = Outcome::done;

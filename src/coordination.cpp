@@ -40,6 +40,55 @@ void add_events(int b, double last, WaitPlan& plan) {
                    });
 }
 
+/// Where a lower robot's move starts (MODEL.md §3b): at the event `cause` after a wait (none: at
+/// once), and whether its hold and move were found clear of the fixed robots, each checked whole.
+struct Start {
+  const WaitPlan::Event* cause = nullptr;
+  bool clear = true;
+};
+
+Start choose_start(const CollisionChecker& checker, int b, double arrive, double ready, int from,
+                   int to, double tau, const WaitPlan& plan) {
+  // The hold [arrive, depart] is static, so its contacts only grow with the wait: a candidate
+  // whose hold touches ends the search (checked piecewise, up to `held`).
+  double held = arrive;
+  int pieces = 0;
+  auto accepts = [&](double cand) -> int {  // 1: start here, 0: try later, −1: none works
+    if (cand > held) {
+      ++pieces;
+      if (touches_fixed(checker, b, {held, cand, from, from}, plan)) return -1;
+      held = cand;
+    }
+    if (tau <= 0.0 || !touches_fixed(checker, b, {cand, cand + tau, from, to}, plan)) return 1;
+    return 0;
+  };
+  Start start;
+  const int at_once = accepts(ready);
+  if (at_once == 1) return start;
+  if (at_once == 0) {
+    auto it = std::partition_point(plan.events.begin(), plan.events.end(),
+                                   [ready](const WaitPlan::Event& e) { return e.time <= ready; });
+    double last = ready;
+    for (; it != plan.events.end(); ++it) {
+      if (it->time == last) continue;  // same candidate as the previous event
+      last = it->time;
+      const int r = accepts(ready + (it->time - ready));
+      if (r < 0) break;
+      if (r > 0) {
+        start.cause = &*it;
+        break;
+      }
+    }
+  }
+  if (!start.cause) {
+    start.clear = false;  // starts at once, contacts and all
+  } else if (pieces > 1 &&
+             touches_fixed(checker, b, {arrive, start.cause->time, from, from}, plan)) {
+    start.clear = false;  // the whole hold, as the full count sees it
+  }
+  return start;
+}
+
 }  // namespace
 
 void insert_waits(const Problem& problem, const CollisionChecker* checker,
@@ -82,46 +131,12 @@ void insert_waits(const Problem& problem, const CollisionChecker* checker,
         const double tau = tab.tau(from, to);
         double depart = ready;
         if (checker && b > 0) {
-          // The hold [arrive, depart] is static, so its contacts only grow with the wait: a
-          // candidate whose hold touches ends the search (checked piecewise, up to `held`).
-          double held = arrive;
-          int pieces = 0;
-          auto accepts = [&](double cand) -> int {  // 1: start here, 0: try later, −1: none works
-            if (cand > held) {
-              ++pieces;
-              if (touches_fixed(*checker, b, {held, cand, from, from}, plan)) return -1;
-              held = cand;
-            }
-            if (tau <= 0.0 || !touches_fixed(*checker, b, {cand, cand + tau, from, to}, plan))
-              return 1;
-            return 0;
-          };
-          const WaitPlan::Event* cause = nullptr;
-          const int at_once = accepts(ready);
-          if (at_once == 0) {
-            auto it =
-                std::partition_point(plan.events.begin(), plan.events.end(),
-                                     [ready](const WaitPlan::Event& e) { return e.time <= ready; });
-            double last = ready;
-            for (; it != plan.events.end(); ++it) {
-              if (it->time == last) continue;  // same candidate as the previous event
-              last = it->time;
-              const int r = accepts(ready + (it->time - ready));
-              if (r < 0) break;
-              if (r > 0) {
-                cause = &*it;
-                break;
-              }
-            }
-          }
-          if (at_once != 1 && !cause) plan.clear[b] = false;  // starts at once, contacts and all
-          if (cause && pieces > 1 &&
-              touches_fixed(*checker, b, {arrive, cause->time, from, from}, plan))
-            plan.clear[b] = false;  // the whole hold, as the full count sees it
-          if (cause) {
-            wait[i] = cause->time - ready;
+          const Start start = choose_start(*checker, b, arrive, ready, from, to, tau, plan);
+          plan.clear[b] = plan.clear[b] && start.clear;
+          if (start.cause) {
+            const WaitPlan::Event& e = *start.cause;
+            wait[i] = e.time - ready;
             depart = ready + wait[i];
-            const WaitPlan::Event& e = *cause;
             const TimelineInterval& civ = plan.timeline[e.robot][e.interval];
             plan.interlocks.push_back({b, static_cast<int>(i), wait[i], e.robot,
                                        plan.end_visit[e.robot][e.interval], civ.is_static()});

@@ -287,18 +287,18 @@ TEST_F(CoordinationCli, TwoPhaseIsEvaluatedInTheModeAsked) {
 
 TEST_F(CoordinationCli, ResumedRunKeepsTheWaits) {
   const std::string config = test::config_path("shared_station.json");
-  const std::string args = " --generations 40 --seed 9 --population 40 --quiet --threads 2";
-  const test::CliResult whole = cli("solve " + quoted(config) + args);
+  const std::string args = " --preset memetic --seed 4 --quiet";
+  const test::CliResult whole = cli("solve " + quoted(config) + args + " --generations 30");
   ASSERT_EQ(whole.exit_code, 0) << whole.err;
   const std::string ckpt = (dir_ / "run.ckpt").string();
-  const test::CliResult part = cli("solve " + quoted(config) +
-                                   " --generations 15 --seed 9 --population 40 --quiet "
-                                   "--threads 1 --checkpoint " +
-                                   quoted(ckpt));
+  const test::CliResult part = cli("solve " + quoted(config) + args +
+                                   " --generations 10 --threads 1 --checkpoint " + quoted(ckpt));
   ASSERT_EQ(part.exit_code, 0) << part.err;
-  const test::CliResult rest = cli("solve " + quoted(config) + args + " --resume " + quoted(ckpt));
+  const test::CliResult rest =
+      cli("solve " + quoted(config) + args + " --generations 30 --resume " + quoted(ckpt));
   ASSERT_EQ(rest.exit_code, 0) << rest.err;
   const json a = json::parse(whole.out), b = json::parse(rest.out);
+  EXPECT_FALSE(a["interlocks"].empty()) << "the run should end with a wait";
   EXPECT_EQ(b["objective"], a["objective"]);
   EXPECT_EQ(b["robots"], a["robots"]);
   EXPECT_EQ(b["interlocks"], a["interlocks"]);

@@ -25,11 +25,14 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cellsched/collision.hpp"
+#include "cellsched/collision_obstacles.hpp"
 #include "cellsched/error.hpp"
 #include "cellsched/evaluator.hpp"
 #include "cellsched/generate.hpp"
 #include "cellsched/problem.hpp"
 #include "cellsched/solvers/exact.hpp"
+#include "cellsched/timeline.hpp"
 
 namespace cellsched {
 namespace {
@@ -88,21 +91,26 @@ bool reaches_all(const Problem& problem, int robot, std::uint32_t set) {
   return true;
 }
 
-/// Brute-force f_β(S): least cycle time over every tour.
-double brute_tour(const Problem& problem, int robot, std::uint32_t set) {
+/// Which closed tours (robot, nodes) a brute force takes; empty: all.
+using TourFilter = std::function<bool(int, const std::vector<int>&)>;
+
+/// Brute-force f_β(S): least cycle time over every tour (that `keep` takes).
+double brute_tour(const Problem& problem, int robot, std::uint32_t set,
+                  const TourFilter& keep = {}) {
   if (!reaches_all(problem, robot, set)) return kInf;
   double best = kInf;
-  for_each_tour(problem, robot, tasks_of(set),
-                [&](const std::vector<int>&, double t) { best = std::min(best, t); });
+  for_each_tour(problem, robot, tasks_of(set), [&](const std::vector<int>& nodes, double t) {
+    if (!keep || keep(robot, nodes)) best = std::min(best, t);
+  });
   return best;
 }
 
 /// Brute-force T*: every split with both sides non-empty and reachable.
-double brute_relaxed(const Problem& problem) {
+double brute_relaxed(const Problem& problem, const TourFilter& keep = {}) {
   const std::uint32_t full = (1u << problem.n_tasks()) - 1;
   std::vector<std::array<double, 2>> f(full + 1);
   for (std::uint32_t s = 1; s <= full; ++s)
-    for (int b = 0; b < 2; ++b) f[s][b] = brute_tour(problem, b, s);
+    for (int b = 0; b < 2; ++b) f[s][b] = brute_tour(problem, b, s, keep);
   double best = kInf;
   for (std::uint32_t s0 = 1; s0 < full; ++s0)
     best = std::min(best, std::max(f[s0][0], f[full ^ s0][1]));
@@ -411,6 +419,106 @@ TEST(Exact, MatchesBruteForceWithTheRealCollisionModel) {
     }
   }
   std::printf("[ info ] cells whose T* schedule collides: %d of 7\n", collided_at_relaxed);
+}
+
+/// The cell with a small ball on a link at the mid-time of a move of `s` between two tasks, the
+/// first (robot, link 2, 1, 3, move) where every visit of `s` stays valid; false where none.
+bool ball_on_a_move(const Problem& plain, const Schedule& s, Cell& out) {
+  const std::vector<Timeline> timelines = build_timelines(plain, s);
+  for (int robot = 0; robot < 2; ++robot)
+    for (const int link : {2, 1, 3})
+      for (const TimelineInterval& iv : timelines[robot]) {
+        const int home = plain.robot(robot).home_node();
+        if (iv.is_static() || iv.from == iv.to || iv.from >= home || iv.to >= home) continue;
+        const auto p = world_link_points_at(plain, robot, iv, 0.5 * (iv.start + iv.end));
+        Obstacle ball;
+        ball.name = "ball";
+        ball.kind = ShapeKind::sphere;
+        ball.radius = 0.02;
+        ball.pose = Pose::Identity();
+        ball.pose.translation() = 0.5 * (p[link] + p[link + 1]);
+        out = plain.cell();
+        out.environment.obstacles = {ball};
+        const Problem with(out);
+        bool valid = true;
+        for (int b = 0; b < 2; ++b)
+          for (const Visit& v : s.tours[b].visits)
+            valid = valid && with.robot(b).valid[with.robot(b).node(v.task, v.config)];
+        if (valid) return true;
+      }
+  return false;
+}
+
+TEST(Exact, LeavesOutMovesThatTouchAnObstacleAndMatchesBruteForce) {
+  // A ball on the path of the T* schedule of the empty cell: the tables must leave the moves
+  // through it out (T* rises to the brute-force T* over tours without them), and the exact
+  // optimum must be the brute-force one under the real evaluator, obstacles included.
+  int cells = 0;
+  for (const std::uint64_t seed : {61u, 62u, 63u, 64u}) {
+    const Problem plain(facing(5, seed));
+    const exact::Result r0 = exact::relaxed_optimum(plain, quiet_options());
+    Cell with;
+    if (!ball_on_a_move(plain, r0.relaxed_schedule, with)) continue;
+    const Problem problem(with);
+    const BatchEvaluator evaluator(problem);
+    const std::string what = "seed " + std::to_string(seed);
+    ASSERT_GT(evaluator.evaluate(r0.relaxed_schedule).obstacle_collisions, 0) << what;
+    ++cells;
+    const CollisionChecker checker(problem);
+    const ObstacleChecker obstacles(problem, checker);
+    const TourFilter clear = [&](int robot, const std::vector<int>& nodes) {
+      if (nodes.size() < 2) return true;
+      for (std::size_t i = 0; i < nodes.size(); ++i) {
+        const int u = nodes[i], v = nodes[(i + 1) % nodes.size()];
+        if (obstacles.interval_count(robot, u, v) > 0 && obstacles.interval_count(robot, v, u) > 0)
+          return false;
+      }
+      return true;
+    };
+    const double t_clear = brute_relaxed(problem, clear);
+    const exact::Result relaxed = exact::relaxed_optimum(problem, quiet_options());
+    EXPECT_NEAR(relaxed.relaxed_optimum, t_clear, kTimeTol) << what;
+    EXPECT_GT(relaxed.relaxed_optimum, r0.relaxed_optimum + 1e-6) << what;
+
+    // Every schedule up to the cap, in increasing T, with the evaluator: the least E.
+    const double cap = 1.5 * t_clear;
+    const std::uint32_t full = (1u << 5) - 1;
+    struct Candidate {
+      double T;
+      std::vector<int> n0, n1;
+    };
+    std::vector<Candidate> all;
+    for (std::uint32_t s0 = 1; s0 < full; ++s0) {
+      std::vector<std::pair<std::vector<int>, double>> tours1;
+      for_each_tour(problem, 1, tasks_of(full ^ s0), [&](const std::vector<int>& v, double t) {
+        if (t <= cap) tours1.emplace_back(v, t);
+      });
+      for_each_tour(problem, 0, tasks_of(s0), [&](const std::vector<int>& v0, double t0) {
+        if (t0 > cap) return;
+        for (const auto& tour1 : tours1)
+          all.push_back({std::max(t0, tour1.second), v0, tour1.first});
+      });
+    }
+    std::stable_sort(all.begin(), all.end(),
+                     [](const Candidate& a, const Candidate& b) { return a.T < b.T; });
+    double brute = kInf;
+    for (const Candidate& c : all) {
+      if (c.T > brute) break;  // E ≥ T from here on
+      Schedule s;
+      s.tours.resize(2);
+      for (int v : c.n0) s.tours[0].visits.push_back({v / kConfigs, v % kConfigs, 0.0});
+      for (int v : c.n1) s.tours[1].visits.push_back({v / kConfigs, v % kConfigs, 0.0});
+      brute = std::min(brute, evaluator.evaluate(s).objective);
+    }
+    ASSERT_LT(brute, kInf) << what;
+    const exact::Result r = exact::solve(problem, quiet_options());
+    EXPECT_TRUE(r.certified) << what;
+    EXPECT_NEAR(r.evaluation.objective, brute, 1e-9 * brute) << what;
+    EXPECT_EQ(r.evaluation.obstacle_collisions, 0) << what;
+    EXPECT_EQ(evaluator.evaluate(r.schedule).penalties(), 0) << what;
+    EXPECT_NEAR(evaluator.evaluate(r.schedule).objective, r.evaluation.objective, kTimeTol) << what;
+  }
+  EXPECT_GE(cells, 3);
 }
 
 TEST(Exact, BudgetStopsWithAnHonestBound) {

@@ -121,6 +121,11 @@ std::size_t dp_memory_bytes(const Problem& problem) noexcept {
       return std::numeric_limits<std::size_t>::max();
     total += bytes;
   }
+  if (problem.cell().collision.enabled && !problem.cell().environment.empty()) {
+    // The moves left out for touching an obstacle: a byte per task-node pair and robot.
+    const std::size_t nodes = static_cast<std::size_t>(problem.n_tasks()) * kConfigs;
+    total += nodes * nodes * static_cast<std::size_t>(problem.n_robots());
+  }
   if (problem.n_robots() > 2) {
     const std::size_t bytes = detail::robot_dp_bytes(problem.n_robots(), problem.n_tasks()) *
                               (all_shared(problem) ? 1 : 2);

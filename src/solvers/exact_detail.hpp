@@ -46,8 +46,10 @@ struct Incumbent {
 /// How a search ended, besides the counters it wrote into the Result.
 struct SearchEnd {
   Incumbent best;
-  double lower_bound = 0.0;       ///< every unchecked reachable schedule has T at least this (s)
-  double penalised_bound = kInf;  ///< e^ct·T_drop: E of every schedule with an unreachable task
+  double lower_bound = 0.0;  ///< every unchecked reachable schedule has T at least this (s)
+  /// min(e^ct·T_drop, e^ct·the excluded-move floor): E of every schedule with an unreachable task
+  /// or a move the tables leave out
+  double penalised_bound = kInf;
 };
 
 /// What a search works with: the problem, the robots' tables, the run's clock and limits.

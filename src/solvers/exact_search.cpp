@@ -389,6 +389,15 @@ double drop_bound(const Problem& problem, double t_drop) {
          lower(std::max(t_drop, positive_cycle_floor(problem)));
 }
 
+/// e^ct times the least cycle time of a tour that uses a move the tables leave out: E of every
+/// schedule with one, as it touches an obstacle (MODEL.md §7, obstacles); +inf: none left out.
+double excluded_bound(const SearchInput& in) {
+  double floor = kInf;
+  for (const HeldKarp& h : in.hk) floor = std::min(floor, h.excluded_floor());
+  if (!(floor < kInf)) return kInf;
+  return std::exp(in.problem.cell().collision.penalty) * lower(floor);
+}
+
 /// M > 2 robots: the subset DP over robots, and e^ct·T_drop where some robot misses a task.
 struct RobotBounds {
   RobotDp dp;
@@ -418,12 +427,12 @@ SearchEnd search_relaxed(const SearchInput& in, Result& result) {
   SearchEnd end;
   if (in.problem.n_robots() > 2) {
     const RobotBounds bounds = robot_bounds(in);
-    end.penalised_bound = bounds.penalised_bound;
+    end.penalised_bound = std::min(bounds.penalised_bound, excluded_bound(in));
     MultiSearch search(in.problem, in.hk, bounds.dp);
     return relaxed_over(search, penalty, std::move(end), result);
   }
   SplitOrder order = order_splits(in.hk0, in.hk1, bit(in.problem.n_tasks()) - 1);
-  end.penalised_bound = drop_bound(in.problem, order.t_drop);
+  end.penalised_bound = std::min(drop_bound(in.problem, order.t_drop), excluded_bound(in));
   PairSearch search(in.problem, in.hk0, in.hk1, std::move(order.splits));
   return relaxed_over(search, penalty, std::move(end), result);
 }
@@ -434,12 +443,12 @@ SearchEnd search_exact(const SearchInput& in, const CollisionCount& collisions, 
   start.best = std::move(best);
   if (in.problem.n_robots() > 2) {
     const RobotBounds bounds = robot_bounds(in);
-    start.penalised_bound = bounds.penalised_bound;
+    start.penalised_bound = std::min(bounds.penalised_bound, excluded_bound(in));
     MultiSearch search(in.problem, in.hk, bounds.dp);
     return ExactSearch<MultiSearch>(in, collisions, std::move(start), search, result).run();
   }
   SplitOrder order = order_splits(in.hk0, in.hk1, bit(in.problem.n_tasks()) - 1);
-  start.penalised_bound = drop_bound(in.problem, order.t_drop);
+  start.penalised_bound = std::min(drop_bound(in.problem, order.t_drop), excluded_bound(in));
   PairSearch search(in.problem, in.hk0, in.hk1, std::move(order.splits));
   return ExactSearch<PairSearch>(in, collisions, std::move(start), search, result).run();
 }

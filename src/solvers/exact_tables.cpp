@@ -18,6 +18,8 @@
 #include <tbb/info.h>
 #include <tbb/task_arena.h>
 
+#include "cellsched/collision.hpp"
+#include "cellsched/collision_obstacles.hpp"
 #include "cellsched/parallel.hpp"
 #include "cellsched/solvers/exact.hpp"
 #include "exact_detail.hpp"
@@ -115,9 +117,10 @@ SetsBySize sets_by_size(int n) {
 
 HeldKarp::HeldKarp(const Problem& problem, int robot, int threads) : robot_(robot) {
   index_tasks(problem);
+  tbb::task_arena arena(threads > 0 ? threads : tbb::info::default_concurrency());
+  arena.execute([&] { exclude_obstacle_moves(problem); });
   fill_move_times(problem.robot(robot));
   allocate_tables();
-  tbb::task_arena arena(threads > 0 ? threads : tbb::info::default_concurrency());
   arena.execute([&] {
     run_recurrence();
     fill_tour_times();
@@ -149,6 +152,45 @@ void HeldKarp::index_tasks(const Problem& problem) {
   first_node_.push_back(static_cast<int>(config_of_.size()));
 }
 
+void HeldKarp::exclude_obstacle_moves(const Problem& problem) {
+  const Cell& cell = problem.cell();
+  n_task_nodes_ = problem.n_tasks() * kConfigs;
+  if (!cell.collision.enabled || cell.environment.empty()) return;
+  const RobotTables& t = problem.robot(robot_);
+  const CollisionChecker collisions(problem);
+  const ObstacleChecker obstacles(problem, collisions);
+  const int nodes = n_task_nodes_;
+  std::vector<std::uint8_t> touches(static_cast<std::size_t>(nodes) * nodes, 0);
+  const auto usable = [&](int u) { return t.reachable(u / kConfigs) && t.valid[u]; };
+  parallel_for_index(0, nodes, [&](int u) {
+    if (!usable(u)) return;
+    for (int v = 0; v < nodes; ++v)
+      if (v / kConfigs != u / kConfigs && usable(v))
+        touches[static_cast<std::size_t>(u) * nodes + v] =
+            obstacles.interval_count(robot_, u, v) > 0;
+  });
+  // Both ways, so the tables stay symmetric (the tour search's completion bound runs paths
+  // backwards) and every excluded move really touches.
+  bool any = false;
+  for (int u = 0; u < nodes; ++u)
+    for (int v = 0; v < nodes; ++v) {
+      const std::size_t uv = static_cast<std::size_t>(u) * nodes + v;
+      const std::size_t vu = static_cast<std::size_t>(v) * nodes + u;
+      if (!touches[uv] || !touches[vu]) continue;
+      const double cycle =
+          t.tau(u, v) + t.tau(v, u) + problem.dwell(u / kConfigs) + problem.dwell(v / kConfigs);
+      excluded_floor_ = std::min(excluded_floor_, cycle);
+      any = true;
+    }
+  if (!any) return;
+  excluded_.assign(touches.size(), 0);
+  for (int u = 0; u < nodes; ++u)
+    for (int v = 0; v < nodes; ++v)
+      excluded_[static_cast<std::size_t>(u) * nodes + v] =
+          touches[static_cast<std::size_t>(u) * nodes + v] &&
+          touches[static_cast<std::size_t>(v) * nodes + u];
+}
+
 void HeldKarp::fill_move_times(const RobotTables& t) {
   const int nodes = first_node_.back();
   auto global_node = [&](int v) {
@@ -159,9 +201,11 @@ void HeldKarp::fill_move_times(const RobotTables& t) {
   };
   tau_.assign(static_cast<std::size_t>(nodes) * nodes, kInfF);
   for (int a = 0; a < nodes; ++a)
-    for (int b = 0; b < nodes; ++b)
+    for (int b = 0; b < nodes; ++b) {
+      const int u = global_node(a), v = global_node(b);
       tau_[static_cast<std::size_t>(a) * nodes + b] =
-          static_cast<float>(t.tau(global_node(a), global_node(b)));
+          excluded(u, v) ? kInfF : static_cast<float>(t.tau(u, v));
+    }
 }
 
 void HeldKarp::allocate_tables() {
@@ -350,7 +394,7 @@ RobotTour HeldKarp::optimal_tour(const Problem& problem, std::uint32_t set) cons
 
 std::size_t HeldKarp::memory_bytes() const noexcept {
   return path_.capacity() * sizeof(float) + offset_.capacity() * sizeof(std::uint64_t) +
-         tour_.capacity() * sizeof(double) + tau_.capacity() * sizeof(float);
+         tour_.capacity() * sizeof(double) + tau_.capacity() * sizeof(float) + excluded_.capacity();
 }
 
 }  // namespace cellsched::exact

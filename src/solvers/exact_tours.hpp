@@ -102,9 +102,10 @@ class TourStream {
       const std::uint32_t visited = cur.visited | bit(t);
       for (int m = 0; m < kConfigs; ++m) {
         const int to = tables_.node(t, m);
-        if (!tables_.valid[to]) continue;
+        if (!tables_.valid[to] || hk_.excluded(from, to)) continue;
         const double g = cur.g + tables_.tau(from, to);
         if (visited == set_) {
+          if (hk_.excluded(to, start_node)) continue;
           const double total = g + tables_.tau(to, start_node) + dwell_;
           push({total, visited, index, node(t, m), cur.start_config, 1}, total);
         } else {

@@ -64,10 +64,21 @@ class HeldKarp {
   double closed_time(std::uint32_t set, int start_config) const noexcept;
   /// One optimal closed tour over S (visits from min(S)), times filled; empty when none exists.
   RobotTour optimal_tour(const Problem& problem, std::uint32_t set) const;
+  /// Whether the move between task nodes p·8 + k (from → to) is left out of the tables: it
+  /// touches a static obstacle both ways (MODEL.md §7, obstacles).
+  bool excluded(int from, int to) const noexcept {
+    return !excluded_.empty() && excluded_[static_cast<std::size_t>(from) * n_task_nodes_ + to];
+  }
+  /// Least τ(u → v) + τ(v → u) + both tasks' dwells over the excluded moves u → v: a cycle time
+  /// that every tour using one reaches; +inf when none is excluded.
+  double excluded_floor() const noexcept { return excluded_floor_; }
   /// Bytes held by the tables.
   std::size_t memory_bytes() const noexcept;
 
  private:
+  /// The moves between valid nodes of distinct reachable tasks that touch an obstacle both ways,
+  /// where the cell checks collisions and has obstacles (inside the caller's task arena).
+  void exclude_obstacle_moves(const Problem& problem);
   /// Local indices, valid nodes (configurations) and dwell times of the reachable tasks.
   void index_tasks(const Problem& problem);
   /// τ between every two valid nodes (single precision).
@@ -113,6 +124,9 @@ class HeldKarp {
   std::vector<std::uint64_t> offset_;  ///< [local set]: first value of D[S]
   std::vector<float> path_;            ///< D
   std::vector<double> tour_;           ///< [local set]: f(S)
+  int n_task_nodes_ = 0;               ///< 8N
+  std::vector<std::uint8_t> excluded_;  ///< [from · 8N + to] (task nodes); empty: none excluded
+  double excluded_floor_ = std::numeric_limits<double>::infinity();
 };
 
 /// Why the search stopped.

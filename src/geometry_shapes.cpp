@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <utility>
 
 namespace cellsched {
@@ -147,6 +148,7 @@ double segment_triangle_distance(const Vec3& p0, const Vec3& p1, const Triangle&
 
 TriangleMesh::TriangleMesh(std::vector<Triangle> triangles) : triangles_(std::move(triangles)) {
   if (triangles_.empty()) return;
+  find_closed_shells();
   nodes_.reserve(2 * triangles_.size() / kLeafTriangles + 2);
   build(0, static_cast<std::int32_t>(triangles_.size()));
   lo_ = nodes_[0].centre - nodes_[0].half;
@@ -206,6 +208,82 @@ double TriangleMesh::segment_distance(const Vec3& p0, const Vec3& p1,
     stack[top] = left_first ? node.left : node.right, bound[top++] = left_first ? dl : dr;
   }
   return best;
+}
+
+namespace {
+
+/// Union–find root with path halving.
+int root(std::vector<int>& parent, int i) noexcept {
+  while (parent[i] != i) i = parent[i] = parent[parent[i]];
+  return i;
+}
+
+}  // namespace
+
+void TriangleMesh::find_closed_shells() {
+  // Corners merged by exact coordinates; each undirected edge with the triangles that use it.
+  std::map<std::array<double, 3>, int> corner_ids;
+  const auto id = [&](const Vec3& v) {
+    return corner_ids.emplace(std::array<double, 3>{v.x(), v.y(), v.z()}, corner_ids.size())
+        .first->second;
+  };
+  const int n = static_cast<int>(triangles_.size());
+  std::map<std::pair<int, int>, std::vector<int>> edges;
+  for (int i = 0; i < n; ++i) {
+    const std::array<int, 3> c{id(triangles_[i].a), id(triangles_[i].b), id(triangles_[i].c)};
+    for (int e = 0; e < 3; ++e) {
+      const int u = c[e], v = c[(e + 1) % 3];
+      if (u != v) edges[{std::min(u, v), std::max(u, v)}].push_back(i);
+    }
+  }
+  std::vector<int> parent(n);
+  for (int i = 0; i < n; ++i) parent[i] = i;
+  for (const auto& edge : edges)
+    for (int t : edge.second) parent[root(parent, t)] = root(parent, edge.second.front());
+  std::vector<char> open(n, 0);
+  for (const auto& edge : edges)
+    if (edge.second.size() != 2) open[root(parent, edge.second.front())] = 1;
+  std::map<int, Shell> shells;
+  for (int i = 0; i < n; ++i) {
+    const int r = root(parent, i);
+    // A triangle with two equal corners has no area and leaves the shell open too.
+    const Triangle& t = triangles_[i];
+    if (id(t.a) == id(t.b) || id(t.b) == id(t.c) || id(t.c) == id(t.a)) open[r] = 1;
+    shells[r].triangles.push_back(t);
+  }
+  n_shells_ = static_cast<int>(shells.size());
+  for (auto& entry : shells) {
+    if (open[entry.first]) continue;
+    Shell& shell = entry.second;
+    shell.lo = Vec3::Constant(std::numeric_limits<double>::infinity());
+    shell.hi = -shell.lo;
+    for (const Triangle& t : shell.triangles) {
+      shell.lo = shell.lo.cwiseMin(t.a).cwiseMin(t.b).cwiseMin(t.c);
+      shell.hi = shell.hi.cwiseMax(t.a).cwiseMax(t.b).cwiseMax(t.c);
+    }
+    closed_.push_back(std::move(shell));
+  }
+}
+
+bool TriangleMesh::contains(const Vec3& x) const noexcept {
+  // Directions of no particular symmetry, so that a ray rarely meets an edge or a corner; where
+  // one does (and is counted twice or not at all), the other two outvote it.
+  static const std::array<Vec3, 3> kRays{Vec3(0.5390, 0.6397, 0.5480).normalized(),
+                                         Vec3(-0.7071, 0.3122, 0.6344).normalized(),
+                                         Vec3(0.2113, -0.8877, -0.4090).normalized()};
+  for (const Shell& shell : closed_) {
+    if ((x.array() < shell.lo.array()).any() || (x.array() > shell.hi.array()).any()) continue;
+    const double reach = 2.0 * (shell.hi - shell.lo).norm() + 1.0;
+    int inside = 0;
+    for (const Vec3& d : kRays) {
+      const Vec3 far = x + reach * d;
+      int crossings = 0;
+      for (const Triangle& t : shell.triangles) crossings += segment_crosses_triangle(x, far, t);
+      inside += crossings % 2;
+    }
+    if (inside >= 2) return true;
+  }
+  return false;
 }
 
 }  // namespace cellsched

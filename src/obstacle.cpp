@@ -17,7 +17,11 @@ double Obstacle::distance(const Capsule& c) const noexcept {
     }
     case ShapeKind::cylinder:
       return segment_cylinder_distance(a, b, radius, 0.5 * length) - c.radius;
-    case ShapeKind::mesh: return mesh->segment_distance(a, b) - c.radius;
+    case ShapeKind::mesh: {
+      // A closed shell is solid: a segment that meets no triangle is wholly inside or outside.
+      const double d = mesh->segment_distance(a, b) - c.radius;
+      return d > 0 && mesh->contains(a) ? -d : d;
+    }
   }
   return std::numeric_limits<double>::infinity();
 }

@@ -17,6 +17,7 @@
 #include "cellsched/evaluator.hpp"
 #include "cellsched/generate.hpp"
 #include "cellsched/geometry_shapes.hpp"
+#include "cellsched/io/config.hpp"
 #include "cellsched/timeline.hpp"
 
 namespace cellsched {
@@ -174,6 +175,104 @@ TEST(TriangleMesh, AgreesWithBruteForce) {
   }
 }
 
+/// The six faces of the box centre ± half, each an n × n grid of triangle pairs, corners shared
+/// exactly (every coordinate from the same integer formula): a closed shell of 12·n² triangles.
+std::vector<Triangle> closed_box(const Vec3& centre, const Vec3& half, int n) {
+  std::vector<Triangle> tris;
+  const auto at = [&](int axis, int i) { return centre[axis] + half[axis] * (2.0 * i / n - 1.0); };
+  for (int axis = 0; axis < 3; ++axis)
+    for (int side : {0, n})
+      for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) {
+          const auto p = [&](int di, int dj) {
+            Vec3 v;
+            v[axis] = at(axis, side);
+            v[(axis + 1) % 3] = at((axis + 1) % 3, i + di);
+            v[(axis + 2) % 3] = at((axis + 2) % 3, j + dj);
+            return v;
+          };
+          tris.push_back({p(0, 0), p(1, 0), p(1, 1)});
+          tris.push_back({p(0, 0), p(1, 1), p(0, 1)});
+        }
+  return tris;
+}
+
+bool in_box(const Vec3& x, const Vec3& centre, const Vec3& half) {
+  return ((x - centre).cwiseAbs().array() < half.array()).all();
+}
+
+TEST(TriangleMesh, ClosedShellsContainTheirInsideByDenseSampling) {
+  // Two overlapping closed boxes (their union is solid, the overlap too) and an open patch.
+  const Vec3 c1(0.0, 0.0, 0.0), h1(0.2, 0.1, 0.15), c2(0.15, 0.08, 0.05), h2(0.1, 0.12, 0.1);
+  std::vector<Triangle> tris = closed_box(c1, h1, 6);
+  const std::vector<Triangle> second = closed_box(c2, h2, 5);
+  tris.insert(tris.end(), second.begin(), second.end());
+  std::vector<Triangle> patch = closed_box(Vec3(0, 0, 0.5), Vec3(0.1, 0.1, 0.1), 2);
+  patch.pop_back();  // one triangle short of closed
+  tris.insert(tris.end(), patch.begin(), patch.end());
+  const TriangleMesh mesh(tris);
+  EXPECT_EQ(mesh.shells(), 3);
+  EXPECT_EQ(mesh.closed_shells(), 2);
+  std::mt19937_64 rng(17);
+  std::uniform_real_distribution<double> u(-0.35, 0.35), z(-0.3, 0.65);
+  int inside = 0;
+  for (int k = 0; k < 200000; ++k) {
+    const Vec3 x(u(rng), u(rng), z(rng));
+    const bool oracle = in_box(x, c1, h1) || in_box(x, c2, h2);
+    ASSERT_EQ(mesh.contains(x), oracle) << x.transpose();
+    inside += oracle;
+  }
+  EXPECT_GT(inside, 10000);
+  // Points on the grid lines and corners of the faces (rays from there meet edges often).
+  for (int i = 0; i <= 12; ++i)
+    for (int j = 0; j <= 12; ++j) {
+      const Vec3 x = c1 + Vec3(h1.x() * (i / 6.0 - 1), h1.y() * (j / 6.0 - 1), 0.0) * 0.999;
+      EXPECT_EQ(mesh.contains(x), true) << x.transpose();
+    }
+}
+
+TEST(Obstacle, ACapsuleInsideAClosedMeshTouchesItInsideAnOpenOneNot) {
+  Obstacle o;
+  o.name = "solid";
+  o.kind = ShapeKind::mesh;
+  o.pose = make_pose(Vec3(0.5, 0.2, 0.3), Vec3(0.3, -0.2, 0.9));
+  std::vector<Triangle> tris = closed_box(Vec3::Zero(), Vec3(0.2, 0.15, 0.1), 4);
+  o.mesh = std::make_shared<const TriangleMesh>(tris);
+  const Capsule inside{o.pose * Vec3(-0.05, 0, 0), o.pose * Vec3(0.05, 0.02, 0), 0.03};
+  const Capsule outside{o.pose * Vec3(-0.05, 0, 0.3), o.pose * Vec3(0.05, 0.02, 0.3), 0.03};
+  EXPECT_LE(o.distance(inside), 0.0);
+  EXPECT_NEAR(o.distance(outside), 0.3 - 0.1 - 0.03, 1e-12);
+  tris.erase(tris.begin() + 7);
+  o.mesh = std::make_shared<const TriangleMesh>(tris);
+  EXPECT_EQ(o.mesh->closed_shells(), 0);
+  EXPECT_GT(o.distance(inside), 0.0);  // an open mesh is a surface
+  EXPECT_NEAR(o.distance(outside), 0.3 - 0.1 - 0.03, 1e-12);
+  // Dense oracle: capsules at random inside and around the closed box, in the obstacle's frame.
+  o.mesh = std::make_shared<const TriangleMesh>(closed_box(Vec3::Zero(), Vec3(0.2, 0.15, 0.1), 4));
+  std::mt19937_64 rng(23);
+  std::uniform_real_distribution<double> u(-0.3, 0.3);
+  for (int k = 0; k < 20000; ++k) {
+    const Vec3 a(u(rng), u(rng), u(rng)), b = a + 0.05 * Vec3(u(rng), u(rng), u(rng));
+    const Capsule c{o.pose * a, o.pose * b, 0.01};
+    const double solid = segment_box_distance(a, b, Vec3(0.2, 0.15, 0.1)) - c.radius;
+    const double mine = o.distance(c);
+    ASSERT_EQ(mine <= 0, solid <= 0) << k;
+    if (solid > 0) {
+      ASSERT_NEAR(mine, solid, 1e-12) << k;
+    }
+  }
+}
+
+TEST(TriangleMesh, TheFixtureMeshIsSolid) {
+  const Cell cell = io::load_cell(std::string(CELLSCHED_SOURCE_DIR) + "/configs/fixture_cell.json");
+  const auto it = std::find_if(cell.environment.obstacles.begin(), cell.environment.obstacles.end(),
+                               [](const Obstacle& o) { return o.kind == ShapeKind::mesh; });
+  ASSERT_NE(it, cell.environment.obstacles.end());
+  const TriangleMesh& mesh = *it->mesh;
+  std::printf("fixture.stl: %d shells, %d closed\n", mesh.shells(), mesh.closed_shells());
+  EXPECT_EQ(mesh.closed_shells(), mesh.shells());
+}
+
 // ---- The continuous check against the dense oracle --------------------------------------------
 
 Obstacle make_obstacle(const std::string& name, ShapeKind kind, const Vec3& xyz,
@@ -188,7 +287,8 @@ Obstacle make_obstacle(const std::string& name, ShapeKind kind, const Vec3& xyz,
   return o;
 }
 
-/// A small mesh: an open box of 12 triangles made 10 × finer (1200 triangles), 0.2 m wide.
+/// A small mesh: a box of 12 triangles made 10 × finer (1200 triangles), 0.2 m wide; closed, so
+/// solid (MODEL.md §3a).
 std::shared_ptr<const TriangleMesh> grid_box_mesh() {
   std::vector<Triangle> tris;
   constexpr int n = 10;

@@ -36,7 +36,8 @@ def ring(cx, cy, z0, z1, r_in, r_out, segments):
     """A tube: outer and inner walls and both annular ends."""
     tris = []
     for k in range(segments):
-        a, b = 2 * math.pi * k / segments, 2 * math.pi * (k + 1) / segments
+        # (k + 1) % segments: the seam shares its corners exactly, so the tube is closed.
+        a, b = 2 * math.pi * k / segments, 2 * math.pi * ((k + 1) % segments) / segments
         def at(r, ang, z):
             return (cx + r * math.cos(ang), cy + r * math.sin(ang), z)
         for r in (r_out, r_in):

@@ -36,6 +36,13 @@ class TriangleMesh {
 
   /// Distance from segment [p0, p1] to the nearest triangle; stops early once below `enough`.
   double segment_distance(const Vec3& p0, const Vec3& p1, double enough = 0.0) const noexcept;
+  /// Whether x is inside a closed shell (MODEL.md §3a): a ray parity test in three directions,
+  /// the majority counts.
+  bool contains(const Vec3& x) const noexcept;
+  /// Shells (triangles connected through shared edges) and how many of them are closed: every
+  /// edge shared by exactly two triangles, corners merged where their coordinates are equal.
+  int shells() const noexcept { return n_shells_; }
+  int closed_shells() const noexcept { return static_cast<int>(closed_.size()); }
   const std::vector<Triangle>& triangles() const noexcept { return triangles_; }
   /// Corners of the box that holds every triangle.
   Vec3 min_corner() const noexcept { return lo_; }
@@ -49,8 +56,18 @@ class TriangleMesh {
   };
   std::int32_t build(std::int32_t first, std::int32_t count);
 
+  /// A closed shell: its triangles and the box that holds them.
+  struct Shell {
+    std::vector<Triangle> triangles;
+    Vec3 lo, hi;
+  };
+  /// The shells of triangles_ (before the hierarchy reorders them); keeps the closed ones.
+  void find_closed_shells();
+
   std::vector<Triangle> triangles_;
   std::vector<Node> nodes_;
+  std::vector<Shell> closed_;
+  int n_shells_ = 0;
   Vec3 lo_ = Vec3::Zero(), hi_ = Vec3::Zero();
 };
 

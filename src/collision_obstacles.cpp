@@ -120,6 +120,22 @@ double ObstacleChecker::lower_gap(int o, const Capsule& c) const noexcept {
   return d - c.radius - clearance_;
 }
 
+bool ObstacleChecker::grid_clears(
+    int o, int l, const std::array<std::array<Vec3, kLinkPoints>, kGridSamples>& grid,
+    double radius, double sweep) const noexcept {
+  const Environment& env = problem_.cell().environment;
+  // Sample k at the centre of the k-th of kGridSamples equal cells: its gap g holds the link
+  // clear of the obstacle over the cell (half-width h) when g − V·h ≥ tolerance.
+  sweep += kGapSlack;
+  for (const std::array<Vec3, kLinkPoints>& p : grid) {
+    const Capsule c{p[l], p[l + 1], radius};
+    const double lower = lower_gap(o, c);
+    if (lower - sweep >= kContactTolerance) continue;
+    if (env.link_gap(o, l, c) - clearance_ - sweep < kContactTolerance) return false;
+  }
+  return true;
+}
+
 int ObstacleChecker::move_count(int robot, const TimelineInterval& iv) const {
   const Environment& env = problem_.cell().environment;
   const RobotModel& model = problem_.cell().robots[robot].model;
@@ -127,6 +143,10 @@ int ObstacleChecker::move_count(int robot, const TimelineInterval& iv) const {
   const double half = 0.5 * (iv.end - iv.start);
   // The first step of every pair's advancement, shared: one sample at the mid-time.
   const std::array<Vec3, kLinkPoints> p = checker_.link_points_at(robot, iv, iv.start + half);
+  // Pairs it leaves open try a grid of kGridSamples instants next, also shared (taken once per
+  // move, when the first pair needs it), before their own advancement.
+  std::array<std::array<Vec3, kLinkPoints>, kGridSamples> grid;
+  bool have_grid = false;
   int n = 0;
   for (int o = 0; o < env.count(); ++o) {
     for (int l = 1; l < kLinks; ++l) {
@@ -140,6 +160,15 @@ int ObstacleChecker::move_count(int robot, const TimelineInterval& iv) const {
       // the advancement (on lower bounds first, too) settles the pair.
       const double gap = lower < kContactTolerance ? env.link_gap(o, l, c) - clearance_ : lower;
       if (gap - sweep >= kContactTolerance) continue;
+      if (gap >= kContactTolerance) {
+        if (!have_grid) {
+          for (int k = 0; k < kGridSamples; ++k)
+            grid[k] =
+                checker_.link_points_at(robot, iv, iv.start + (2 * k + 1) * half / kGridSamples);
+          have_grid = true;
+        }
+        if (grid_clears(o, l, grid, model.link_radius[l], speed[l] * half / kGridSamples)) continue;
+      }
       if (gap < kContactTolerance || link_touches(robot, iv, o, l, speed[l], nullptr)) {
         ++n;
         break;

@@ -2,6 +2,7 @@
 // obstacles a move or a still interval touches, memoised per move and per node.
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <memory>
@@ -35,6 +36,13 @@ class ObstacleChecker {
   bool link_touches(int robot, const TimelineInterval& iv, int o, int l, double speed,
                     double* t_contact) const;
 
+  /// Instants of the grid a move's open pairs try before their own advancement.
+  static constexpr int kGridSamples = 8;
+  /// Whether link l (radius, speed bound × cell half-width `sweep`) stays clear of obstacle o
+  /// over the whole move by the grid samples alone (false: undecided, not contact).
+  bool grid_clears(int o, int l,
+                   const std::array<std::array<Vec3, kLinkPoints>, kGridSamples>& grid,
+                   double radius, double sweep) const noexcept;
   /// A lower bound of the gap − clearance of capsule c to obstacle o (bounding sphere or axis).
   double lower_gap(int o, const Capsule& c) const noexcept;
 

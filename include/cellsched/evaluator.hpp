@@ -57,6 +57,10 @@ class BatchEvaluator {
 
   const Problem& problem() const noexcept { return problem_; }
   bool checks_collisions() const noexcept { return check_collisions_; }
+  /// Its robot–robot check (null when not checking collisions) and its memoised obstacle check
+  /// (null without obstacles), for callers that need more than counts (io::contacts_json).
+  const CollisionChecker* collision_checker() const noexcept { return collision_.get(); }
+  const ObstacleChecker* obstacle_checker() const noexcept { return obstacles_.get(); }
   /// penalised_objective with the cell's ct, for penalties = n_coll + n_obst + n_unreach.
   double objective(double cycle_time, int penalties) const noexcept;
 

@@ -155,9 +155,15 @@ std::optional<Chromosome> load_seed(const Problem& problem, const std::string& p
 /// so far. A failed write is reported and the search goes on.
 class BestSoFarFile {
  public:
-  BestSoFarFile(const SolveOptions& o, const Problem& problem, const ga::SearchSettings& settings,
-                const std::string& seeded_from, spdlog::logger& log)
-      : o_(o), problem_(problem), settings_(settings), seeded_from_(seeded_from), log_(log) {}
+  BestSoFarFile(const SolveOptions& o, const BatchEvaluator& evaluator,
+                const ga::SearchSettings& settings, const std::string& seeded_from,
+                spdlog::logger& log)
+      : o_(o),
+        problem_(evaluator.problem()),
+        evaluator_(evaluator),
+        settings_(settings),
+        seeded_from_(seeded_from),
+        log_(log) {}
 
   void write(const Chromosome& c, const Evaluation& e, int generation) {
     if (o_.out.empty()) return;
@@ -166,6 +172,7 @@ class BestSoFarFile {
     io::ResultInfo info;
     info.status = "running";
     info.search = running_search_json(settings_, generation, seeded_from_);
+    info.evaluator = &evaluator_;  // its checkers: no new collision model per write
     try {
       io::write_json_atomically(o_.out, io::result_to_json(problem_, decode(problem_, c), e, info));
       best_written_ = e.objective;
@@ -178,6 +185,7 @@ class BestSoFarFile {
  private:
   const SolveOptions& o_;
   const Problem& problem_;
+  const BatchEvaluator& evaluator_;
   const ga::SearchSettings& settings_;
   const std::string& seeded_from_;
   spdlog::logger& log_;
@@ -299,6 +307,7 @@ Outcome SolveRun::finish(const ga::SearchResult& result) {
   io::ResultInfo info;
   info.status = std::string(ga::to_string(result.status));
   info.search = search_json(settings_, result, seeded_from_);
+  info.evaluator = &evaluator_;
   info.search["relaxed_lower_bound_s"] = relaxed_bound_;
   info.history = history_json(result);
   const nlohmann::json out = io::result_to_json(problem_, schedule, evaluation, info);
@@ -319,7 +328,7 @@ Outcome SolveRun::finish(const ga::SearchResult& result) {
 
 Outcome SolveRun::run() {
   prepare();
-  BestSoFarFile best(o_, problem_, settings_, seeded_from_, *log_);
+  BestSoFarFile best(o_, evaluator_, settings_, seeded_from_, *log_);
   ProgressLog progress(log_, settings_.stopping.time_limit_s);
   const ga::RunControl run_control = control(best, progress);
   ga::SearchResult result;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <limits>
+#include <memory>
 #include <vector>
 
 #include "cellsched/collision.hpp"
@@ -42,12 +43,22 @@ double robot_contact_time(const CollisionChecker& checker, int a, const Timeline
 
 }  // namespace
 
-json contacts_json(const Problem& problem, const Schedule& schedule) {
+json contacts_json(const Problem& problem, const Schedule& schedule,
+                   const BatchEvaluator* evaluator) {
   const Cell& cell = problem.cell();
   json out = json::array();
   if (!cell.collision.enabled) return out;
-  const CollisionChecker checker(problem);
-  const ObstacleChecker obstacles(problem, checker);
+  std::unique_ptr<CollisionChecker> own_checker;
+  std::unique_ptr<ObstacleChecker> own_obstacles;
+  const bool reuse = evaluator && evaluator->collision_checker() &&
+                     (cell.environment.empty() || evaluator->obstacle_checker());
+  if (!reuse) {
+    own_checker = std::make_unique<CollisionChecker>(problem);
+    if (!cell.environment.empty())
+      own_obstacles = std::make_unique<ObstacleChecker>(problem, *own_checker);
+  }
+  const CollisionChecker& checker = reuse ? *evaluator->collision_checker() : *own_checker;
+  const ObstacleChecker* obstacles = reuse ? evaluator->obstacle_checker() : own_obstacles.get();
   const std::vector<Timeline> tl = build_timelines(problem, schedule);
   const int m = problem.n_robots();
   for (int a = 0; a < m; ++a)
@@ -61,16 +72,19 @@ json contacts_json(const Problem& problem, const Schedule& schedule) {
                        {"t_s", robot_contact_time(checker, a, tl[a][p.first], b, tl[b][p.second],
                                                   cell.collision.clearance)}});
     }
-  for (int b = 0; b < m; ++b)
-    for (std::size_t i = 0; i < tl[b].size(); ++i)
+  for (int b = 0; b < m && obstacles; ++b)
+    for (std::size_t i = 0; i < tl[b].size(); ++i) {
+      // The memoised count first: most intervals touch nothing.
+      if (obstacles->interval_count(b, tl[b][i].from, tl[b][i].to) == 0) continue;
       for (int o = 0; o < cell.environment.count(); ++o) {
         double t = tl[b][i].start;
-        if (!obstacles.touches(b, tl[b][i], o, &t)) continue;
+        if (!obstacles->touches(b, tl[b][i], o, &t)) continue;
         out.push_back({{"robots", {cell.robots[b].name}},
                        {"obstacle", cell.environment.name(o)},
                        {"intervals", {i}},
                        {"t_s", t}});
       }
+    }
   return out;
 }
 

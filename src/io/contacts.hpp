@@ -4,12 +4,16 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cellsched/evaluator.hpp"
 #include "cellsched/problem.hpp"
 #include "cellsched/schedule.hpp"
 
 namespace cellsched::io {
 
 /// [{robots, obstacle, intervals, t_s}] of every collision the checkers count in `schedule`.
-nlohmann::json contacts_json(const Problem& problem, const Schedule& schedule);
+/// `evaluator` (of `problem`; may be null): its checkers are used instead of fresh ones, so that
+/// writing a result while searching costs no new collision model.
+nlohmann::json contacts_json(const Problem& problem, const Schedule& schedule,
+                             const BatchEvaluator* evaluator = nullptr);
 
 }  // namespace cellsched::io

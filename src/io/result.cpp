@@ -291,7 +291,7 @@ nlohmann::json result_to_json(const Problem& problem, const Schedule& schedule,
   // Only cells with obstacles or a floor have the count, so other results keep their bytes (§8).
   if (!cell.environment.empty()) {
     out["obstacle_collisions"] = evaluation.obstacle_collisions;
-    out["contacts"] = contacts_json(problem, schedule);
+    out["contacts"] = contacts_json(problem, schedule, info.evaluator);
   }
   if (!info.history.is_null()) out["history"] = info.history;
   return out;

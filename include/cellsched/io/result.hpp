@@ -22,6 +22,9 @@ struct ResultInfo {
       "completed";  ///< completed | time_limit | target_reached | stalled | interrupted | running
   nlohmann::json search = nlohmann::json::object();  ///< {"solver": …, statistics}
   nlohmann::json history = nullptr;  ///< array of per-generation records, or null (left out)
+  /// An evaluator of the same problem whose checkers (the obstacle one memoised) compute
+  /// `contacts`; null: fresh ones per call.
+  const BatchEvaluator* evaluator = nullptr;
 };
 
 /// True for the statuses MODEL.md §8 allows.

@@ -363,6 +363,38 @@ TEST(Exact, SmallPenaltyMakesACollidingScheduleOptimal) {
   EXPECT_GE(colliding_optimum, 1);
 }
 
+/// A two-robot schedule by its tours' nodes p·8 + k, with its cycle time T.
+struct Candidate {
+  double T;
+  std::vector<int> n0, n1;
+  Schedule schedule() const {
+    Schedule s;
+    s.tours.resize(2);
+    for (int v : n0) s.tours[0].visits.push_back({v / kConfigs, v % kConfigs, 0.0});
+    for (int v : n1) s.tours[1].visits.push_back({v / kConfigs, v % kConfigs, 0.0});
+    return s;
+  }
+};
+
+/// Every two-robot schedule (all splits, orders and configurations) with T ≤ cap, by T.
+std::vector<Candidate> schedules_up_to(const Problem& problem, double cap) {
+  const std::uint32_t full = (1u << problem.n_tasks()) - 1;
+  std::vector<Candidate> all;
+  for (std::uint32_t s0 = 1; s0 < full; ++s0) {
+    std::vector<std::pair<std::vector<int>, double>> tours1;
+    for_each_tour(problem, 1, tasks_of(full ^ s0), [&](const std::vector<int>& v, double t) {
+      if (t <= cap) tours1.emplace_back(v, t);
+    });
+    for_each_tour(problem, 0, tasks_of(s0), [&](const std::vector<int>& v0, double t0) {
+      if (t0 > cap) return;
+      for (const auto& tour1 : tours1) all.push_back({std::max(t0, tour1.second), v0, tour1.first});
+    });
+  }
+  std::stable_sort(all.begin(), all.end(),
+                   [](const Candidate& a, const Candidate& b) { return a.T < b.T; });
+  return all;
+}
+
 TEST(Exact, MatchesBruteForceWithTheRealCollisionModel) {
   // Brute force: every schedule with T ≤ cap, sorted by T, checked with the evaluator in that
   // order.
@@ -373,30 +405,9 @@ TEST(Exact, MatchesBruteForceWithTheRealCollisionModel) {
     const BatchEvaluator evaluator(problem);
     const double t_star = brute_relaxed(problem);
     const double cap = 1.25 * t_star;
-    const std::uint32_t full = (1u << n) - 1;
-    struct Candidate {
-      double T;
-      std::vector<int> n0, n1;
-    };
-    std::vector<Candidate> all;
-    for (std::uint32_t s0 = 1; s0 < full; ++s0) {
-      std::vector<std::pair<std::vector<int>, double>> tours1;
-      for_each_tour(problem, 1, tasks_of(full ^ s0), [&](const std::vector<int>& v, double t) {
-        if (t <= cap) tours1.emplace_back(v, t);
-      });
-      for_each_tour(problem, 0, tasks_of(s0), [&](const std::vector<int>& v0, double t0) {
-        if (t0 > cap) return;
-        for (const auto& [v1, t1] : tours1) all.push_back({std::max(t0, t1), v0, v1});
-      });
-    }
-    std::stable_sort(all.begin(), all.end(),
-                     [](const Candidate& a, const Candidate& b) { return a.T < b.T; });
     double brute = kInf;
-    for (const Candidate& c : all) {
-      Schedule s;
-      s.tours.resize(2);
-      for (int v : c.n0) s.tours[0].visits.push_back({v / kConfigs, v % kConfigs, 0.0});
-      for (int v : c.n1) s.tours[1].visits.push_back({v / kConfigs, v % kConfigs, 0.0});
+    for (const Candidate& c : schedules_up_to(problem, cap)) {
+      const Schedule s = c.schedule();
       if (evaluator.evaluate(s).collisions == 0) {
         brute = c.T;
         break;
@@ -482,33 +493,10 @@ TEST(Exact, LeavesOutMovesThatTouchAnObstacleAndMatchesBruteForce) {
 
     // Every schedule up to the cap, in increasing T, with the evaluator: the least E.
     const double cap = 1.5 * t_clear;
-    const std::uint32_t full = (1u << 5) - 1;
-    struct Candidate {
-      double T;
-      std::vector<int> n0, n1;
-    };
-    std::vector<Candidate> all;
-    for (std::uint32_t s0 = 1; s0 < full; ++s0) {
-      std::vector<std::pair<std::vector<int>, double>> tours1;
-      for_each_tour(problem, 1, tasks_of(full ^ s0), [&](const std::vector<int>& v, double t) {
-        if (t <= cap) tours1.emplace_back(v, t);
-      });
-      for_each_tour(problem, 0, tasks_of(s0), [&](const std::vector<int>& v0, double t0) {
-        if (t0 > cap) return;
-        for (const auto& tour1 : tours1)
-          all.push_back({std::max(t0, tour1.second), v0, tour1.first});
-      });
-    }
-    std::stable_sort(all.begin(), all.end(),
-                     [](const Candidate& a, const Candidate& b) { return a.T < b.T; });
     double brute = kInf;
-    for (const Candidate& c : all) {
+    for (const Candidate& c : schedules_up_to(problem, cap)) {
       if (c.T > brute) break;  // E ≥ T from here on
-      Schedule s;
-      s.tours.resize(2);
-      for (int v : c.n0) s.tours[0].visits.push_back({v / kConfigs, v % kConfigs, 0.0});
-      for (int v : c.n1) s.tours[1].visits.push_back({v / kConfigs, v % kConfigs, 0.0});
-      brute = std::min(brute, evaluator.evaluate(s).objective);
+      brute = std::min(brute, evaluator.evaluate(c.schedule()).objective);
     }
     ASSERT_LT(brute, kInf) << what;
     const exact::Result r = exact::solve(problem, quiet_options());

@@ -59,6 +59,10 @@ class BatchEvaluator {
   /// `coordination.mode` is `wait` and collisions are checked: waits are inserted (MODEL.md §3b).
   bool waits() const noexcept { return wait_; }
   bool checks_collisions() const noexcept { return check_collisions_; }
+  /// Its robot–robot check (null when not checking collisions) and its memoised obstacle check
+  /// (null without obstacles), for callers that need more than counts (io::contacts_json).
+  const CollisionChecker* collision_checker() const noexcept { return collision_.get(); }
+  const ObstacleChecker* obstacle_checker() const noexcept { return obstacles_.get(); }
   /// penalised_objective with the cell's ct, for penalties = n_coll + n_obst + n_unreach.
   double objective(double cycle_time, int penalties) const noexcept;
 

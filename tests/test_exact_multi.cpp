@@ -318,7 +318,9 @@ TEST(MultiExact, MatchesBruteForceWithSyntheticCollisions) {
     EXPECT_NEAR(r.relaxed_optimum, brute_relaxed(problem), kTimeTol) << what;
     EXPECT_EQ(o.collisions(r.schedule), 0) << what;
     // Certified only where no assignment of an unreachable task can undercut it (MODEL.md §7).
-    if (r.certified) EXPECT_NEAR(r.evaluation.objective, b.objective, kTimeTol) << what;
+    if (r.certified) {
+      EXPECT_NEAR(r.evaluation.objective, b.objective, kTimeTol) << what;
+    }
     if (r.evaluation.cycle_time > r.relaxed_optimum + kTimeTol) ++above_relaxed;
     std::printf("[ info ] %s: T* %.6f, optimum %.6f, %llu schedules checked\n", what.c_str(),
                 r.relaxed_optimum, r.evaluation.cycle_time,
@@ -375,7 +377,9 @@ TEST(MultiExact, MatchesBruteForceWithTheRealCollisionModel) {
       EXPECT_GE(r.lower_bound, std::min(cap, r.evaluation.cycle_time) - kTimeTol) << what;
     }
     // Never below the brute-force collision-free optimum.
-    if (r.evaluation.collisions == 0) EXPECT_GE(r.evaluation.cycle_time, brute - kTimeTol);
+    if (r.evaluation.collisions == 0) {
+      EXPECT_GE(r.evaluation.cycle_time, brute - kTimeTol);
+    }
   }
 }
 

@@ -140,17 +140,7 @@ Evaluation BatchEvaluator::evaluate_two(const Chromosome& c) const {
     e.robot_cycle_time[b] = t;
   }
   e.cycle_time = std::max(e.robot_cycle_time[0], e.robot_cycle_time[1]);
-  if (ws && wait_) {
-    count_with_waits(*ws, e);
-  } else if (ws) {
-    for (int b = 0; b < 2; ++b) {
-      ws->timeline[b].clear();
-      append_timeline(problem_, b, ws->nodes[b], e.cycle_time, ws->timeline[b]);
-    }
-    e.collisions = collision_->count(0, ws->timeline[0], 1, ws->timeline[1]);
-    if (obstacles_)
-      for (int b = 0; b < 2; ++b) e.obstacle_collisions += obstacles_->count(b, ws->timeline[b]);
-  }
+  if (ws) count_collisions(*ws, 2, e);
   e.objective = objective(e.cycle_time, e.penalties());
   return e;
 }
@@ -198,21 +188,25 @@ Evaluation BatchEvaluator::evaluate_many(const Chromosome& c) const {
     e.robot_cycle_time[b] = tour.t;
     e.cycle_time = std::max(e.cycle_time, tour.t);
   }
-  if (ws && wait_) {
-    count_with_waits(*ws, e);
-  } else if (ws) {
-    for (int b = 0; b < m; ++b) {
-      ws->timeline[b].clear();
-      append_timeline(problem_, b, ws->nodes[b], e.cycle_time, ws->timeline[b]);
-    }
-    for (int a = 0; a < m; ++a)
-      for (int b = a + 1; b < m; ++b)
-        e.collisions += collision_->count(a, ws->timeline[a], b, ws->timeline[b]);
-    if (obstacles_)
-      for (int b = 0; b < m; ++b) e.obstacle_collisions += obstacles_->count(b, ws->timeline[b]);
-  }
+  if (ws) count_collisions(*ws, m, e);
   e.objective = objective(e.cycle_time, e.penalties());
   return e;
+}
+
+void BatchEvaluator::count_collisions(Workspace& ws, int m, Evaluation& e) const {
+  if (wait_) {
+    count_with_waits(ws, e);
+    return;
+  }
+  for (int b = 0; b < m; ++b) {
+    ws.timeline[b].clear();
+    append_timeline(problem_, b, ws.nodes[b], e.cycle_time, ws.timeline[b]);
+  }
+  for (int a = 0; a < m; ++a)
+    for (int b = a + 1; b < m; ++b)
+      e.collisions += collision_->count(a, ws.timeline[a], b, ws.timeline[b]);
+  if (obstacles_)
+    for (int b = 0; b < m; ++b) e.obstacle_collisions += obstacles_->count(b, ws.timeline[b]);
 }
 
 void BatchEvaluator::count_with_waits(Workspace& ws, Evaluation& e) const {

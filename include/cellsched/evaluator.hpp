@@ -74,6 +74,9 @@ class BatchEvaluator {
   struct Workspace;  ///< per-thread buffers
 
  private:
+  /// The collision tail of both chromosome paths: robots 0…m−1's timelines from ws.nodes, every
+  /// pair counted once, then the obstacles (`wait` mode: count_with_waits).
+  void count_collisions(Workspace& ws, int m, Evaluation& e) const;
   /// `wait` mode: timelines with waits from the workspace's visit nodes, T and n_coll on them.
   void count_with_waits(Workspace& ws, Evaluation& e) const;
 

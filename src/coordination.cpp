@@ -13,10 +13,11 @@ namespace cellsched {
 
 namespace {
 
-/// Whether interval `iv` of robot b touches the fixed robots 0…b−1.
+/// Whether interval `iv` of robot b touches the robots fixed before it.
 bool touches_fixed(const CollisionChecker& checker, int b, const TimelineInterval& iv,
                    const WaitPlan& plan) {
-  for (int h = 0; h < b; ++h) {
+  for (int r = 0; r < plan.rank[b]; ++r) {
+    const int h = plan.order[r];
     const Timeline& th = plan.timeline[h];
     const auto first = std::partition_point(
         th.begin(), th.end(), [&iv](const TimelineInterval& x) { return x.end <= iv.start; });
@@ -92,8 +93,13 @@ Start choose_start(const CollisionChecker& checker, int b, double arrive, double
 }  // namespace
 
 void insert_waits(const Problem& problem, const CollisionChecker* checker,
-                  std::span<const std::vector<int>> nodes, WaitPlan& plan) {
+                  std::span<const std::vector<int>> nodes, WaitPlan& plan,
+                  std::span<const int> order) {
   const int m = static_cast<int>(nodes.size());
+  for (int r = 0; r < m; ++r) {
+    plan.order[r] = order.empty() ? r : order[r];
+    plan.rank[plan.order[r]] = r;
+  }
   plan.events.clear();
   plan.interlocks.clear();
   plan.cycle_time = 0.0;
@@ -101,7 +107,8 @@ void insert_waits(const Problem& problem, const CollisionChecker* checker,
   // last arrival of a higher robot): the fixed robots rest until this horizon while others insert.
   double horizon = 1.0;
   for (int b = 0; b < m; ++b) horizon += 2.0 * tour_cycle_time(problem, b, nodes[b]);
-  for (int b = 0; b < m; ++b) {
+  for (int r = 0; r < m; ++r) {
+    const int b = plan.order[r];
     const RobotTables& tab = problem.robot(b);
     const std::vector<int>& v = nodes[b];
     Timeline& tl = plan.timeline[b];
@@ -116,7 +123,7 @@ void insert_waits(const Problem& problem, const CollisionChecker* checker,
     };
     double t = 0.0;
     const std::size_t k = v.size();
-    plan.clear[b] = checker && b > 0 && k >= 2;
+    plan.clear[b] = checker && r > 0 && k >= 2;
     if (k == 0) {
       push({0.0, horizon, tab.home_node(), tab.home_node()}, 0);
     } else if (k == 1) {
@@ -130,7 +137,7 @@ void insert_waits(const Problem& problem, const CollisionChecker* checker,
         const double ready = t + problem.dwell(from / kConfigs);
         const double tau = tab.tau(from, to);
         double depart = ready;
-        if (checker && b > 0) {
+        if (checker && r > 0) {
           const Start start = choose_start(*checker, b, arrive, ready, from, to, tau, plan);
           plan.clear[b] = plan.clear[b] && start.clear;
           if (start.cause) {
@@ -150,7 +157,7 @@ void insert_waits(const Problem& problem, const CollisionChecker* checker,
     }
     plan.robot_cycle_time[b] = t;
     plan.cycle_time = std::max(plan.cycle_time, t);
-    if (checker && b + 1 < m) add_events(b, t, plan);
+    if (checker && r + 1 < m) add_events(b, t, plan);
   }
   // The rests end at T (a rest that starts at T has no length and goes).
   for (int b = 0; b < m; ++b) {
@@ -177,7 +184,7 @@ std::vector<Interlock> coordinate(const Problem& problem, Schedule& s,
     checker = own.get();
   }
   WaitPlan plan;
-  insert_waits(problem, checker, nodes, plan);
+  insert_waits(problem, checker, nodes, plan, s.priority);
   for (int b = 0; b < m; ++b)
     for (std::size_t i = 0; i < s.tours[b].visits.size(); ++i)
       s.tours[b].visits[i].wait = plan.wait[b][i];

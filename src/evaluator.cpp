@@ -20,6 +20,7 @@ struct BatchEvaluator::Workspace {
   std::vector<int> nodes[kMaxRobots];
   Timeline timeline[kMaxRobots];
   WaitPlan plan;  ///< `wait` mode
+  int order[kMaxRobots];  ///< `wait` mode: the chromosome's priority order
 };
 
 namespace {
@@ -96,7 +97,8 @@ Evaluation BatchEvaluator::evaluate(const Chromosome& c) const {
   const int m = problem_.n_robots();
   const SplitShape shape = split_shape(m, n);
   if (c.seq.size() != static_cast<std::size_t>(n) || c.cfg.size() != c.seq.size() ||
-      (n >= 2 && c.split.size() != static_cast<std::size_t>(shape.length)))
+      (n >= 2 && c.split.size() != static_cast<std::size_t>(shape.length)) ||
+      (!c.priority.empty() && c.priority.size() + 1 != static_cast<std::size_t>(m)))
     throw std::invalid_argument("evaluate: chromosome sizes do not match " + std::to_string(n) +
                                 " tasks and " + std::to_string(m) + " robots");
   return m == 2 ? evaluate_two(c) : evaluate_many(c);
@@ -140,7 +142,7 @@ Evaluation BatchEvaluator::evaluate_two(const Chromosome& c) const {
     e.robot_cycle_time[b] = t;
   }
   e.cycle_time = std::max(e.robot_cycle_time[0], e.robot_cycle_time[1]);
-  if (ws) count_collisions(*ws, 2, e);
+  if (ws) count_collisions(*ws, 2, c.priority, e);
   e.objective = objective(e.cycle_time, e.penalties());
   return e;
 }
@@ -188,13 +190,16 @@ Evaluation BatchEvaluator::evaluate_many(const Chromosome& c) const {
     e.robot_cycle_time[b] = tour.t;
     e.cycle_time = std::max(e.cycle_time, tour.t);
   }
-  if (ws) count_collisions(*ws, m, e);
+  if (ws) count_collisions(*ws, m, c.priority, e);
   e.objective = objective(e.cycle_time, e.penalties());
   return e;
 }
 
-void BatchEvaluator::count_collisions(Workspace& ws, int m, Evaluation& e) const {
+void BatchEvaluator::count_collisions(Workspace& ws, int m,
+                                      std::span<const std::uint8_t> priority,
+                                      Evaluation& e) const {
   if (wait_) {
+    priority_order(priority, std::span<int>(ws.order, static_cast<std::size_t>(m)));
     count_with_waits(ws, e);
     return;
   }
@@ -212,18 +217,24 @@ void BatchEvaluator::count_collisions(Workspace& ws, int m, Evaluation& e) const
 void BatchEvaluator::count_with_waits(Workspace& ws, Evaluation& e) const {
   const int m = problem_.n_robots();
   WaitPlan& plan = ws.plan;
-  insert_waits(problem_, collision_.get(), std::span<const std::vector<int>>(ws.nodes, m), plan);
+  insert_waits(problem_, collision_.get(), std::span<const std::vector<int>>(ws.nodes, m), plan,
+               std::span<const int>(ws.order, static_cast<std::size_t>(m)));
   e.cycle_time = plan.cycle_time;
   for (int b = 0; b < m; ++b) e.robot_cycle_time[b] = plan.robot_cycle_time[b];
-  for (int b = 1; b < m; ++b) {
+  for (int r = 1; r < m; ++r) {
+    const int b = plan.order[r];
     const Timeline& tb = plan.timeline[b];
     // A robot whose holds and moves were all found clear of the robots above it: only its final
     // rest (from t_β to T) can still touch them (MODEL.md §3b).
     std::span<const TimelineInterval> rest;
     if (plan.clear[b] && !tb.empty() && tb.back().start == plan.robot_cycle_time[b])
       rest = std::span<const TimelineInterval>(&tb.back(), 1);
-    for (int a = 0; a < b; ++a)
-      e.collisions += collision_->count(a, plan.timeline[a], b, plan.clear[b] ? rest : tb);
+    const std::span<const TimelineInterval> checked = plan.clear[b] ? rest : tb;
+    for (int q = 0; q < r; ++q) {
+      const int a = plan.order[q];  // each pair in robot index order, as the full count has it
+      e.collisions += a < b ? collision_->count(a, plan.timeline[a], b, checked)
+                            : collision_->count(b, checked, a, plan.timeline[a]);
+    }
   }
   if (obstacles_)
     for (int b = 0; b < m; ++b) e.obstacle_collisions += obstacles_->count(b, plan.timeline[b]);

@@ -41,6 +41,49 @@ void compute_tour_times(const Problem& problem, const RobotTables& tables, Robot
 
 }  // namespace
 
+int priority_length(const Problem& problem) noexcept {
+  const Cell& cell = problem.cell();
+  return cell.coordination == Coordination::wait && cell.collision.enabled ? problem.n_robots() - 1
+                                                                            : 0;
+}
+
+void priority_order(std::span<const std::uint8_t> genes, std::span<int> order) {
+  const int m = static_cast<int>(order.size());
+  for (int b = 0; b < m; ++b) order[b] = b;
+  if (genes.empty()) return;
+  if (static_cast<int>(genes.size()) != m - 1)
+    throw std::invalid_argument("priority: " + std::to_string(genes.size()) + " genes for " +
+                                std::to_string(m) + " robots");
+  // Lehmer code: digit j picks one of the m − j robots not yet placed (order[j…m) holds them, in
+  // index order).
+  for (int j = 0; j + 1 < m; ++j) {
+    const int k = j + genes[j] % (m - j);
+    std::rotate(order.begin() + j, order.begin() + k, order.begin() + k + 1);
+  }
+}
+
+std::vector<int> priority_order(std::span<const std::uint8_t> genes, int n_robots) {
+  std::vector<int> order(static_cast<std::size_t>(n_robots));
+  priority_order(genes, order);
+  return order;
+}
+
+std::vector<std::uint8_t> priority_genes(std::span<const int> order) {
+  const int m = static_cast<int>(order.size());
+  std::vector<int> left(static_cast<std::size_t>(m));
+  for (int b = 0; b < m; ++b) left[b] = b;
+  std::vector<std::uint8_t> genes;
+  for (int j = 0; j + 1 < m; ++j) {
+    const auto it = std::find(left.begin(), left.end(), order[j]);
+    if (it == left.end()) throw std::invalid_argument("priority: not an order of the robots");
+    genes.push_back(static_cast<std::uint8_t>(it - left.begin()));
+    left.erase(it);
+  }
+  if (m > 0 && order[m - 1] != left.front())
+    throw std::invalid_argument("priority: not an order of the robots");
+  return genes;
+}
+
 void compute_times(const Problem& problem, Schedule& s) {
   for (std::size_t b = 0; b < s.tours.size(); ++b)
     compute_tour_times(problem, problem.robot(static_cast<int>(b)), s.tours[b]);
@@ -63,6 +106,7 @@ Schedule decode(const Problem& problem, const Chromosome& c) {
       s.tours[b].visits.push_back({task, k, 0.0});
     }
   }
+  if (!c.priority.empty()) s.priority = priority_order(c.priority, m);
   compute_times(problem, s);
   return s;
 }
@@ -90,6 +134,15 @@ Chromosome encode(const Problem& problem, const Schedule& s) {
   }
   const std::size_t n = static_cast<std::size_t>(problem.n_tasks());
   if (c.seq.size() != n) throw std::invalid_argument("encode: the tours must hold all tasks once");
+  if (priority_length(problem) > 0) {
+    if (s.priority.empty()) {
+      c.priority.assign(static_cast<std::size_t>(m - 1), 0);
+    } else {
+      if (static_cast<int>(s.priority.size()) != m)
+        throw std::invalid_argument("encode: the priority order must name every robot once");
+      c.priority = priority_genes(s.priority);
+    }
+  }
   if (m != 2) {
     c.split = std::move(robot_of);
     return c;

@@ -31,7 +31,15 @@ Chromosome random_chromosome(const Problem& problem, std::mt19937_64& rng) {
   std::uniform_int_distribution<int> gene(0, 7), split(0, shape.values - 1);
   for (int i = 0; i < n; ++i) c.cfg.push_back(static_cast<std::uint8_t>(gene(rng)));
   for (int i = 0; i < shape.length; ++i) c.split.push_back(static_cast<std::uint8_t>(split(rng)));
+  for (int i = 0; i < priority_length(problem); ++i)
+    c.priority.push_back(static_cast<std::uint8_t>(split(rng)));
   return c;
+}
+
+/// Whether the chromosome's priority order is not the config order.
+bool reordered(const Chromosome& c, int n_robots) {
+  const std::vector<int> order = priority_order(c.priority, n_robots);
+  return !std::is_sorted(order.begin(), order.end());
 }
 
 Cell waiting_cell(int n, std::uint64_t seed, const std::string& layout) {
@@ -55,7 +63,7 @@ TEST(Coordination, TimelinesWithWaitsHaveExactlyTheCollisionsReported) {
   // Seeded random chromosomes on facing cells with dwells: the dense oracle, sampling the
   // schedule rebuilt from its arrivals and waits, finds every reported pair and no other (within
   // its 2 mm margin), and the evaluator's count is the sum of those pairs.
-  int schedules = 0, waited = 0, collisions = 0;
+  int schedules = 0, waited = 0, collisions = 0, waited_reordered = 0;
   for (std::uint64_t seed : {3u, 11u}) {
     const Problem problem(waiting_cell(8, seed, "facing"));
     const BatchEvaluator evaluator(problem);
@@ -86,6 +94,7 @@ TEST(Coordination, TimelinesWithWaitsHaveExactlyTheCollisionsReported) {
         for (const Visit& v : tour.visits) {
           EXPECT_GE(v.wait, 0.0);
           if (v.wait > 0) ++waited;
+          if (v.wait > 0 && reordered(c, 2)) ++waited_reordered;
         }
       collisions += e.collisions;
       ++schedules;
@@ -93,6 +102,7 @@ TEST(Coordination, TimelinesWithWaitsHaveExactlyTheCollisionsReported) {
   }
   EXPECT_EQ(schedules, 24);
   EXPECT_GT(waited, 0) << "no chromosome made a robot wait: the test checks nothing new";
+  EXPECT_GT(waited_reordered, 0) << "no chromosome with the right robot first made one wait";
   RecordProperty("waits", waited);
   RecordProperty("collisions", collisions);
 }
@@ -129,6 +139,51 @@ TEST(Coordination, ChromosomePathAgreesWithScheduleAndWrittenWaits) {
       }
     }
   }
+}
+
+TEST(Coordination, PriorityGenesAreALehmerCodeOfEveryRobotOrder) {
+  // M − 1 genes, gene j taken modulo M − j: every order of M robots has exactly one reduced code,
+  // all zeros is the config order, and priority_genes inverts priority_order.
+  for (int m = 2; m <= 5; ++m) {
+    std::vector<int> order(static_cast<std::size_t>(m));
+    for (int b = 0; b < m; ++b) order[b] = b;
+    EXPECT_EQ(priority_order(std::vector<std::uint8_t>(m - 1, 0), m), order);
+    EXPECT_EQ(priority_order({}, m), order);
+    std::set<std::vector<int>> seen;
+    do {
+      const std::vector<std::uint8_t> genes = priority_genes(order);
+      ASSERT_EQ(static_cast<int>(genes.size()), m - 1);
+      for (int j = 0; j + 1 < m; ++j) EXPECT_LT(genes[j], m - j);
+      EXPECT_EQ(priority_order(genes, m), order);
+      std::vector<std::uint8_t> high = genes;  // gene values above M − j wrap around
+      for (int j = 0; j + 1 < m; ++j) high[j] = static_cast<std::uint8_t>(high[j] + (m - j));
+      EXPECT_EQ(priority_order(high, m), order);
+      seen.insert(order);
+    } while (std::next_permutation(order.begin(), order.end()));
+    std::size_t factorial = 1;
+    for (int k = 2; k <= m; ++k) factorial *= static_cast<std::size_t>(k);
+    EXPECT_EQ(seen.size(), factorial);
+  }
+  EXPECT_THROW(priority_genes(std::vector<int>{0, 0}), std::invalid_argument);
+}
+
+TEST(Coordination, PriorityIsAGeneOnlyInWaitModeAndSurvivesEncode) {
+  Cell cell = waiting_cell(8, 3, "facing");
+  const Problem wait(cell);
+  EXPECT_EQ(priority_length(wait), 1);
+  cell.coordination = Coordination::penalty;
+  EXPECT_EQ(priority_length(Problem(cell)), 0);  // the paper's chromosome, unchanged
+  std::mt19937_64 rng(7);
+  int reversed = 0;
+  for (int k = 0; k < 8; ++k) {
+    const Chromosome c = random_chromosome(wait, rng);
+    const Schedule s = decode(wait, c);
+    EXPECT_EQ(s.priority, priority_order(c.priority, 2));
+    const Chromosome back = encode(wait, s);
+    EXPECT_EQ(priority_order(back.priority, 2), s.priority);
+    if (reordered(c, 2)) ++reversed;
+  }
+  EXPECT_GT(reversed, 0);
 }
 
 TEST(Coordination, WithoutCollisionsInTheFreeRunNobodyWaits) {
@@ -189,6 +244,26 @@ TEST(Coordination, SharedStationRightWaitsUntilLeftDeparts) {
   const Evaluation e = BatchEvaluator(problem).evaluate(s);
   EXPECT_EQ(e.collisions, 0);
   EXPECT_DOUBLE_EQ(e.cycle_time, std::max(right, s.tours[0].cycle_time));
+  // Right first (priority gene 1): now left holds at task 2 until right leaves its station.
+  Schedule swapped = s;
+  swapped.priority = {1, 0};
+  for (RobotTour& t : swapped.tours)
+    for (Visit& v : t.visits) v.wait = 0.0;
+  const std::vector<Interlock> back = coordinate(problem, swapped);
+  const double right_depart = r.tau(node(problem, 1, 4, 0), node(problem, 1, 3, 0)) + 1.0;
+  ASSERT_EQ(back.size(), 1u);
+  EXPECT_EQ(back[0].robot, 0);
+  EXPECT_EQ(back[0].visit, 0);
+  EXPECT_EQ(back[0].until_robot, 1);
+  EXPECT_EQ(back[0].until_visit, 1);
+  EXPECT_TRUE(back[0].until_depart);
+  EXPECT_DOUBLE_EQ(swapped.tours[0].visits[0].wait, right_depart);
+  EXPECT_EQ(swapped.tours[1].visits[0].wait, 0.0);
+  Chromosome c = encode(problem, swapped);
+  ASSERT_EQ(c.priority, std::vector<std::uint8_t>{1});
+  const Evaluation ec = BatchEvaluator(problem).evaluate(c);
+  EXPECT_EQ(ec.collisions, 0);
+  EXPECT_EQ(ec.cycle_time, swapped.cycle_time());
   // The same tours free-running collide.
   Cell penalty = problem.cell();
   penalty.coordination = Coordination::penalty;
@@ -318,6 +393,33 @@ TEST_F(CoordinationCli, DepartureBeforeArrivalPlusDwellIsExitTwo) {
   EXPECT_NE(e.err.find("/robots/0/tour/1/depart_s: robot 'left', visit 1: departs at"),
             std::string::npos)
       << e.err;
+}
+
+TEST_F(CoordinationCli, PriorityOrderIsReadBackAndCheckedByEvaluate) {
+  const std::string config = test::config_path("shared_station.json");
+  const test::CliResult solve = cli("solve " + quoted(config) + " --generations 5 --quiet");
+  ASSERT_EQ(solve.exit_code, 0) << solve.err;
+  json r = json::parse(solve.out);
+  ASSERT_TRUE(r.contains("priority"));
+  EXPECT_EQ(r["priority"].size(), 2u);
+  // Without depart_s, evaluate chooses the waits in the order the result names.
+  for (json& robot : r["robots"])
+    for (json& v : robot["tour"]) v.erase("depart_s");
+  r["priority"] = {"right", "left"};
+  const std::string swapped = dir_.write("swapped.json", r.dump());
+  const test::CliResult ok = cli("evaluate " + quoted(config) + " " + quoted(swapped));
+  ASSERT_EQ(ok.exit_code, 0) << ok.err;
+  EXPECT_EQ(json::parse(ok.out)["priority"], json({"right", "left"}));
+  for (const auto& [bad, message] :
+       {std::pair<json, std::string>{json({"right", "right"}), "/priority/1: robot 'right' appears twice"},
+        {json({"right", "middle"}), "/priority/1: no robot is named 'middle'"},
+        {json({"right"}), "/priority: expected the 2 robots' names in priority order, got 1"}}) {
+    r["priority"] = bad;
+    const std::string file = dir_.write("bad_priority.json", r.dump());
+    const test::CliResult e = cli("evaluate " + quoted(config) + " " + quoted(file));
+    EXPECT_EQ(e.exit_code, 2) << bad;
+    EXPECT_NE(e.err.find(message), std::string::npos) << e.err;
+  }
 }
 
 TEST_F(CoordinationCli, UnknownModeIsExitTwoWithItsPath) {

@@ -30,9 +30,12 @@ struct WaitPlan {
   std::array<double, kMaxRobots> robot_cycle_time{};  ///< t_β with waits
   double cycle_time = 0.0;                            ///< T = max t_β
   std::vector<Interlock> interlocks;                  ///< every wait > 0, robot then visit order
-  /// [b]: every hold and move of robot b was checked whole, and found clear, against robots
-  /// 0…b−1 (the same interval pairs and windows as the full count): only its final rest is left.
+  /// [b]: every hold and move of robot b was checked whole, and found clear, against the robots
+  /// fixed before it (the same interval pairs and windows as the full count): only its final rest
+  /// is left.
   std::array<bool, kMaxRobots> clear{};
+  std::array<int, kMaxRobots> order{};  ///< the robots in priority order, highest first
+  std::array<int, kMaxRobots> rank{};   ///< rank[order[r]] = r
 
   // Scratch of the insertion: per interval the visit whose event its end is, and the events of the
   // robots already fixed, by time.
@@ -44,13 +47,15 @@ struct WaitPlan {
   std::vector<Event> events;
 };
 
-/// Priority with delay insertion (MODEL.md §3b) over the visit nodes of each of the cell's robots
-/// (robot order is the priority order, robot 0 highest). Without a checker no robot waits.
+/// Priority with delay insertion (MODEL.md §3b) over the visit nodes of each of the cell's robots,
+/// fixed in `order` (the robots, highest priority first; empty: config order, robot 0 highest).
+/// Without a checker no robot waits.
 void insert_waits(const Problem& problem, const CollisionChecker* checker,
-                  std::span<const std::vector<int>> nodes, WaitPlan& plan);
+                  std::span<const std::vector<int>> nodes, WaitPlan& plan,
+                  std::span<const int> order = {});
 
-/// Fills the waits of every visit of `s` by insert_waits and recomputes its times; returns the
-/// interlocks. Without `checker` it builds its own (none when the cell's collisions are off).
+/// Fills the waits of every visit of `s` by insert_waits in `s.priority`'s order and recomputes
+/// its times; returns the interlocks. Without `checker` it builds its own (none when the cell's collisions are off).
 std::vector<Interlock> coordinate(const Problem& problem, Schedule& s,
                                   const CollisionChecker* checker = nullptr);
 

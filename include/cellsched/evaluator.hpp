@@ -75,8 +75,10 @@ class BatchEvaluator {
 
  private:
   /// The collision tail of both chromosome paths: robots 0…m−1's timelines from ws.nodes, every
-  /// pair counted once, then the obstacles (`wait` mode: count_with_waits).
-  void count_collisions(Workspace& ws, int m, Evaluation& e) const;
+  /// pair counted once, then the obstacles (`wait` mode: count_with_waits in the order the
+  /// priority genes give).
+  void count_collisions(Workspace& ws, int m, std::span<const std::uint8_t> priority,
+                        Evaluation& e) const;
   /// `wait` mode: timelines with waits from the workspace's visit nodes, T and n_coll on them.
   void count_with_waits(Workspace& ws, Evaluation& e) const;
 

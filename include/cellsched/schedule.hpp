@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "cellsched/problem.hpp"
@@ -16,6 +17,9 @@ struct Chromosome {
   std::vector<int> seq;             ///< task indices 0…N−1
   std::vector<std::uint8_t> cfg;    ///< genes 0…7, cfg[i] belongs to seq[i]
   std::vector<std::uint8_t> split;  ///< M = 2: N − 2 bits (0/1); M > 2: N robot genes 0…M−1
+  /// `wait` mode only (else empty): the robots' priority order, M − 1 genes with the split's
+  /// values, gene j taken modulo M − j as a Lehmer digit (MODEL.md §5; all 0: config order).
+  std::vector<std::uint8_t> priority;
 
   int n1() const noexcept;  ///< two robots: tasks of robot 1, N1 = ones(split) + 1
   bool operator==(const Chromosome&) const = default;
@@ -29,6 +33,15 @@ struct SplitShape {
 constexpr SplitShape split_shape(int n_robots, int n_tasks) noexcept {
   return n_robots == 2 ? SplitShape{n_tasks - 2, 2} : SplitShape{n_tasks, n_robots};
 }
+
+/// Priority genes of a chromosome: M − 1 in `wait` mode with collisions checked, else none.
+int priority_length(const Problem& problem) noexcept;
+/// The robot order (highest priority first) that priority genes stand for; none: config order.
+std::vector<int> priority_order(std::span<const std::uint8_t> genes, int n_robots);
+/// The same into `order` (its size is M), allocating nothing.
+void priority_order(std::span<const std::uint8_t> genes, std::span<int> order);
+/// The genes (each below M − j) of a robot order; the inverse of priority_order.
+std::vector<std::uint8_t> priority_genes(std::span<const int> order);
 
 /// One visit of a tour.
 struct Visit {
@@ -54,6 +67,8 @@ struct Schedule {
   std::vector<RobotTour> tours;
   /// The visits' waits are as written (`evaluate` given depart_s), not chosen in `wait` mode.
   bool waits_given = false;
+  /// `wait` mode: the robots in priority order, highest first (MODEL.md §3b); empty: config order.
+  std::vector<int> priority;
   double cycle_time() const noexcept;  ///< T = max_β t_β (Eq. 5)
 };
 

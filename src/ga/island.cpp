@@ -49,7 +49,19 @@ Island::Island(const BatchEvaluator& evaluator, const GaParameters& parameters, 
 Island::~Island() = default;
 
 void Island::make_key(const Chromosome& c, std::string& key) const {
-  if (n_robots_ != 2) return make_robot_key(c, key);
+  if (n_robots_ != 2) {
+    make_robot_key(c, key);
+  } else {
+    make_pair_key(c, key);
+  }
+  if (!c.priority.empty()) {  // `wait` mode: the priority order decides the waits too
+    int order[kMaxRobots];
+    priority_order(c.priority, std::span<int>(order, static_cast<std::size_t>(n_robots_)));
+    for (int r = 0; r < n_robots_; ++r) key.push_back(static_cast<char>(order[r]));
+  }
+}
+
+void Island::make_pair_key(const Chromosome& c, std::string& key) const {
   const Problem& problem = evaluator_.problem();
   const int n1 = c.n1();
   key.resize(2 + 3 * static_cast<std::size_t>(n_tasks_));
@@ -155,7 +167,7 @@ void Island::initialise(const Chromosome* seed, bool parallel) {
     if (i < seeded) {
       population_[i] = *seed;
     } else {
-      randomise(population_[i], n_tasks_, rng_, n_robots_);
+      randomise(population_[i], n_tasks_, rng_, n_robots_, priority_length(evaluator_.problem()));
     }
   }
   strategy_->initialise(*this, parallel);
@@ -264,7 +276,7 @@ constexpr int kMaxGeneration = std::numeric_limits<int>::max();
 
 /// The improvements of a saved island at `generation`: at least one, strictly decreasing.
 std::vector<Improvement> read_improvements(const state::Reader& ri, int generation, int n_tasks,
-                                           int n_robots) {
+                                           int n_robots, int priority_genes) {
   if (ri.size() == 0) ri.fail("expected at least one improvement (the initial best)");
   std::vector<Improvement> improvements;
   for (std::size_t i = 0; i < ri.size(); ++i) {
@@ -272,7 +284,7 @@ std::vector<Improvement> read_improvements(const state::Reader& ri, int generati
     Improvement imp;
     const int after = improvements.empty() ? 0 : improvements.back().generation;
     imp.generation = e.at("generation").int_in(after, generation);
-    imp.chromosome = e.at("chromosome").chromosome(n_tasks, n_robots);
+    imp.chromosome = e.at("chromosome").chromosome(n_tasks, n_robots, priority_genes);
     imp.evaluation = e.at("evaluation").evaluation(n_robots);
     if (!improvements.empty() &&
         !(imp.evaluation.objective < improvements.back().evaluation.objective))
@@ -334,18 +346,19 @@ void Island::restore_state(const state::Reader& r) {
   const int generation = r.at("generation").int_in(0, kMaxGeneration);
   const auto p = static_cast<std::size_t>(parameters_.population);
   const state::Reader members = r.at("members"), evaluations = r.at("evaluations");
+  const int priority_genes = priority_length(evaluator_.problem());
   members.expect_size(p);
   evaluations.expect_size(p);
   std::vector<Chromosome> population(p);
   std::vector<Evaluation> population_evaluations(p);
   for (std::size_t i = 0; i < p; ++i) {
-    population[i] = members.at(i).chromosome(n_tasks_, n_robots_);
+    population[i] = members.at(i).chromosome(n_tasks_, n_robots_, priority_genes);
     population_evaluations[i] = evaluations.at(i).evaluation(n_robots_);
   }
   const std::int64_t done = r.at("evaluations_done").integer(0, kMaxCount);
   const std::int64_t hits = r.at("cache_hits").integer(0, kMaxCount);
   std::vector<Improvement> improvements =
-      read_improvements(r.at("improvements"), generation, n_tasks_, n_robots_);
+      read_improvements(r.at("improvements"), generation, n_tasks_, n_robots_, priority_genes);
   std::vector<IslandGeneration> log = read_log(r.at("log"), generation, done, hits);
   strategy_->restore_state(r.at("memetic"), generation);  // the last check: it commits
 

@@ -276,7 +276,8 @@ void Memetic::restart(Island& island, int generation, bool parallel) {
   std::vector<Chromosome>& members = island.mutable_members();
   for (std::size_t i = elite; i < p; ++i) {
     Rng rng = Rng::keyed(restart_key, i);
-    randomise(members[i], n_tasks_, rng, island.n_robots());
+    randomise(members[i], n_tasks_, rng, island.n_robots(),
+              priority_length(island.evaluator().problem()));
   }
   improve(island, members, island.mutable_evaluations(), elite, p, parallel);
   for (std::size_t i = elite; i < p; ++i) state_.local_search += child_stats_[i];

@@ -22,7 +22,9 @@ int binary_bit(const Chromosome& c, int i) noexcept {
     const int bit_from_top = i % kGeneBits;
     return (c.cfg[gene] >> (kGeneBits - 1 - bit_from_top)) & 1;
   }
-  return c.split[i - cfg_bits];
+  const int split_genes = static_cast<int>(c.split.size());
+  if (i < cfg_bits + split_genes) return c.split[i - cfg_bits];
+  return c.priority[i - cfg_bits - split_genes];
 }
 
 bool is_valid(const Chromosome& c, int n_tasks, int n_robots) noexcept {
@@ -41,10 +43,14 @@ bool is_valid(const Chromosome& c, int n_tasks, int n_robots) noexcept {
     if (g >= kConfigs) return false;
   for (std::uint8_t b : c.split)
     if (b >= shape.values) return false;
+  if (!c.priority.empty() && c.priority.size() + 1 != static_cast<std::size_t>(n_robots))
+    return false;
+  for (std::uint8_t g : c.priority)
+    if (g >= shape.values) return false;
   return true;
 }
 
-void randomise(Chromosome& c, int n_tasks, Rng& rng, int n_robots) {
+void randomise(Chromosome& c, int n_tasks, Rng& rng, int n_robots, int priority_genes) {
   const auto n = static_cast<std::size_t>(n_tasks);
   c.seq.resize(n);
   for (int i = 0; i < n_tasks; ++i) c.seq[i] = i;
@@ -56,6 +62,9 @@ void randomise(Chromosome& c, int n_tasks, Rng& rng, int n_robots) {
   c.split.resize(static_cast<std::size_t>(shape.length));
   for (std::uint8_t& b : c.split)
     b = static_cast<std::uint8_t>(rng.below(static_cast<std::uint64_t>(shape.values)));
+  c.priority.resize(static_cast<std::size_t>(priority_genes));
+  for (std::uint8_t& g : c.priority)
+    g = static_cast<std::uint8_t>(rng.below(static_cast<std::uint64_t>(shape.values)));
 }
 
 void order_crossover(std::span<const int> a, std::span<const int> b, int first, int last,
@@ -94,6 +103,13 @@ void one_point_crossover(const Chromosome& a, const Chromosome& b, int cut, Chro
     child_a.split[i] = before_cut ? a.split[i] : b.split[i];
     child_b.split[i] = before_cut ? b.split[i] : a.split[i];
   }
+  // `wait` mode: the priority genes follow the split (MODEL.md §5).
+  const int priority_genes = static_cast<int>(a.priority.size());
+  for (int i = 0; i < priority_genes; ++i) {
+    const bool before_cut = cfg_bits + split_genes + i < cut;
+    child_a.priority[i] = before_cut ? a.priority[i] : b.priority[i];
+    child_b.priority[i] = before_cut ? b.priority[i] : a.priority[i];
+  }
 }
 
 void crossover(const Chromosome& a, const Chromosome& b, Chromosome& child_a, Chromosome& child_b,
@@ -104,7 +120,7 @@ void crossover(const Chromosome& a, const Chromosome& b, Chromosome& child_a, Ch
   if (first > last) std::swap(first, last);
   order_crossover(a.seq, b.seq, first, last, child_a.seq, used);
   order_crossover(b.seq, a.seq, first, last, child_b.seq, used);
-  const int length = kGeneBits * n + static_cast<int>(a.split.size());  // binary_length(N, M)
+  const int length = kGeneBits * n + static_cast<int>(a.split.size() + a.priority.size());
   const int cut = rng.between(1, length - 1);
   one_point_crossover(a, b, cut, child_a, child_b);
 }
@@ -138,6 +154,12 @@ int mutate(Chromosome& c, double rate, double inversion_p, Rng& rng, int split_v
   for (std::uint8_t& bit : c.split) {
     if (rng.bernoulli(rate)) {
       bit = static_cast<std::uint8_t>(rng.below(static_cast<std::uint64_t>(split_values)));
+      ++changed;
+    }
+  }
+  for (std::uint8_t& g : c.priority) {  // `wait` mode only: as a split gene
+    if (rng.bernoulli(rate)) {
+      g = static_cast<std::uint8_t>(rng.below(static_cast<std::uint64_t>(split_values)));
       ++changed;
     }
   }

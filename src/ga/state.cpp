@@ -57,7 +57,13 @@ Json chromosome(const Chromosome& c) {
   Json cfg = Json::array(), split = Json::array();
   for (std::uint8_t g : c.cfg) cfg.push_back(int{g});
   for (std::uint8_t b : c.split) split.push_back(int{b});
-  return {{"seq", c.seq}, {"cfg", std::move(cfg)}, {"split", std::move(split)}};
+  Json out = {{"seq", c.seq}, {"cfg", std::move(cfg)}, {"split", std::move(split)}};
+  if (!c.priority.empty()) {  // `wait` mode only, so other states keep their bytes
+    Json priority = Json::array();
+    for (std::uint8_t g : c.priority) priority.push_back(int{g});
+    out["priority"] = std::move(priority);
+  }
+  return out;
 }
 
 Json evaluation(const Evaluation& e, int n_robots) {
@@ -182,7 +188,7 @@ Rng Reader::rng() const {
   return r;
 }
 
-Chromosome Reader::chromosome(int n_tasks, int n_robots) const {
+Chromosome Reader::chromosome(int n_tasks, int n_robots, int priority_genes) const {
   Chromosome c;
   const Reader seq = at("seq"), cfg = at("cfg"), split = at("split");
   const auto n = static_cast<std::size_t>(n_tasks);
@@ -201,6 +207,12 @@ Chromosome Reader::chromosome(int n_tasks, int n_robots) const {
   }
   for (std::size_t i = 0; i < static_cast<std::size_t>(shape.length); ++i)
     c.split.push_back(static_cast<std::uint8_t>(split.at(i).int_in(0, shape.values - 1)));
+  if (priority_genes > 0) {  // `wait` mode (MODEL.md §5)
+    const Reader priority = at("priority");
+    priority.expect_size(static_cast<std::size_t>(priority_genes));
+    for (std::size_t i = 0; i < static_cast<std::size_t>(priority_genes); ++i)
+      c.priority.push_back(static_cast<std::uint8_t>(priority.at(i).int_in(0, shape.values - 1)));
+  }
   if (!is_valid(c, n_tasks, n_robots))
     fail("not a chromosome for " + std::to_string(n_tasks) + " tasks");
   return c;

@@ -1,6 +1,7 @@
 // Result / schedule JSON (MODEL.md §8).
 #include "cellsched/io/result.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
@@ -328,6 +329,29 @@ void read_departures(const Problem& problem, const std::vector<std::vector<doubl
   }
 }
 
+/// `priority` (MODEL.md §3b, §8): every robot's name once, highest priority first.
+std::vector<int> read_priority(const Problem& problem, const json& v, const Where& w) {
+  const json& names = expect_array(v, w, "robot names");
+  const auto& robots = problem.cell().robots;
+  if (names.size() != robots.size())
+    w.fail("expected the " + std::to_string(robots.size()) + " robots' names in priority order, got " +
+           std::to_string(names.size()));
+  std::vector<int> order;
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    const Where wi = w.at(i);
+    if (!names[i].is_string()) wi.fail("expected a robot name, got " + describe_type(names[i]));
+    const std::string name = names[i].get<std::string>();
+    const auto it = std::find_if(robots.begin(), robots.end(),
+                                 [&name](const Robot& r) { return r.name == name; });
+    if (it == robots.end()) wi.fail("no robot is named " + quoted(name));
+    const int b = static_cast<int>(it - robots.begin());
+    if (std::find(order.begin(), order.end(), b) != order.end())
+      wi.fail("robot " + quoted(name) + " appears twice");
+    order.push_back(b);
+  }
+  return order;
+}
+
 }  // namespace
 
 bool is_result_status(const std::string& status) noexcept {
@@ -391,6 +415,15 @@ nlohmann::json result_to_json(const Problem& problem, const Schedule& schedule,
               {"coordination", cell.coordination == Coordination::wait ? "wait" : "penalty"},
               {"interlocks", interlocks_json(problem, interlocks)},
               {"search", info.search.is_null() ? json::object() : info.search}};
+  // `wait` mode: the priority order the waits were chosen in (only there, so other results keep
+  // their bytes).
+  if (waiting) {
+    json priority = json::array();
+    const std::vector<int> order =
+        schedule.priority.empty() ? priority_order({}, problem.n_robots()) : schedule.priority;
+    for (int b : order) priority.push_back(cell.robots[b].name);
+    out["priority"] = priority;
+  }
   // Only cells with obstacles or a floor have the count, so other results keep their bytes (§8).
   if (!cell.environment.empty()) {
     out["obstacle_collisions"] = evaluation.obstacle_collisions;
@@ -405,7 +438,8 @@ Schedule read_schedule(const Problem& problem, const nlohmann::json& j, const st
   expect_object(
       j, root,
       {"format", "status", "objective", "cycle_time_s", "collisions", "obstacle_collisions",
-       "contacts", "unreachable", "robots", "coordination", "interlocks", "search", "history"});
+       "contacts", "unreachable", "robots", "coordination", "priority", "interlocks", "search",
+       "history"});
   if (j.contains("format")) {
     const json& f = j["format"];
     if (!f.is_string() || f.get<std::string>() != kResultFormat)
@@ -440,6 +474,7 @@ Schedule read_schedule(const Problem& problem, const nlohmann::json& j, const st
             (n_missing == 1 ? " is" : " are") + " in no robot's tour or unreachable_tasks");
 
   read_departures(problem, departs, wr, s);
+  if (j.contains("priority")) s.priority = read_priority(problem, j["priority"], root.at("priority"));
   compute_times(problem, s);
   return s;
 }

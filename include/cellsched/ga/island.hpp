@@ -107,6 +107,7 @@ class Island {
 
  private:
   void make_robot_key(const Chromosome& c, std::string& key) const;  ///< the M > 2 key
+  void make_pair_key(const Chromosome& c, std::string& key) const;   ///< the two-robot key
 
   struct CacheKeyHash {
     std::size_t operator()(const CacheKey& k) const noexcept { return k.hash; }

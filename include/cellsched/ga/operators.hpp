@@ -14,19 +14,22 @@ namespace cellsched::ga {
 /// Bits of one cfg gene (eight configurations).
 inline constexpr int kGeneBits = 3;
 
-/// Length L of the binary part: 3N cfg bits, then the split genes (N − 2 bits for two robots).
-constexpr int binary_length(int n_tasks, int n_robots = 2) noexcept {
-  return kGeneBits * n_tasks + split_shape(n_robots, n_tasks).length;
+/// Length L of the binary part: 3N cfg bits, then the split genes (N − 2 bits for two robots),
+/// then the priority genes (`wait` mode: M − 1).
+constexpr int binary_length(int n_tasks, int n_robots = 2, int priority_genes = 0) noexcept {
+  return kGeneBits * n_tasks + split_shape(n_robots, n_tasks).length + priority_genes;
 }
-/// Bit i of the cfg bits, or split gene i − 3N after them (a bit for two robots).
+/// Bit i of the cfg bits, or split gene i − 3N after them (a bit for two robots), or the priority
+/// gene after those.
 int binary_bit(const Chromosome& c, int i) noexcept;
 
 /// True when c is a chromosome for N tasks and M robots: seq a permutation of 0…N−1, N genes in
-/// 0…7, and the split of split_shape(M, N).
+/// 0…7, the split of split_shape(M, N), and no priority genes or M − 1 with the split's values.
 bool is_valid(const Chromosome& c, int n_tasks, int n_robots = 2) noexcept;
 
-/// Overwrites c with a uniformly random chromosome for N ≥ 2 tasks (reusing its storage).
-void randomise(Chromosome& c, int n_tasks, Rng& rng, int n_robots = 2);
+/// Overwrites c with a uniformly random chromosome for N ≥ 2 tasks (reusing its storage), with
+/// `priority_genes` priority genes (priority_length: M − 1 in `wait` mode) drawn after the split.
+void randomise(Chromosome& c, int n_tasks, Rng& rng, int n_robots = 2, int priority_genes = 0);
 
 /// OX crossover of a and b keeping a[first…last], first ≤ last < N; `used`: scratch of N entries.
 void order_crossover(std::span<const int> a, std::span<const int> b, int first, int last,

@@ -59,8 +59,9 @@ class Reader {
   double real() const;
   std::uint64_t word() const;
   Rng rng() const;
-  /// A chromosome that is valid for N tasks (seq a permutation, genes 0…7, N − 2 bits).
-  Chromosome chromosome(int n_tasks, int n_robots = 2) const;
+  /// A chromosome that is valid for N tasks (seq a permutation, genes 0…7, N − 2 bits) and
+  /// M robots, with `priority_genes` priority genes (`wait` mode, key `priority`).
+  Chromosome chromosome(int n_tasks, int n_robots = 2, int priority_genes = 0) const;
   Evaluation evaluation(int n_robots = 2) const;
 
   const Json& json() const noexcept { return *j_; }

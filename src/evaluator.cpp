@@ -57,7 +57,7 @@ Evaluation BatchEvaluator::evaluate(const Schedule& s) const {
   Evaluation e;
   Schedule timed = s;
   if (wait_ && !s.waits_given) {
-    coordinate(problem_, timed, collision_.get());
+    cellsched::coordinate(problem_, timed, collision_.get());
   } else {
     compute_times(problem_, timed);
   }
@@ -74,6 +74,16 @@ Evaluation BatchEvaluator::evaluate(const Schedule& s) const {
   }
   e.objective = objective(e.cycle_time, e.penalties());
   return e;
+}
+
+Evaluation BatchEvaluator::coordinate(Schedule& s) const {
+  if (wait_ && !s.waits_given) {
+    cellsched::coordinate(problem_, s, collision_.get());
+    s.waits_given = true;
+  } else {
+    compute_times(problem_, s);
+  }
+  return evaluate(s);
 }
 
 double penalised_objective(double penalty, int penalties, double cycle_time) noexcept {

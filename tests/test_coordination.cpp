@@ -290,15 +290,27 @@ class CoordinationCli : public ::testing::Test {
 
 TEST_F(CoordinationCli, WaitModeBeatsTheCertifiedPenaltyOptimumOnASharedStation) {
   const std::string config = test::config_path("shared_station.json");
-  const test::CliResult exact = cli("exact " + quoted(config));
+  // The same cell in penalty mode: exact's certified optimum, collision-free.
+  json penalty_cell = json::parse(test::read_file(config));
+  penalty_cell["coordination"]["mode"] = "penalty";
+  const std::string penalty_config = dir_.write("penalty.json", penalty_cell.dump());
+  const test::CliResult exact = cli("exact " + quoted(penalty_config));
   ASSERT_EQ(exact.exit_code, 0) << exact.err;
   const json ex = json::parse(exact.out);
-  // exact solves the penalty model (MODEL.md §3b): its certified optimum, collision-free.
   EXPECT_EQ(ex["search"]["stop_reason"], "optimal");
   EXPECT_TRUE(ex["search"]["certified"].get<bool>());
   EXPECT_EQ(ex["coordination"], "penalty");
   EXPECT_EQ(ex["collisions"], 0);
   const double penalty_optimum = ex["objective"].get<double>();
+  // In wait mode exact certifies the optimum with waits (MODEL.md §7), below the penalty one.
+  const test::CliResult exact_wait = cli("exact " + quoted(config));
+  ASSERT_EQ(exact_wait.exit_code, 0) << exact_wait.err;
+  const json exw = json::parse(exact_wait.out);
+  EXPECT_EQ(exw["coordination"], "wait");
+  EXPECT_TRUE(exw["search"]["certified"].get<bool>());
+  EXPECT_EQ(exw["collisions"], 0);
+  EXPECT_LT(exw["objective"].get<double>(), penalty_optimum);
+  EXPECT_GE(exw["objective"].get<double>(), exw["search"]["relaxed_optimum_s"].get<double>());
 
   json best;
   for (const char* threads : {"1", "2", "8"}) {
@@ -313,6 +325,7 @@ TEST_F(CoordinationCli, WaitModeBeatsTheCertifiedPenaltyOptimumOnASharedStation)
   EXPECT_EQ(best["coordination"], "wait");
   EXPECT_EQ(best["collisions"], 0);
   EXPECT_LT(best["objective"].get<double>(), penalty_optimum);
+  EXPECT_NEAR(best["objective"].get<double>(), exw["objective"].get<double>(), 1e-9);
   ASSERT_EQ(best["interlocks"].size(), 1u);
   const json& lock = best["interlocks"][0];
   EXPECT_GT(lock["wait_s"].get<double>(), 0.0);

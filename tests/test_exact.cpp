@@ -19,6 +19,7 @@
 #include <limits>
 #include <map>
 #include <numeric>
+#include <random>
 #include <string>
 #include <tuple>
 #include <vector>
@@ -30,9 +31,11 @@
 #include "cellsched/error.hpp"
 #include "cellsched/evaluator.hpp"
 #include "cellsched/generate.hpp"
+#include "cellsched/io/config.hpp"
 #include "cellsched/problem.hpp"
 #include "cellsched/solvers/exact.hpp"
 #include "cellsched/timeline.hpp"
+#include "test_support.hpp"
 
 namespace cellsched {
 namespace {
@@ -430,6 +433,52 @@ TEST(Exact, MatchesBruteForceWithTheRealCollisionModel) {
     }
   }
   std::printf("[ info ] cells whose T* schedule collides: %d of 7\n", collided_at_relaxed);
+}
+
+TEST(Exact, WaitModeMatchesBruteForceOverEveryScheduleAndBothPriorities) {
+  // `wait` mode (MODEL.md §7): brute force over every schedule by relaxed T, each evaluated with
+  // the waits of both priority orders, until T reaches the least E found (waits only add time).
+  // exact must certify that least E. Facing cells with dwells, where arms meet and wait.
+  int waited = 0, cells = 0;
+  for (const auto& [n, seed] : std::vector<std::pair<int, std::uint64_t>>{
+           {4, 0}, {4, 61}, {4, 62}, {5, 63}, {5, 64}, {5, 65}}) {
+    // Seed 0: configs/shared_station.json, where the optimum waits (and beats the penalty one).
+    Cell cell = seed == 0 ? io::load_cell(test::config_path("shared_station.json")) : facing(n, seed);
+    std::mt19937_64 rng(seed);
+    if (seed != 0)
+      for (Task& t : cell.tasks) t.dwell = rng() % 2 ? 0.3 : 0.0;
+    cell.coordination = Coordination::wait;
+    const Problem problem(cell);
+    const BatchEvaluator evaluator(problem);
+    const double cap = 1.5 * brute_relaxed(problem);
+    double brute = kInf;
+    for (const Candidate& c : schedules_up_to(problem, cap)) {
+      if (c.T >= brute * (1 - 1e-12)) break;
+      for (const std::vector<int>& order : {std::vector<int>{0, 1}, std::vector<int>{1, 0}}) {
+        Schedule s = c.schedule();
+        s.priority = order;
+        brute = std::min(brute, evaluator.evaluate(s).objective);
+      }
+    }
+    const exact::Result r = exact::solve(problem, quiet_options());
+    const std::string what = "N " + std::to_string(n) + " seed " + std::to_string(seed);
+    EXPECT_GE(r.evaluation.objective, r.relaxed_optimum - kTimeTol) << what;  // T* bounds it
+    Schedule written = r.schedule;
+    EXPECT_TRUE(written.waits_given) << what;
+    EXPECT_EQ(evaluator.evaluate(written).objective, r.evaluation.objective) << what;
+    written.waits_given = false;  // the waits the rule chooses in the written priority order
+    EXPECT_EQ(evaluator.evaluate(written).objective, r.evaluation.objective) << what;
+    for (const RobotTour& t : r.schedule.tours)
+      for (const Visit& v : t.visits) waited += v.wait > 0;
+    if (brute <= cap) {
+      ++cells;
+      EXPECT_TRUE(r.certified) << what;
+      EXPECT_NEAR(r.evaluation.objective, brute, kTimeTol) << what;
+    }
+  }
+  EXPECT_GE(cells, 4) << "too few cells with an optimum below the cap";
+  EXPECT_GT(waited, 0) << "no certified optimum waits: the test checks nothing new";
+  std::printf("[ info ] waits in the certified wait-mode optima: %d\n", waited);
 }
 
 /// The cell with a small ball on a link at the mid-time of a move of `s` between two tasks, the

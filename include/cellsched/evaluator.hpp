@@ -54,6 +54,9 @@ class BatchEvaluator {
   Evaluation evaluate(const Chromosome& c) const;
   /// Evaluates a schedule, times recomputed from its visits (bit for bit evaluate(c) on decode(c)).
   Evaluation evaluate(const Schedule& s) const;
+  /// As evaluate(s), and in `wait` mode (waits not given) writes the chosen waits into s, which
+  /// then has them as given; times recomputed either way.
+  Evaluation coordinate(Schedule& s) const;
 
   const Problem& problem() const noexcept { return problem_; }
   /// `coordination.mode` is `wait` and collisions are checked: waits are inserted (MODEL.md §3b).

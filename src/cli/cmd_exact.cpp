@@ -100,9 +100,8 @@ void run_exact(const ExactOptions& o) {
   opts.max_memory = parse_bytes(o.max_memory);
 
   const io::Config config = read_config(o.config);
-  // exact solves the paper's penalty model; `coordination.mode` does not apply (MODEL.md §3b).
-  Cell cell = config.cell;
-  cell.coordination = Coordination::penalty;
+  // `wait` mode: each schedule with its waits, T* still a lower bound (MODEL.md §7).
+  const Cell& cell = config.cell;
   if (!o.out.empty()) io::check_output_path(o.out);
   opts.threads = o.threads >= 0 ? o.threads : config.search.threads;
   const Problem problem(cell);

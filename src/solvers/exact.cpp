@@ -172,8 +172,16 @@ namespace {
 class Collisions {
  public:
   Collisions(const Problem& problem, const CollisionCount& given) : count_(given) {
+    if (priority_length(problem) > 0) {
+      // Waits: each schedule takes the priority order of least E, and its waits (MODEL.md §7).
+      if (!evaluator_) evaluator_ = std::make_unique<BatchEvaluator>(problem);
+      coordinate_ = [ev = evaluator_.get(),
+                     orders = priority_orders(problem.n_robots())](Schedule& s) {
+        return best_waits(*ev, orders, s);
+      };
+    }
     if (count_) return;
-    evaluator_ = std::make_unique<BatchEvaluator>(problem);
+    if (!evaluator_) evaluator_ = std::make_unique<BatchEvaluator>(problem);
     // Obstacle collisions count like robot ones: a schedule with either is not collision-free.
     count_ = [ev = evaluator_.get()](const Schedule& s) {
       const Evaluation e = ev->evaluate(s);
@@ -181,6 +189,8 @@ class Collisions {
     };
   }
   const CollisionCount& count() const noexcept { return count_; }
+  /// `wait` mode (MODEL.md §7): empty otherwise.
+  const detail::Coordinate& coordinate() const noexcept { return coordinate_; }
   /// Splits the written count into robot and obstacle collisions (their sum stays).
   void split(const Schedule& s, Evaluation& e) const {
     if (!evaluator_ || evaluator_->problem().cell().environment.empty()) return;
@@ -190,8 +200,41 @@ class Collisions {
   }
 
  private:
+  /// The priority orders exact tries: every order for up to kMaxOrderedRobots robots, else the
+  /// config order alone.
+  static std::vector<std::vector<int>> priority_orders(int m) {
+    std::vector<int> order = priority_order({}, m);
+    std::vector<std::vector<int>> out;
+    do {
+      out.push_back(order);
+    } while (m <= kMaxOrderedRobots && std::next_permutation(order.begin(), order.end()));
+    return out;
+  }
+
+  /// Writes into s the waits (and order) of least E over `orders` (ties: the first); returns its
+  /// collisions, robots and obstacles.
+  static int best_waits(const BatchEvaluator& ev, const std::vector<std::vector<int>>& orders,
+                        Schedule& s) {
+    Schedule best;
+    Evaluation best_e;
+    for (const std::vector<int>& order : orders) {
+      Schedule t = s;
+      t.priority = order;
+      const Evaluation e = ev.coordinate(t);
+      if (best.tours.empty() || e.objective < best_e.objective) {
+        best = std::move(t);
+        best_e = e;
+      }
+    }
+    s = std::move(best);
+    return best_e.collisions + best_e.obstacle_collisions;
+  }
+
+  static constexpr int kMaxOrderedRobots = 4;
+
   std::unique_ptr<BatchEvaluator> evaluator_;
   CollisionCount count_;
+  detail::Coordinate coordinate_;
 };
 
 /// The problem checked and every robot's tables built, with their cost in the result.
@@ -258,14 +301,15 @@ bool is_complete_schedule(const Problem& problem, const Schedule& s) {
 
 /// The least-E schedule among the given incumbents and, when asked for, the two-phase one.
 Incumbent best_incumbent(const Problem& problem, const Options& options,
-                         const CollisionCount& collisions) {
+                         const Collisions& collisions) {
   Incumbent best;
   std::vector<Schedule> incumbents = options.incumbents;
   if (options.use_two_phase_incumbent) incumbents.push_back(two_phase::schedule(problem));
   for (Schedule& s : incumbents) {
     if (!is_complete_schedule(problem, s)) continue;
+    s.waits_given = false;
     compute_times(problem, s);
-    const int c = collisions(s);
+    const int c = collisions.coordinate() ? collisions.coordinate()(s) : collisions.count()(s);
     const double e = detail::objective(problem.cell().collision.penalty, s, c);
     if (e < best.objective) {
       best.objective = e;
@@ -313,8 +357,11 @@ Result relaxed_optimum(const Problem& problem, const Options& options) {
   // The relaxed schedule with its real collision count: when it has none it is the exact optimum.
   const Collisions collisions(problem, options.collisions);
   r.schedule = r.relaxed_schedule;
+  // `wait` mode: the relaxed schedule with its waits (T ≥ T*).
+  const int counted = collisions.coordinate() ? collisions.coordinate()(r.schedule)
+                                              : collisions.count()(r.schedule);
   r.evaluation = BatchEvaluator(problem, false).evaluate(r.schedule);
-  r.evaluation.collisions = collisions.count()(r.schedule);
+  r.evaluation.collisions = counted;
   r.evaluation.objective = penalised_objective(problem.cell().collision.penalty,
                                                r.evaluation.collisions + r.evaluation.unreachable,
                                                r.evaluation.cycle_time);
@@ -329,9 +376,10 @@ Result solve(const Problem& problem, const Options& options) {
   Result r;
   const Tables tables(problem, options, r);
   const Collisions collisions(problem, options.collisions);
-  Incumbent best = best_incumbent(problem, options, collisions.count());
+  Incumbent best = best_incumbent(problem, options, collisions);
   const detail::SearchInput input = tables.input(problem, options, r);
-  const SearchEnd end = detail::search_exact(input, collisions.count(), std::move(best), r);
+  const SearchEnd end = detail::search_exact(input, collisions.count(), collisions.coordinate(),
+                                             std::move(best), r);
   assemble(problem, end, collisions.count(), tables.t_search, r);
   collisions.split(r.schedule, r.evaluation);
   return r;

@@ -67,8 +67,13 @@ struct SearchInput {
 /// The relaxed search: the splits (M > 2: partitions) in increasing bound until the first
 /// schedule (T*).
 SearchEnd search_relaxed(const SearchInput& in, Result& result);
-/// The exact search: schedules in increasing T, collisions counted, from the incumbent `best` on.
-SearchEnd search_exact(const SearchInput& in, const CollisionCount& collisions, Incumbent best,
-                       Result& result);
+/// `wait` mode (MODEL.md §3b, §7): chooses a schedule's priority order and waits, writes them into
+/// it, and returns its collisions (robots and obstacles) on the timelines with waits.
+using Coordinate = std::function<int(Schedule&)>;
+
+/// The exact search: schedules in increasing T, collisions counted (`wait` mode: `coordinate`
+/// given, each schedule with its waits), from the incumbent `best` on.
+SearchEnd search_exact(const SearchInput& in, const CollisionCount& collisions,
+                       const Coordinate& coordinate, Incumbent best, Result& result);
 
 }  // namespace cellsched::exact::detail

@@ -46,11 +46,23 @@ int count_unreachable(const Schedule& s) {
 /// Whether a schedule has been checked yet; the first one checked attains T*.
 bool have_relaxed(const Result& result) noexcept { return result.schedules_checked > 0; }
 
-/// Counts a checked schedule: the first attains T*, one of lower E becomes the best.
-void check(double penalty, const Schedule& s, int collisions, Incumbent& best, Result& result) {
+/// The free-running schedule of a schedule with waits (MODEL.md §3b): the same visits, no waits.
+Schedule free_running(const Problem& problem, Schedule s) {
+  for (RobotTour& t : s.tours)
+    for (Visit& v : t.visits) v.wait = 0.0;
+  s.waits_given = false;
+  s.priority.clear();
+  compute_times(problem, s);
+  return s;
+}
+
+/// Counts a checked schedule: the first attains T*, one of lower E becomes the best. `wait` mode:
+/// `s` holds its waits, and `free` is it without them (its T is the step's relaxed T).
+void check(double penalty, const Schedule& s, int collisions, Incumbent& best, Result& result,
+           const Schedule* free = nullptr) {
   if (!have_relaxed(result)) {
-    result.relaxed_schedule = s;
-    result.relaxed_optimum = s.cycle_time();
+    result.relaxed_schedule = free ? *free : s;
+    result.relaxed_optimum = result.relaxed_schedule.cycle_time();
   }
   ++result.schedules_checked;
   const double e = objective(penalty, s, collisions);
@@ -229,10 +241,11 @@ class ExactSearch {
  public:
   using Step = decltype(std::declval<Search&>().take());
 
-  ExactSearch(const SearchInput& in, const CollisionCount& collisions, SearchEnd start,
-              Search& search, Result& result)
+  ExactSearch(const SearchInput& in, const CollisionCount& collisions, const Coordinate& coordinate,
+              SearchEnd start, Search& search, Result& result)
       : in_(in),
         collisions_(collisions),
+        coordinate_(coordinate),
         penalty_(in.problem.cell().collision.penalty),
         result_(result),
         end_(std::move(start)),
@@ -252,11 +265,13 @@ class ExactSearch {
   StepEnd check_pairs(const Step& step);
   /// Builds the schedules of pairs [first, first + count) and counts their collisions, in parallel.
   void count_batch(const Step& step, std::size_t first, std::size_t count);
-  /// Checks the batch in order; true at its first collision-free schedule.
-  bool take_batch();
+  /// Checks the batch in order; true at its first collision-free schedule (`wait` mode: the
+  /// first whose E with waits is the step's T, which no unchecked schedule can beat).
+  bool take_batch(const Step& step);
 
   const SearchInput& in_;
   const CollisionCount& collisions_;
+  const Coordinate& coordinate_;  ///< `wait` mode: chooses the waits; else empty
   double penalty_;
   Result& result_;
   SearchEnd end_;
@@ -314,7 +329,7 @@ typename ExactSearch<Search>::StepEnd ExactSearch<Search>::check_pairs(const Ste
       break;
     }
     count_batch(step, first, std::min(kPairBatch, step.n_pairs - first));
-    out.found = take_batch();
+    out.found = take_batch(step);
   }
   return out;
 }
@@ -326,16 +341,28 @@ void ExactSearch<Search>::count_batch(const Step& step, std::size_t first, std::
   arena_.execute([&] {
     parallel_for_index(std::size_t{0}, count, [&](std::size_t k) {
       batch_[k] = search_.pair_schedule(step, first + k);
-      batch_collisions_[k] = collisions_(batch_[k]);
+      batch_collisions_[k] = coordinate_ ? coordinate_(batch_[k]) : collisions_(batch_[k]);
     });
   });
 }
 
 template <class Search>
-bool ExactSearch<Search>::take_batch() {
+bool ExactSearch<Search>::take_batch(const Step& step) {
   for (std::size_t k = 0; k < batch_.size(); ++k) {
-    check(penalty_, batch_[k], batch_collisions_[k], end_.best, result_);
-    if (batch_collisions_[k] == 0) return true;
+    if (!coordinate_) {
+      check(penalty_, batch_[k], batch_collisions_[k], end_.best, result_);
+      if (batch_collisions_[k] == 0) return true;
+      continue;
+    }
+    if (!have_relaxed(result_)) {
+      const Schedule free = free_running(in_.problem, batch_[k]);
+      check(penalty_, batch_[k], batch_collisions_[k], end_.best, result_, &free);
+    } else {
+      check(penalty_, batch_[k], batch_collisions_[k], end_.best, result_);
+    }
+    // Waits only add time: every unchecked schedule has E ≥ its relaxed T ≥ step.t.
+    if (objective(penalty_, batch_[k], batch_collisions_[k]) <= step.t * (1 + kObjectiveTolerance))
+      return true;
   }
   return false;
 }
@@ -437,20 +464,22 @@ SearchEnd search_relaxed(const SearchInput& in, Result& result) {
   return relaxed_over(search, penalty, std::move(end), result);
 }
 
-SearchEnd search_exact(const SearchInput& in, const CollisionCount& collisions, Incumbent best,
-                       Result& result) {
+SearchEnd search_exact(const SearchInput& in, const CollisionCount& collisions,
+                       const Coordinate& coordinate, Incumbent best, Result& result) {
   SearchEnd start;
   start.best = std::move(best);
   if (in.problem.n_robots() > 2) {
     const RobotBounds bounds = robot_bounds(in);
     start.penalised_bound = std::min(bounds.penalised_bound, excluded_bound(in));
     MultiSearch search(in.problem, in.hk, bounds.dp);
-    return ExactSearch<MultiSearch>(in, collisions, std::move(start), search, result).run();
+    return ExactSearch<MultiSearch>(in, collisions, coordinate, std::move(start), search, result)
+        .run();
   }
   SplitOrder order = order_splits(in.hk0, in.hk1, bit(in.problem.n_tasks()) - 1);
   start.penalised_bound = std::min(drop_bound(in.problem, order.t_drop), excluded_bound(in));
   PairSearch search(in.problem, in.hk0, in.hk1, std::move(order.splits));
-  return ExactSearch<PairSearch>(in, collisions, std::move(start), search, result).run();
+  return ExactSearch<PairSearch>(in, collisions, coordinate, std::move(start), search, result)
+      .run();
 }
 
 }  // namespace cellsched::exact::detail

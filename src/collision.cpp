@@ -16,6 +16,7 @@
 //     kContactTolerance / V and the search ends.
 #include "cellsched/collision.hpp"
 
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -100,6 +101,17 @@ inline void record_pair(std::vector<IntervalPair>& pairs, std::size_t i, std::si
 int CollisionChecker::count(int a, std::span<const TimelineInterval> ta, int b,
                             std::span<const TimelineInterval> tb,
                             std::vector<IntervalPair>* pairs) const {
+  return sweep(a, ta, b, tb, pairs, std::numeric_limits<int>::max());
+}
+
+bool CollisionChecker::touches(int a, std::span<const TimelineInterval> ta, int b,
+                               std::span<const TimelineInterval> tb) const {
+  return sweep(a, ta, b, tb, nullptr, 1) > 0;
+}
+
+int CollisionChecker::sweep(int a, std::span<const TimelineInterval> ta, int b,
+                            std::span<const TimelineInterval> tb, std::vector<IntervalPair>* pairs,
+                            int stop_at) const {
   const CollisionModel& m = *model_;
   const bool swapped = a > b;
   if (swapped) {
@@ -141,6 +153,7 @@ int CollisionChecker::count(int a, std::span<const TimelineInterval> ta, int b,
       if (contact) {
         ++count;
         if (pairs) record_pair(*pairs, i, j, swapped);
+        if (count >= stop_at) return count;
       }
     }
     if (ia.end < ib.end) {

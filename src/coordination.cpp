@@ -25,7 +25,7 @@ bool touches_fixed(const CollisionChecker& checker, int b, const TimelineInterva
     const auto last = std::partition_point(
         first, th.end(), [&iv](const TimelineInterval& x) { return x.start < iv.end; });
     const std::span<const TimelineInterval> overlap(first, last);
-    if (checker.count(b, std::span<const TimelineInterval>(&iv, 1), h, overlap) > 0) return true;
+    if (checker.touches(b, std::span<const TimelineInterval>(&iv, 1), h, overlap)) return true;
   }
   return false;
 }
@@ -42,52 +42,44 @@ void add_events(int b, double last, WaitPlan& plan) {
 }
 
 /// Where a lower robot's move starts (MODEL.md §3b): at the event `cause` after a wait (none: at
-/// once), and whether its hold and move were found clear of the fixed robots, each checked whole.
+/// once), and whether its hold and its move, as placed, were checked whole and found clear of the
+/// fixed robots.
 struct Start {
   const WaitPlan::Event* cause = nullptr;
-  bool clear = true;
+  bool hold_clear = false;
+  bool move_clear = false;
 };
 
 Start choose_start(const CollisionChecker& checker, int b, double arrive, double ready, int from,
                    int to, double tau, const WaitPlan& plan) {
-  // The hold [arrive, depart] is static, so its contacts only grow with the wait: a candidate
-  // whose hold touches ends the search (checked piecewise, up to `held`).
-  double held = arrive;
-  int pieces = 0;
-  auto accepts = [&](double cand) -> int {  // 1: start here, 0: try later, −1: none works
-    if (cand > held) {
-      ++pieces;
-      if (touches_fixed(checker, b, {held, cand, from, from}, plan)) return -1;
-      held = cand;
-    }
-    if (tau <= 0.0 || !touches_fixed(checker, b, {cand, cand + tau, from, to}, plan)) return 1;
-    return 0;
+  // The first candidate whose move is clear is the only one whose hold needs checking: every
+  // earlier candidate failed on its move, and the hold [arrive, depart] is static, so its
+  // contacts only grow with the wait; where it touches, no later candidate can work either.
+  auto move_clear = [&](double cand) {
+    return tau <= 0.0 || !touches_fixed(checker, b, {cand, cand + tau, from, to}, plan);
   };
   Start start;
-  const int at_once = accepts(ready);
-  if (at_once == 1) return start;
-  if (at_once == 0) {
-    auto it = std::partition_point(plan.events.begin(), plan.events.end(),
-                                   [ready](const WaitPlan::Event& e) { return e.time <= ready; });
-    double last = ready;
-    for (; it != plan.events.end(); ++it) {
-      if (it->time == last) continue;  // same candidate as the previous event
-      last = it->time;
-      const int r = accepts(ready + (it->time - ready));
-      if (r < 0) break;
-      if (r > 0) {
-        start.cause = &*it;
-        break;
-      }
+  if (move_clear(ready)) {  // at once: the hold is the dwell alone
+    start.move_clear = true;
+    start.hold_clear =
+        !(ready > arrive) || !touches_fixed(checker, b, {arrive, ready, from, from}, plan);
+    return start;
+  }
+  auto it = std::partition_point(plan.events.begin(), plan.events.end(),
+                                 [ready](const WaitPlan::Event& e) { return e.time <= ready; });
+  double last = ready;
+  for (; it != plan.events.end(); ++it) {
+    if (it->time == last) continue;  // same candidate as the previous event
+    last = it->time;
+    const double depart = ready + (it->time - ready);  // the sums the timeline will hold
+    if (!move_clear(depart)) continue;
+    if (!touches_fixed(checker, b, {arrive, depart, from, from}, plan)) {
+      start.cause = &*it;
+      start.hold_clear = start.move_clear = true;
     }
+    break;
   }
-  if (!start.cause) {
-    start.clear = false;  // starts at once, contacts and all
-  } else if (pieces > 1 &&
-             touches_fixed(checker, b, {arrive, start.cause->time, from, from}, plan)) {
-    start.clear = false;  // the whole hold, as the full count sees it
-  }
-  return start;
+  return start;  // no cause: it starts at once, contacts and all, nothing known clear
 }
 
 }  // namespace
@@ -114,16 +106,18 @@ void insert_waits(const Problem& problem, const CollisionChecker* checker,
     Timeline& tl = plan.timeline[b];
     std::vector<double>& wait = plan.wait[b];
     std::vector<int>& end_visit = plan.end_visit[b];
+    std::vector<std::uint8_t>& known_clear = plan.known_clear[b];
     tl.clear();
     end_visit.clear();
+    known_clear.clear();
     wait.assign(v.size(), 0.0);
-    auto push = [&tl, &end_visit](const TimelineInterval& iv, int visit) {
+    auto push = [&](const TimelineInterval& iv, int visit, bool clear = false) {
       tl.push_back(iv);
       end_visit.push_back(visit);
+      known_clear.push_back(clear ? 1 : 0);
     };
     double t = 0.0;
     const std::size_t k = v.size();
-    plan.clear[b] = checker && r > 0 && k >= 2;
     if (k == 0) {
       push({0.0, horizon, tab.home_node(), tab.home_node()}, 0);
     } else if (k == 1) {
@@ -137,9 +131,9 @@ void insert_waits(const Problem& problem, const CollisionChecker* checker,
         const double ready = t + problem.dwell(from / kConfigs);
         const double tau = tab.tau(from, to);
         double depart = ready;
+        Start start;
         if (checker && r > 0) {
-          const Start start = choose_start(*checker, b, arrive, ready, from, to, tau, plan);
-          plan.clear[b] = plan.clear[b] && start.clear;
+          start = choose_start(*checker, b, arrive, ready, from, to, tau, plan);
           if (start.cause) {
             const WaitPlan::Event& e = *start.cause;
             wait[i] = e.time - ready;
@@ -149,9 +143,9 @@ void insert_waits(const Problem& problem, const CollisionChecker* checker,
                                        plan.end_visit[e.robot][e.interval], civ.is_static()});
           }
         }
-        if (depart > arrive) push({arrive, depart, from, from}, static_cast<int>(i));
+        if (depart > arrive) push({arrive, depart, from, from}, static_cast<int>(i), start.hold_clear);
         t = depart + tau;
-        if (t > depart) push({depart, t, from, to}, static_cast<int>((i + 1) % k));
+        if (t > depart) push({depart, t, from, to}, static_cast<int>((i + 1) % k), start.move_clear);
       }
       push({t, horizon, v[0], v[0]}, 0);
     }
@@ -167,6 +161,7 @@ void insert_waits(const Problem& problem, const CollisionChecker* checker,
     } else {
       tl.pop_back();
       plan.end_visit[b].pop_back();
+      plan.known_clear[b].pop_back();
     }
   }
 }

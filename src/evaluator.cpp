@@ -234,12 +234,13 @@ void BatchEvaluator::count_with_waits(Workspace& ws, Evaluation& e) const {
   for (int r = 1; r < m; ++r) {
     const int b = plan.order[r];
     const Timeline& tb = plan.timeline[b];
-    // A robot whose holds and moves were all found clear of the robots above it: only its final
-    // rest (from t_β to T) can still touch them (MODEL.md §3b).
-    std::span<const TimelineInterval> rest;
-    if (plan.clear[b] && !tb.empty() && tb.back().start == plan.robot_cycle_time[b])
-      rest = std::span<const TimelineInterval>(&tb.back(), 1);
-    const std::span<const TimelineInterval> checked = plan.clear[b] ? rest : tb;
+    // Only the intervals the insertion did not find clear of the robots above (MODEL.md §3b):
+    // moves and holds that found no clear start, its final rest, and so on.
+    Timeline& unknown = ws.timeline[b];
+    unknown.clear();
+    for (std::size_t i = 0; i < tb.size(); ++i)
+      if (!plan.known_clear[b][i]) unknown.push_back(tb[i]);
+    const std::span<const TimelineInterval> checked = unknown;
     for (int q = 0; q < r; ++q) {
       const int a = plan.order[q];  // each pair in robot index order, as the full count has it
       e.collisions += a < b ? collision_->count(a, plan.timeline[a], b, checked)

@@ -46,6 +46,9 @@ class CollisionChecker {
   /// Colliding interval pairs of robot `a` on `ta` and `b` on `tb`, appended to `pairs` if given.
   int count(int a, std::span<const TimelineInterval> ta, int b,
             std::span<const TimelineInterval> tb, std::vector<IntervalPair>* pairs = nullptr) const;
+  /// Whether any interval pair of the two is in contact: count(…) > 0, stopping at the first.
+  bool touches(int a, std::span<const TimelineInterval> ta, int b,
+               std::span<const TimelineInterval> tb) const;
 
   /// The check's speed bound (m/s) of each link (column … tool) during a move between task nodes.
   std::array<double, kLinks> link_speed_bounds(int robot, int from_node, int to_node) const;
@@ -58,6 +61,11 @@ class CollisionChecker {
   SimdLevel simd_level() const noexcept { return level_; }
 
  private:
+  /// The sweep of count and touches: stops once `stop_at` pairs are in contact.
+  int sweep(int a, std::span<const TimelineInterval> ta, int b,
+            std::span<const TimelineInterval> tb, std::vector<IntervalPair>* pairs,
+            int stop_at) const;
+
   const Problem& problem_;
   std::unique_ptr<CollisionModel> model_;
   SimdLevel level_;

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <span>
 #include <vector>
 
@@ -30,10 +31,10 @@ struct WaitPlan {
   std::array<double, kMaxRobots> robot_cycle_time{};  ///< t_β with waits
   double cycle_time = 0.0;                            ///< T = max t_β
   std::vector<Interlock> interlocks;                  ///< every wait > 0, robot then visit order
-  /// [b]: every hold and move of robot b was checked whole, and found clear, against the robots
-  /// fixed before it (the same interval pairs and windows as the full count): only its final rest
-  /// is left.
-  std::array<bool, kMaxRobots> clear{};
+  /// [b][i]: interval i of robot b's timeline, as placed, was checked whole and found clear of
+  /// every robot fixed before it (the same interval pairs and windows as the full count), so the
+  /// count of n_coll can skip it against them.
+  std::array<std::vector<std::uint8_t>, kMaxRobots> known_clear;
   std::array<int, kMaxRobots> order{};  ///< the robots in priority order, highest first
   std::array<int, kMaxRobots> rank{};   ///< rank[order[r]] = r
 

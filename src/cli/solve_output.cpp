@@ -101,6 +101,8 @@ nlohmann::json search_json(const ga::SearchSettings& s, const ga::SearchResult& 
     j["rank_islands"] = std::move(rank_islands);
     j["exchanges"] = r.exchanges;
     j["shared_bytes"] = r.shared_bytes;
+    j["state_exchanges"] = r.state_exchanges;
+    j["state_bytes"] = r.state_bytes;
     j["share_s"] = r.share_s;
   }
   if (!any_memetic(s)) return j;  // a paper-only run's result stays as it was

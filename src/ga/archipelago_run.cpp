@@ -6,6 +6,9 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
 
 #include <tbb/task_arena.h>
 
@@ -13,6 +16,7 @@
 #include "cellsched/ga/archipelago.hpp"
 #include "cellsched/ga/strategy.hpp"
 #include "cellsched/parallel.hpp"
+#include "digest.hpp"
 
 namespace cellsched::ga {
 
@@ -71,8 +75,10 @@ class Archipelago::Run {
   void report() const;
   /// RunControl::on_checkpoint with the whole state.
   void checkpoint();
-  /// Over several ranks: every rank's islands' states to every rank (the search() thread).
-  void share();
+  /// Over several ranks: every rank's islands' digests (records, migrants) to every rank.
+  void share_digests(bool with_migrants);
+  /// Over several ranks: every rank's islands' whole states to every rank (the search() thread).
+  void share_states();
   /// Whether any rank passes true (this one's alone in-process).
   bool any_rank(bool mine) const { return ranks_.any(mine); }
   /// RunControl::on_improvement, where the island's best beats every best offered before.
@@ -96,8 +102,12 @@ class Archipelago::Run {
   std::atomic<bool> stop_flag_{false};
   std::optional<Status> status_;
   std::mutex improvement_mutex_;
+  std::vector<int> followed_;       ///< each island's generation at the last exchange
+  std::vector<Migrants> migrants_;  ///< each island's migrants, from the last exchange
   std::int64_t shared_bytes_ = 0;
   int exchanges_ = 0;
+  std::int64_t state_bytes_ = 0;
+  int state_exchanges_ = 0;
   double share_s_ = 0.0;
   double offered_best_ = std::numeric_limits<double>::infinity();
 };
@@ -118,8 +128,12 @@ Archipelago::Run::Run(Archipelago& archipelago, const RunControl& control)
       // Breeding and evaluation are spread over the arena whenever it has several threads: a lone
       // island (or fewer islands than threads) needs it; with more, idle threads help the slowest.
       parallel_(threads_ > 1),
-      arena_(threads_) {
+      arena_(threads_),
+      followed_(static_cast<std::size_t>(options_.islands), -1),
+      migrants_(static_cast<std::size_t>(options_.islands)) {
   archipelago.restored_.reset();
+  if (resumed_)  // every rank restored every island: all it recorded is known
+    for (int i = 0; i < options_.islands; ++i) followed_[i] = progress_.islands[i]->generation();
 }
 
 bool Archipelago::Run::should_stop() {
@@ -146,7 +160,7 @@ void Archipelago::Run::start() {
     parallel_for_index(std::size_t{0}, own.size(),
                        [&](std::size_t o) { islands[own[o]]->initialise(seed_, parallel_); });
   });
-  share();
+  share_digests(false);
 }
 
 std::vector<int> Archipelago::Run::owned() const {
@@ -156,7 +170,35 @@ std::vector<int> Archipelago::Run::owned() const {
   return own;
 }
 
-void Archipelago::Run::share() {
+void Archipelago::Run::share_digests(bool with_migrants) {
+  if (ranks_.size() == 1) return;
+  const Clock::time_point t = Clock::now();
+  std::vector<std::unique_ptr<Island>>& islands = progress_.islands;
+  const bool migrating =
+      with_migrants && options_.topology != Topology::none && options_.migrants > 0;
+  std::string mine;
+  for (const int i : owned()) {
+    migrants_[i] = migrating ? migrants_of(*islands[i], options_.migrants) : Migrants{};
+    write_digest(*islands[i], followed_[i], migrants_[i], mine);
+  }
+  const std::vector<std::string> all = ranks_.all_gather(mine);
+  ++exchanges_;
+  for (const std::string& blob : all) shared_bytes_ += static_cast<std::int64_t>(blob.size());
+  for (int r = 0; r < ranks_.size(); ++r) {
+    if (r == ranks_.rank()) continue;
+    const std::string& blob = all[static_cast<std::size_t>(r)];
+    std::size_t at = 0;
+    for (int i = r; i < options_.islands; i += ranks_.size()) {
+      migrants_[i] = read_digest(blob, at, *islands[i]);
+      if (ranks_.rank() == 0) offer_improvement(*islands[i]);
+    }
+    if (at != blob.size()) throw std::logic_error("a rank's island digests do not match its islands");
+  }
+  for (int i = 0; i < options_.islands; ++i) followed_[i] = islands[i]->generation();
+  share_s_ += seconds_since(t);
+}
+
+void Archipelago::Run::share_states() {
   if (ranks_.size() == 1) return;
   const Clock::time_point t = Clock::now();
   std::vector<std::unique_ptr<Island>>& islands = progress_.islands;
@@ -164,17 +206,15 @@ void Archipelago::Run::share() {
   for (const int i : owned()) mine.push_back(islands[i]->save_state());
   const std::vector<std::uint8_t> bytes = state::Json::to_cbor(mine);
   const std::vector<std::string> all = ranks_.all_gather(std::string(bytes.begin(), bytes.end()));
-  ++exchanges_;
-  for (const std::string& blob : all) shared_bytes_ += static_cast<std::int64_t>(blob.size());
+  ++state_exchanges_;
+  for (const std::string& blob : all) state_bytes_ += static_cast<std::int64_t>(blob.size());
   for (int r = 0; r < ranks_.size(); ++r) {
     if (r == ranks_.rank()) continue;
     const state::Json theirs = state::Json::from_cbor(all[static_cast<std::size_t>(r)]);
     const state::Reader reader(theirs);
     std::size_t next = 0;
-    for (int i = r; i < options_.islands; i += ranks_.size()) {
+    for (int i = r; i < options_.islands; i += ranks_.size())
       islands[i]->restore_state(reader.at(next++));
-      if (ranks_.rank() == 0) offer_improvement(*islands[i]);
-    }
   }
   share_s_ += seconds_since(t);
 }
@@ -191,7 +231,7 @@ void Archipelago::Run::evolve_epoch() {
       }
     });
   });
-  share();
+  share_digests(true);
 }
 
 std::optional<int> Archipelago::Run::merge(int first, int last) {
@@ -227,23 +267,21 @@ void Archipelago::Run::migrate() {
   if (options_.migrants == 0) return;
   const int k = options_.islands;
   const std::vector<std::unique_ptr<Island>>& islands = progress_.islands;
-  std::vector<std::vector<Chromosome>> sent(static_cast<std::size_t>(k));
-  std::vector<std::vector<Evaluation>> sent_evaluations(static_cast<std::size_t>(k));
-  for (int i = 0; i < k; ++i) {
-    for (int m : islands[i]->best_distinct(options_.migrants)) {
-      sent[i].push_back(islands[i]->members()[m]);
-      sent_evaluations[i].push_back(islands[i]->evaluations()[m]);
-    }
-  }
+  // Over several ranks every island's migrants came with the last exchange, and each rank puts
+  // immigrants only into its own islands (the others' populations are not kept between epochs).
+  std::vector<Migrants> sent(static_cast<std::size_t>(k));
+  for (int i = 0; i < k; ++i)
+    sent[i] = ranks_.size() > 1 ? std::move(migrants_[i])
+                                : migrants_of(*islands[i], options_.migrants);
   const std::vector<std::vector<int>> sources = migration_sources(options_.topology, k);
   for (int r = 0; r < k; ++r) {
-    if (sources[r].empty()) continue;
+    if (sources[r].empty() || !ranks_.owns(r)) continue;
     std::vector<Chromosome> pool;
     std::vector<Evaluation> pool_evaluations;
     for (int s : sources[r]) {
-      pool.insert(pool.end(), sent[s].begin(), sent[s].end());
-      pool_evaluations.insert(pool_evaluations.end(), sent_evaluations[s].begin(),
-                              sent_evaluations[s].end());
+      pool.insert(pool.end(), sent[s].members.begin(), sent[s].members.end());
+      pool_evaluations.insert(pool_evaluations.end(), sent[s].evaluations.begin(),
+                              sent[s].evaluations.end());
     }
     islands[r]->receive(pool, pool_evaluations, options_.migrants);
   }
@@ -301,7 +339,11 @@ void Archipelago::Run::between_epochs() {
   if (options_.topology != Topology::none) migrate();
   progress_.epoch_end =
       std::min(progress_.done + options_.migration_interval, options_.stopping.generations);
-  if (control_.checkpoint_due && control_.checkpoint_due(seconds_since(t0_))) checkpoint();
+  // Rank 0 alone asks (its clock); the others join the exchange of the whole states it needs.
+  if (any_rank(control_.checkpoint_due && control_.checkpoint_due(seconds_since(t0_)))) {
+    share_states();
+    checkpoint();
+  }
 }
 
 SearchResult Archipelago::Run::search() {
@@ -343,6 +385,7 @@ SearchResult Archipelago::Run::search() {
 }
 
 SearchResult Archipelago::Run::result(bool by_flag, int stopped_at) {
+  share_states();  // every island as it ended, for the result and the final checkpoint
   const std::vector<std::unique_ptr<Island>>& islands = progress_.islands;
   SearchResult r;
   int best_i = 0;
@@ -383,6 +426,8 @@ SearchResult Archipelago::Run::result(bool by_flag, int stopped_at) {
   r.ranks = ranks_.size();
   r.shared_bytes = shared_bytes_;
   r.exchanges = exchanges_;
+  r.state_bytes = state_bytes_;
+  r.state_exchanges = state_exchanges_;
   r.share_s = share_s_;
   r.history = progress_.history.take_rows();
   r.wall_time_s = seconds_since(t0_);

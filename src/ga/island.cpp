@@ -189,6 +189,20 @@ void Island::forget_improvements_before(int g) {
                       improvements_.begin() + static_cast<std::ptrdiff_t>(keep));
 }
 
+void Island::follow(int generation, std::span<const IslandGeneration> log,
+                    std::span<const Improvement> improvements) {
+  // Only the records move: population, stream and strategy stay as they were until the whole
+  // state comes (restore_state); nothing between epochs reads them on a rank that does not own it.
+  if (generation < generation_ ||
+      (!log.empty() && !log_.empty() && log.front().generation <= log_.back().generation) ||
+      (!improvements.empty() && !improvements_.empty() &&
+       improvements.front().generation <= improvements_.back().generation))
+    throw std::logic_error("an island's records from another rank overlap its own");
+  generation_ = generation;
+  log_.insert(log_.end(), log.begin(), log.end());
+  improvements_.insert(improvements_.end(), improvements.begin(), improvements.end());
+}
+
 std::vector<IslandGeneration> Island::take_log(int through) {
   const auto end = std::find_if(log_.begin(), log_.end(),
                                 [&](const IslandGeneration& g) { return g.generation > through; });

@@ -22,7 +22,7 @@ ENV = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIR
            OMPI_MCA_rmaps_base_oversubscribe="1")
 # Fields that differ between runs of the same search: the clock, and where it ran.
 RUN_FIELDS = ("wall_time_s", "members_per_s", "threads", "ranks", "rank_islands", "exchanges",
-              "shared_bytes", "share_s")
+              "shared_bytes", "state_exchanges", "state_bytes", "share_s")
 
 
 def solve(ranks, config, out, *args):
@@ -75,8 +75,8 @@ def case_memetic(tmp):
     args = ["--preset", "memetic", "--island-presets", "memetic,paper", "--islands", "5",
             "--generations", "8", "--seed", "2"]
     base = solve(0, config, os.path.join(tmp, "in.json"), *args, "--threads", "2")
-    for ranks in (2, 3):
-        got = solve(ranks, config, os.path.join(tmp, f"r{ranks}.json"), *args, "--threads", "1")
+    for ranks, more in ((2, ()), (3, ("--checkpoint", os.path.join(tmp, "m.ckpt"), "--checkpoint-every", "0"))):
+        got = solve(ranks, config, os.path.join(tmp, f"r{ranks}.json"), *args, "--threads", "1", *more)
         expect_same(json.loads(json.dumps(base)), got, f"memetic and paper islands, {ranks} ranks")
 
 
@@ -85,7 +85,9 @@ def case_checkpoint(tmp):
     args = ["--islands", "4", "--seed", "5"]
     ckpt_in, ckpt_2 = os.path.join(tmp, "in.ckpt"), os.path.join(tmp, "r2.ckpt")
     solve(0, config, os.path.join(tmp, "a.json"), *args, "--generations", "20", "--checkpoint", ckpt_in)
-    solve(2, config, os.path.join(tmp, "b.json"), *args, "--generations", "20", "--checkpoint", ckpt_2)
+    # Every epoch checkpointed (the whole states gathered between epochs too): the same last state.
+    solve(2, config, os.path.join(tmp, "b.json"), *args, "--generations", "20", "--checkpoint", ckpt_2,
+          "--checkpoint-every", "0")
     with open(ckpt_in, encoding="utf-8") as f:
         state_in = json.load(f)
     with open(ckpt_2, encoding="utf-8") as f:

@@ -74,9 +74,11 @@ struct SearchResult {
   LocalSearchStats local_search;          ///< summed over the memetic islands (zero without any)
   int restarts = 0;                       ///< restarts on stagnation, all memetic islands
   int ranks = 1;                          ///< processes the islands ran on (RunControl::ranks)
-  std::int64_t shared_bytes = 0;          ///< island states all ranks sent at the exchanges
-  int exchanges = 0;                      ///< exchanges of island states between the ranks
-  double share_s = 0.0;                   ///< wall time this rank spent in them
+  std::int64_t shared_bytes = 0;          ///< island digests all ranks sent after the epochs
+  int exchanges = 0;                      ///< exchanges of island digests between the ranks
+  std::int64_t state_bytes = 0;           ///< whole island states all ranks sent (checkpoints, end)
+  int state_exchanges = 0;                ///< exchanges of whole island states
+  double share_s = 0.0;                   ///< wall time this rank spent in both kinds
 };
 
 /// K islands of the paper's GA with migration.

@@ -54,6 +54,12 @@ class Island {
   const std::vector<IslandGeneration>& log() const noexcept { return log_; }
   /// Generation of the oldest improvement kept (see forget_improvements_before).
   int oldest_improvement() const noexcept { return improvements_.front().generation; }
+  /// The improvements kept, oldest first.
+  std::span<const Improvement> improvements() const noexcept { return improvements_; }
+  /// Follows this island as it runs on another rank (docs/model.md §6b): its generation, and the
+  /// log rows and improvements recorded there after this copy's generation, appended in order.
+  void follow(int generation, std::span<const IslandGeneration> log,
+              std::span<const Improvement> improvements);
 
   /// Evaluator calls so far (cache misses and local search checks).
   std::int64_t evaluation_count() const noexcept { return evaluations_done_; }

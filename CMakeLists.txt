@@ -148,7 +148,7 @@ if(CELLSCHED_BUILD_TESTS)
     set_tests_properties(Schema.ExampleConfigsValidate PROPERTIES SKIP_RETURN_CODE 77)
     # cellsched-mpi against in-process solve over real mpirun jobs of 1–3 ranks (tests/mpi).
     if(CELLSCHED_MPI)
-      foreach(mpi_case Paper Memetic Checkpoint Stop)
+      foreach(mpi_case Paper Memetic Checkpoint Stop Signal Died)
         add_test(NAME Mpi.${mpi_case}
                  COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/tests/mpi/test_mpi.py
                          $<TARGET_FILE:cellsched> $<TARGET_FILE:cellsched-mpi>

@@ -241,9 +241,8 @@ void SolveRun::prepare() {
   relaxed_bound_ = bound::relaxed_lower_bound(problem_).cycle_time;
   archipelago_ = std::make_unique<ga::Archipelago>(evaluator_, settings_, seed_);
   resume();
-  // Checkpoints go to --checkpoint, or back to the file resumed from.
+  // Checkpoints go to --checkpoint, or back to the file resumed from (run_solve checked it).
   checkpoint_path_ = o_.checkpoint.empty() ? o_.resume : o_.checkpoint;
-  if (!checkpoint_path_.empty() && lead_) require_writable(checkpoint_path_, "--checkpoint");
   log_->info(
       "solve {}: {} tasks (T ≥ {:.4f} s), preset {}, {} island(s) × {} members, {} generations, "
       "seed {}{}{}",
@@ -361,6 +360,8 @@ Outcome run_solve(const SolveOptions& o) {
       if (!o.out.empty()) require_writable(o.out, "--out");
       if (!o.history_csv.empty()) require_writable(o.history_csv, "--history");
       if (!o.report.empty()) require_writable(o.report, "--report");
+      const std::string& checkpoint = o.checkpoint.empty() ? o.resume : o.checkpoint;
+      if (!checkpoint.empty()) require_writable(checkpoint, "--checkpoint");
     } catch (const InputError& e) {
       unwritable = e;
     }

@@ -140,8 +140,13 @@ bool Archipelago::Run::should_stop() {
   if (stop_flag_.load(std::memory_order_relaxed)) return true;
   const bool interrupted =
       control_.interrupt && control_.interrupt->load(std::memory_order_relaxed);
-  if (interrupted || (options_.stopping.time_limit_s > 0 && Clock::now() >= deadline_)) {
+  // Over several ranks the time limit is rank 0's clock, and a rank that stops asks the others
+  // to, whose islands then stop at their next generation too.
+  const bool out_of_time = ranks_.rank() == 0 && options_.stopping.time_limit_s > 0 &&
+                           Clock::now() >= deadline_;
+  if (interrupted || out_of_time || ranks_.stop_asked()) {
     stop_flag_.store(true, std::memory_order_relaxed);
+    if (interrupted || out_of_time) ranks_.ask_stop();
     return true;
   }
   return false;
@@ -385,6 +390,7 @@ SearchResult Archipelago::Run::search() {
 }
 
 SearchResult Archipelago::Run::result(bool by_flag, int stopped_at) {
+  ranks_.settle_stops();
   share_states();  // every island as it ended, for the result and the final checkpoint
   const std::vector<std::unique_ptr<Island>>& islands = progress_.islands;
   SearchResult r;

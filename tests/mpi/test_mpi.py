@@ -6,14 +6,17 @@ R' ranks or in-process to the same result.
 
     test_mpi.py CELLSCHED CELLSCHED_MPI MPIEXEC SOURCE_DIR CASE
 
-CASE: Paper | Memetic | Checkpoint | Stop. Exit 0 when it holds, 1 (with the difference) otherwise.
+CASE: Paper | Memetic | Checkpoint | Stop | Signal | Died. Exit 0 when it holds, 1 (with the
+difference) otherwise.
 """
 import json
 import os
 import shutil
 import subprocess
+import signal
 import sys
 import tempfile
+import time
 
 CLI, MPI_CLI, MPIEXEC, SOURCE, CASE = sys.argv[1:6]
 # Open MPI refuses to start as root unless both of these say so (CI runs as root in a throwaway
@@ -114,15 +117,115 @@ def case_stop(tmp):
                 "100000000", "--time-limit", "1.5", "--threads", "1")
     if got["search"]["status"] != "time_limit" or got["search"]["generations"] < 1:
         sys.exit(f"time limit over 2 ranks: status {got['search']['status']}")
-    # Bad input is reported once, by rank 0, with exit code 2 from the job.
-    bad = subprocess.run([MPIEXEC, "--oversubscribe", "-np", "2", MPI_CLI, "solve", config, "--out",
-                          os.path.join(tmp, "no-such-dir", "x.json")],
-                         env=ENV, capture_output=True, text=True, timeout=120)
-    if bad.returncode != 2 or bad.stderr.count("cellsched: error:") != 1:
-        sys.exit(f"unwritable --out over 2 ranks: exit {bad.returncode}, stderr:\n{bad.stderr[-2000:]}")
+    # Bad input is reported once, by rank 0, with exit code 2 from the job (and no rank left
+    # waiting in a collective for it).
+    for option in ("--out", "--checkpoint"):
+        bad = subprocess.run([MPIEXEC, "--oversubscribe", "-np", "2", MPI_CLI, "solve", config,
+                              option, os.path.join(tmp, "no-such-dir", "x.json")],
+                             env=ENV, capture_output=True, text=True, timeout=60)
+        if bad.returncode != 2 or bad.stderr.count("cellsched: error:") != 1:
+            sys.exit(f"unwritable {option} over 2 ranks: exit {bad.returncode}, stderr:\n{bad.stderr[-2000:]}")
+
+
+# A run of some seconds with small populations (a resumed one must keep its generation budget).
+LONG_RUN = ["--islands", "4", "--population", "40", "--generations", "2000"]
+
+
+def start_job(ranks, config, out, ckpt, *args):
+    """A LONG_RUN `solve` over `ranks` ranks in the background, once its best-so-far file (and
+    with --checkpoint-every its first checkpoint) is there; returns the job and each rank's pid."""
+    cmd = [MPIEXEC, "--oversubscribe", "-np", str(ranks), MPI_CLI, "solve", config, "--out", out,
+           "--checkpoint", ckpt, *LONG_RUN, "--threads", "1", *args]
+    job = subprocess.Popen(cmd, env=ENV, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 60
+    files = [out, ckpt] if "--checkpoint-every" in args else [out]
+    while not all(os.path.exists(f) for f in files):
+        if job.poll() is not None or time.monotonic() > deadline:
+            job.kill()
+            sys.exit(f"{' '.join(cmd)}: no best-so-far file and checkpoint (exit {job.poll()})")
+        time.sleep(0.05)
+    time.sleep(0.3)  # into the search
+    return job, rank_pids(job.pid, ranks)
+
+
+def rank_pids(mpirun_pid, ranks):
+    """{rank: pid} of the job's processes (their OMPI_COMM_WORLD_RANK)."""
+    pids = {}
+    for name in os.listdir("/proc"):
+        if not name.isdigit():
+            continue
+        try:
+            with open(f"/proc/{name}/stat", encoding="utf-8") as f:
+                parent = int(f.read().rsplit(")", 1)[1].split()[1])
+            with open(f"/proc/{name}/environ", "rb") as f:
+                env = dict(v.split(b"=", 1) for v in f.read().split(b"\0") if b"=" in v)
+        except (OSError, ValueError, IndexError):
+            continue
+        if parent == mpirun_pid and b"OMPI_COMM_WORLD_RANK" in env:
+            pids[int(env[b"OMPI_COMM_WORLD_RANK"])] = int(name)
+    if sorted(pids) != list(range(ranks)):
+        sys.exit(f"found the ranks {sorted(pids)} of mpirun {mpirun_pid}, not 0…{ranks - 1}")
+    return pids
+
+
+def wait_job(job, what):
+    try:
+        _, err = job.communicate(timeout=60)
+    except subprocess.TimeoutExpired:
+        job.kill()
+        sys.exit(f"{what}: the job still runs 60 s later (a rank waits for ever?)")
+    return job.returncode, err
+
+
+def expect_resumable(tmp, config, ckpt, result_path, ranks):
+    """The result file is a whole result, and the checkpoint resumes with `ranks` ranks and
+    in-process to the same result."""
+    with open(result_path, encoding="utf-8") as f:
+        result = json.load(f)
+    if not result.get("robots") or "objective" not in result:
+        sys.exit(f"{result_path} is no whole result: {str(result)[:300]}")
+    got = []
+    for r in (0, ranks):
+        copy = os.path.join(tmp, f"resume{r}.ckpt")
+        shutil.copy(ckpt, copy)
+        got.append(solve(r, config, os.path.join(tmp, f"resumed{r}.json"), *LONG_RUN, "--resume", copy))
+    if got[0]["search"]["status"] != "completed":
+        sys.exit(f"the resumed run ended {got[0]['search']['status']}")
+    expect_same(got[0], got[1], f"the checkpoint resumed in-process and with {ranks} ranks")
+    return result
+
+
+def case_signal(tmp):
+    # SIGTERM to rank 2 of 3 alone: it asks the others to stop, all stop at their next generation,
+    # rank 0 writes the best so far and the final checkpoint, and the job exits 130 (every rank's
+    # code). The checkpoint resumes in-process and with 2 ranks to the same result.
+    config = generated(tmp, 14)
+    out, ckpt = os.path.join(tmp, "s.json"), os.path.join(tmp, "s.ckpt")
+    job, pids = start_job(3, config, out, ckpt)
+    os.kill(pids[2], signal.SIGTERM)
+    code, err = wait_job(job, "SIGTERM to rank 2")
+    if code != 130:
+        sys.exit(f"SIGTERM to rank 2: exit {code}, stderr:\n{err[-2000:]}")
+    result = expect_resumable(tmp, config, ckpt, out, 2)
+    if result["search"]["status"] != "interrupted" or result["search"]["generations"] >= 2000:
+        sys.exit(f"SIGTERM to rank 2: status {result['search']['status']} after "
+                 f"{result['search']['generations']} generations")
+
+
+def case_died(tmp):
+    # kill -9 of rank 1: mpirun ends the job at once, saying which rank died; rank 0's files,
+    # written atomically, are whole and resume.
+    config = generated(tmp, 14)
+    out, ckpt = os.path.join(tmp, "k.json"), os.path.join(tmp, "k.ckpt")
+    job, pids = start_job(2, config, out, ckpt, "--checkpoint-every", "0.2")
+    os.kill(pids[1], signal.SIGKILL)
+    code, err = wait_job(job, "kill -9 of rank 1")
+    if code == 0 or "rank 1" not in err or "signal 9" not in err:
+        sys.exit(f"kill -9 of rank 1: exit {code}, stderr:\n{err[-2000:]}")
+    expect_resumable(tmp, config, ckpt, out, 3)
 
 
 with tempfile.TemporaryDirectory() as tmp:
     {"Paper": case_paper, "Memetic": case_memetic, "Checkpoint": case_checkpoint,
-     "Stop": case_stop}[CASE](tmp)
+     "Stop": case_stop, "Signal": case_signal, "Died": case_died}[CASE](tmp)
 print(f"Mpi.{CASE}: ok")

@@ -8,8 +8,8 @@
 
 namespace cellsched::ga {
 
-/// The ranks of a run, and the two collectives the island model needs. Every rank calls the
-/// collectives in the same order, from the thread that runs Archipelago::run.
+/// The ranks of a run, and the collectives and stop requests the island model needs. Every rank
+/// calls the collectives in the same order, from the thread that runs Archipelago::run.
 class Ranks {
  public:
   Ranks() = default;
@@ -29,6 +29,14 @@ class Ranks {
   virtual std::vector<std::string> all_gather(const std::string& mine) const { return {mine}; }
   /// Whether any rank passes true.
   virtual bool any(bool mine) const { return mine; }
+
+  /// Asks every other rank to stop its islands (any thread; the later calls do nothing).
+  virtual void ask_stop() const {}
+  /// Whether another rank asked to stop (any thread; cheap enough for every generation).
+  virtual bool stop_asked() const { return false; }
+  /// Takes in every stop request still on its way, so that the job ends clean: every rank calls
+  /// it once, at the same point, after its last ask_stop.
+  virtual void settle_stops() const {}
 };
 
 }  // namespace cellsched::ga

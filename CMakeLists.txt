@@ -192,6 +192,12 @@ if(CELLSCHED_BUILD_BENCH)
   else()
     message(STATUS "pagmo2 (Debian's libpagmo-dev) not found: bench/peer_pagmo is skipped")
   endif()
+  # One exchange between cellsched-mpi's ranks without waiting (bench/RESULTS.md, issue 20).
+  if(CELLSCHED_MPI)
+    add_executable(mpi_exchange ${PROJECT_SOURCE_DIR}/bench/mpi_exchange.cpp)
+    target_link_libraries(mpi_exchange PRIVATE MPI::MPI_CXX)
+    set_target_properties(mpi_exchange PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
+  endif()
 endif()
 
 if(CELLSCHED_FUZZ)

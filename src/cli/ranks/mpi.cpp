@@ -7,6 +7,7 @@
 
 #include <atomic>
 #include <climits>
+#include <cstdlib>
 #include <mutex>
 #include <stdexcept>
 #include <string>
@@ -25,6 +26,10 @@ constexpr int kStopTag = 20;
 class MpiRanks final : public ga::Ranks {
  public:
   MpiRanks() {
+    // A rank waits at the exchanges for the slowest (milliseconds, not microseconds): it yields
+    // its core while it polls, to the other ranks and threads on it, unless told otherwise
+    // (`mpirun --mca mpi_yield_when_idle 0`). Open MPI reads this at MPI_Init; others ignore it.
+    setenv("OMPI_MCA_mpi_yield_when_idle", "1", 0);
     int provided = 0;
     MPI_Init_thread(nullptr, nullptr, MPI_THREAD_SERIALIZED, &provided);
     // A failed call ends the job with Open MPI's message (the default handler): no rank waits on

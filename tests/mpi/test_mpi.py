@@ -127,13 +127,16 @@ def case_stop(tmp):
             sys.exit(f"unwritable {option} over 2 ranks: exit {bad.returncode}, stderr:\n{bad.stderr[-2000:]}")
 
 
-# A run of some seconds with small populations (a resumed one must keep its generation budget).
-LONG_RUN = ["--islands", "4", "--population", "40", "--generations", "2000"]
+# A run of about a second with small populations, stopped near its start (a resumed run must keep
+# the budget, so a shorter budget makes the resumed runs shorter).
+LONG_RUN = ["--islands", "4", "--population", "40", "--generations", "600"]
 
 
 def start_job(ranks, config, out, ckpt, *args):
     """A LONG_RUN `solve` over `ranks` ranks in the background, once its best-so-far file (and
-    with --checkpoint-every its first checkpoint) is there; returns the job and each rank's pid."""
+    with --checkpoint-every its first checkpoint) is there; returns the job and each rank's pid.
+    Rank 0 writes the best so far after the first exchange, so every rank is in the search (its
+    signal handlers set) by then."""
     cmd = [MPIEXEC, "--oversubscribe", "-np", str(ranks), MPI_CLI, "solve", config, "--out", out,
            "--checkpoint", ckpt, *LONG_RUN, "--threads", "1", *args]
     job = subprocess.Popen(cmd, env=ENV, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
@@ -143,8 +146,7 @@ def start_job(ranks, config, out, ckpt, *args):
         if job.poll() is not None or time.monotonic() > deadline:
             job.kill()
             sys.exit(f"{' '.join(cmd)}: no best-so-far file and checkpoint (exit {job.poll()})")
-        time.sleep(0.05)
-    time.sleep(0.3)  # into the search
+        time.sleep(0.01)
     return job, rank_pids(job.pid, ranks)
 
 
@@ -207,7 +209,7 @@ def case_signal(tmp):
     if code != 130:
         sys.exit(f"SIGTERM to rank 2: exit {code}, stderr:\n{err[-2000:]}")
     result = expect_resumable(tmp, config, ckpt, out, 2)
-    if result["search"]["status"] != "interrupted" or result["search"]["generations"] >= 2000:
+    if result["search"]["status"] != "interrupted" or result["search"]["generations"] >= 600:
         sys.exit(f"SIGTERM to rank 2: status {result['search']['status']} after "
                  f"{result['search']['generations']} generations")
 
@@ -217,7 +219,7 @@ def case_died(tmp):
     # written atomically, are whole and resume.
     config = generated(tmp, 14)
     out, ckpt = os.path.join(tmp, "k.json"), os.path.join(tmp, "k.ckpt")
-    job, pids = start_job(2, config, out, ckpt, "--checkpoint-every", "0.2")
+    job, pids = start_job(2, config, out, ckpt, "--checkpoint-every", "0")
     os.kill(pids[1], signal.SIGKILL)
     code, err = wait_job(job, "kill -9 of rank 1")
     if code == 0 or "rank 1" not in err or "signal 9" not in err:

@@ -30,7 +30,7 @@ class ByteWriter {
   }
   void bytes(const std::vector<std::uint8_t>& v) {
     count(v.size());
-    out_.append(reinterpret_cast<const char*>(v.data()), v.size());
+    out_.append(v.begin(), v.end());
   }
   void chromosome(const Chromosome& c) {
     count(c.seq.size());
@@ -73,8 +73,8 @@ class ByteReader {
   std::vector<std::uint8_t> bytes() {
     const std::size_t n = count();
     if (in_.size() - at_ < n) throw std::length_error("an island digest is cut short");
-    std::vector<std::uint8_t> v(n);
-    std::memcpy(v.data(), in_.data() + at_, n);
+    std::vector<std::uint8_t> v(in_.begin() + static_cast<std::ptrdiff_t>(at_),
+                                in_.begin() + static_cast<std::ptrdiff_t>(at_ + n));
     at_ += n;
     return v;
   }

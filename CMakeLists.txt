@@ -148,7 +148,7 @@ if(CELLSCHED_BUILD_TESTS)
     set_tests_properties(Schema.ExampleConfigsValidate PROPERTIES SKIP_RETURN_CODE 77)
     # cellsched-mpi against in-process solve over real mpirun jobs of 1–3 ranks (tests/mpi).
     if(CELLSCHED_MPI)
-      foreach(mpi_case Paper Memetic Checkpoint Stop)
+      foreach(mpi_case Paper Memetic Checkpoint Stop Signal Died)
         add_test(NAME Mpi.${mpi_case}
                  COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/tests/mpi/test_mpi.py
                          $<TARGET_FILE:cellsched> $<TARGET_FILE:cellsched-mpi>
@@ -191,6 +191,12 @@ if(CELLSCHED_BUILD_BENCH)
     set_target_properties(peer_pagmo PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
   else()
     message(STATUS "pagmo2 (Debian's libpagmo-dev) not found: bench/peer_pagmo is skipped")
+  endif()
+  # One exchange between cellsched-mpi's ranks without waiting (bench/RESULTS.md, issue 20).
+  if(CELLSCHED_MPI)
+    add_executable(mpi_exchange ${PROJECT_SOURCE_DIR}/bench/mpi_exchange.cpp)
+    target_link_libraries(mpi_exchange PRIVATE MPI::MPI_CXX)
+    set_target_properties(mpi_exchange PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
   endif()
 endif()
 

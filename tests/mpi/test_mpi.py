@@ -6,14 +6,17 @@ R' ranks or in-process to the same result.
 
     test_mpi.py CELLSCHED CELLSCHED_MPI MPIEXEC SOURCE_DIR CASE
 
-CASE: Paper | Memetic | Checkpoint | Stop. Exit 0 when it holds, 1 (with the difference) otherwise.
+CASE: Paper | Memetic | Checkpoint | Stop | Signal | Died. Exit 0 when it holds, 1 (with the
+difference) otherwise.
 """
 import json
 import os
 import shutil
 import subprocess
+import signal
 import sys
 import tempfile
+import time
 
 CLI, MPI_CLI, MPIEXEC, SOURCE, CASE = sys.argv[1:6]
 # Open MPI refuses to start as root unless both of these say so (CI runs as root in a throwaway
@@ -22,7 +25,7 @@ ENV = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIR
            OMPI_MCA_rmaps_base_oversubscribe="1")
 # Fields that differ between runs of the same search: the clock, and where it ran.
 RUN_FIELDS = ("wall_time_s", "members_per_s", "threads", "ranks", "rank_islands", "exchanges",
-              "shared_bytes", "share_s")
+              "shared_bytes", "state_exchanges", "state_bytes", "share_s")
 
 
 def solve(ranks, config, out, *args):
@@ -75,8 +78,8 @@ def case_memetic(tmp):
     args = ["--preset", "memetic", "--island-presets", "memetic,paper", "--islands", "5",
             "--generations", "8", "--seed", "2"]
     base = solve(0, config, os.path.join(tmp, "in.json"), *args, "--threads", "2")
-    for ranks in (2, 3):
-        got = solve(ranks, config, os.path.join(tmp, f"r{ranks}.json"), *args, "--threads", "1")
+    for ranks, more in ((2, ()), (3, ("--checkpoint", os.path.join(tmp, "m.ckpt"), "--checkpoint-every", "0"))):
+        got = solve(ranks, config, os.path.join(tmp, f"r{ranks}.json"), *args, "--threads", "1", *more)
         expect_same(json.loads(json.dumps(base)), got, f"memetic and paper islands, {ranks} ranks")
 
 
@@ -85,7 +88,9 @@ def case_checkpoint(tmp):
     args = ["--islands", "4", "--seed", "5"]
     ckpt_in, ckpt_2 = os.path.join(tmp, "in.ckpt"), os.path.join(tmp, "r2.ckpt")
     solve(0, config, os.path.join(tmp, "a.json"), *args, "--generations", "20", "--checkpoint", ckpt_in)
-    solve(2, config, os.path.join(tmp, "b.json"), *args, "--generations", "20", "--checkpoint", ckpt_2)
+    # Every epoch checkpointed (the whole states gathered between epochs too): the same last state.
+    solve(2, config, os.path.join(tmp, "b.json"), *args, "--generations", "20", "--checkpoint", ckpt_2,
+          "--checkpoint-every", "0")
     with open(ckpt_in, encoding="utf-8") as f:
         state_in = json.load(f)
     with open(ckpt_2, encoding="utf-8") as f:
@@ -112,15 +117,117 @@ def case_stop(tmp):
                 "100000000", "--time-limit", "1.5", "--threads", "1")
     if got["search"]["status"] != "time_limit" or got["search"]["generations"] < 1:
         sys.exit(f"time limit over 2 ranks: status {got['search']['status']}")
-    # Bad input is reported once, by rank 0, with exit code 2 from the job.
-    bad = subprocess.run([MPIEXEC, "--oversubscribe", "-np", "2", MPI_CLI, "solve", config, "--out",
-                          os.path.join(tmp, "no-such-dir", "x.json")],
-                         env=ENV, capture_output=True, text=True, timeout=120)
-    if bad.returncode != 2 or bad.stderr.count("cellsched: error:") != 1:
-        sys.exit(f"unwritable --out over 2 ranks: exit {bad.returncode}, stderr:\n{bad.stderr[-2000:]}")
+    # Bad input is reported once, by rank 0, with exit code 2 from the job (and no rank left
+    # waiting in a collective for it).
+    for option in ("--out", "--checkpoint"):
+        bad = subprocess.run([MPIEXEC, "--oversubscribe", "-np", "2", MPI_CLI, "solve", config,
+                              option, os.path.join(tmp, "no-such-dir", "x.json")],
+                             env=ENV, capture_output=True, text=True, timeout=60)
+        if bad.returncode != 2 or bad.stderr.count("cellsched: error:") != 1:
+            sys.exit(f"unwritable {option} over 2 ranks: exit {bad.returncode}, stderr:\n{bad.stderr[-2000:]}")
+
+
+# A run of about a second with small populations, stopped near its start (a resumed run must keep
+# the budget, so a shorter budget makes the resumed runs shorter).
+LONG_RUN = ["--islands", "4", "--population", "40", "--generations", "600"]
+
+
+def start_job(ranks, config, out, ckpt, *args):
+    """A LONG_RUN `solve` over `ranks` ranks in the background, once its best-so-far file (and
+    with --checkpoint-every its first checkpoint) is there; returns the job and each rank's pid.
+    Rank 0 writes the best so far after the first exchange, so every rank is in the search (its
+    signal handlers set) by then."""
+    cmd = [MPIEXEC, "--oversubscribe", "-np", str(ranks), MPI_CLI, "solve", config, "--out", out,
+           "--checkpoint", ckpt, *LONG_RUN, "--threads", "1", *args]
+    job = subprocess.Popen(cmd, env=ENV, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 60
+    files = [out, ckpt] if "--checkpoint-every" in args else [out]
+    while not all(os.path.exists(f) for f in files):
+        if job.poll() is not None or time.monotonic() > deadline:
+            job.kill()
+            sys.exit(f"{' '.join(cmd)}: no best-so-far file and checkpoint (exit {job.poll()})")
+        time.sleep(0.01)
+    return job, rank_pids(job.pid, ranks)
+
+
+def rank_pids(mpirun_pid, ranks):
+    """{rank: pid} of the job's processes (their OMPI_COMM_WORLD_RANK)."""
+    pids = {}
+    for name in os.listdir("/proc"):
+        if not name.isdigit():
+            continue
+        try:
+            with open(f"/proc/{name}/stat", encoding="utf-8") as f:
+                parent = int(f.read().rsplit(")", 1)[1].split()[1])
+            with open(f"/proc/{name}/environ", "rb") as f:
+                env = dict(v.split(b"=", 1) for v in f.read().split(b"\0") if b"=" in v)
+        except (OSError, ValueError, IndexError):
+            continue
+        if parent == mpirun_pid and b"OMPI_COMM_WORLD_RANK" in env:
+            pids[int(env[b"OMPI_COMM_WORLD_RANK"])] = int(name)
+    if sorted(pids) != list(range(ranks)):
+        sys.exit(f"found the ranks {sorted(pids)} of mpirun {mpirun_pid}, not 0…{ranks - 1}")
+    return pids
+
+
+def wait_job(job, what):
+    try:
+        _, err = job.communicate(timeout=60)
+    except subprocess.TimeoutExpired:
+        job.kill()
+        sys.exit(f"{what}: the job still runs 60 s later (a rank waits for ever?)")
+    return job.returncode, err
+
+
+def expect_resumable(tmp, config, ckpt, result_path, ranks):
+    """The result file is a whole result, and the checkpoint resumes with `ranks` ranks and
+    in-process to the same result."""
+    with open(result_path, encoding="utf-8") as f:
+        result = json.load(f)
+    if not result.get("robots") or "objective" not in result:
+        sys.exit(f"{result_path} is no whole result: {str(result)[:300]}")
+    got = []
+    for r in (0, ranks):
+        copy = os.path.join(tmp, f"resume{r}.ckpt")
+        shutil.copy(ckpt, copy)
+        got.append(solve(r, config, os.path.join(tmp, f"resumed{r}.json"), *LONG_RUN, "--resume", copy))
+    if got[0]["search"]["status"] != "completed":
+        sys.exit(f"the resumed run ended {got[0]['search']['status']}")
+    expect_same(got[0], got[1], f"the checkpoint resumed in-process and with {ranks} ranks")
+    return result
+
+
+def case_signal(tmp):
+    # SIGTERM to rank 2 of 3 alone: it asks the others to stop, all stop at their next generation,
+    # rank 0 writes the best so far and the final checkpoint, and the job exits 130 (every rank's
+    # code). The checkpoint resumes in-process and with 2 ranks to the same result.
+    config = generated(tmp, 14)
+    out, ckpt = os.path.join(tmp, "s.json"), os.path.join(tmp, "s.ckpt")
+    job, pids = start_job(3, config, out, ckpt)
+    os.kill(pids[2], signal.SIGTERM)
+    code, err = wait_job(job, "SIGTERM to rank 2")
+    if code != 130:
+        sys.exit(f"SIGTERM to rank 2: exit {code}, stderr:\n{err[-2000:]}")
+    result = expect_resumable(tmp, config, ckpt, out, 2)
+    if result["search"]["status"] != "interrupted" or result["search"]["generations"] >= 600:
+        sys.exit(f"SIGTERM to rank 2: status {result['search']['status']} after "
+                 f"{result['search']['generations']} generations")
+
+
+def case_died(tmp):
+    # kill -9 of rank 1: mpirun ends the job at once, saying which rank died; rank 0's files,
+    # written atomically, are whole and resume.
+    config = generated(tmp, 14)
+    out, ckpt = os.path.join(tmp, "k.json"), os.path.join(tmp, "k.ckpt")
+    job, pids = start_job(2, config, out, ckpt, "--checkpoint-every", "0")
+    os.kill(pids[1], signal.SIGKILL)
+    code, err = wait_job(job, "kill -9 of rank 1")
+    if code == 0 or "rank 1" not in err or "signal 9" not in err:
+        sys.exit(f"kill -9 of rank 1: exit {code}, stderr:\n{err[-2000:]}")
+    expect_resumable(tmp, config, ckpt, out, 3)
 
 
 with tempfile.TemporaryDirectory() as tmp:
     {"Paper": case_paper, "Memetic": case_memetic, "Checkpoint": case_checkpoint,
-     "Stop": case_stop}[CASE](tmp)
+     "Stop": case_stop, "Signal": case_signal, "Died": case_died}[CASE](tmp)
 print(f"Mpi.{CASE}: ok")

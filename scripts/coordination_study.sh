@@ -61,7 +61,7 @@ if os.path.exists(os.path.join(d, "exact.json")):
 ex = "—"
 if os.path.exists(os.path.join(d, "exact_wait.json")):
     e = json.load(open(os.path.join(d, "exact_wait.json")))
-    ex = f"{e['objective']:.3f}" + (" (certified)" if e["search"]["certified"] else "")
+    ex = f"{e['objective']:.3f} (certified)" if e["search"]["certified"] else "not in 10 s"
 waits = [v["wait_s"] for r in w["robots"] for v in r["tour"]]
 tp, tw = med["penalty"], med["wait"]
 gap = lambda t: "—" if not star else f"{(t / star - 1) * 100:.1f} %"

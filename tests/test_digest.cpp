@@ -51,11 +51,14 @@ void expect_migrants(const Migrants& got, const Migrants& sent) {
 
 /// An island of `robots` robots evolved by its owner, and a copy that follows it by digests over
 /// two epochs, the first merged (log taken, old improvements dropped) as the archipelago does.
-void follow_two_epochs(int robots, Preset preset) {
+void follow_two_epochs(int robots, Preset preset,
+                       Coordination coordination = Coordination::penalty) {
   GenerateSpec spec;
   spec.layout = robots == 2 ? "facing" : "line";
   spec.robots = robots;
-  const Problem problem(generate_cell(16, 7, spec));
+  Cell cell = generate_cell(16, 7, spec);
+  cell.coordination = coordination;
+  const Problem problem(cell);
   const BatchEvaluator evaluator(problem);
   GaParameters parameters;
   parameters.population = 20;
@@ -65,6 +68,8 @@ void follow_two_epochs(int robots, Preset preset) {
   for (int g = 0; g < 4; ++g) island.evolve(false);
   std::string bytes;
   const Migrants sent = migrants_of(island, 6);
+  for (const Chromosome& c : sent.members)  // `wait` mode: the priority genes travel too
+    EXPECT_EQ(static_cast<int>(c.priority.size()), priority_length(problem));
   write_digest(island, -1, sent, bytes);
   std::size_t at = 0;
   expect_migrants(read_digest(bytes, at, copy), sent);
@@ -93,6 +98,10 @@ TEST(IslandDigest, ACopyFollowsAPaperIslandOfTwoRobots) { follow_two_epochs(2, P
 
 TEST(IslandDigest, ACopyFollowsAMemeticIslandOfThreeRobots) {
   follow_two_epochs(3, Preset::memetic);
+}
+
+TEST(IslandDigest, ACopyFollowsAWaitModeIslandWithItsPriorityGenes) {
+  follow_two_epochs(3, Preset::paper, Coordination::wait);
 }
 
 }  // namespace

@@ -41,6 +41,7 @@ class ByteWriter {
     }
     bytes(c.cfg);
     bytes(c.split);
+    bytes(c.priority);  // `wait` mode's priority genes (empty otherwise)
   }
   void evaluation(const Evaluation& e, int n_robots) {
     put(e.objective);
@@ -84,6 +85,7 @@ class ByteReader {
     for (int& task : c.seq) task = get<std::uint16_t>();
     c.cfg = bytes();
     c.split = bytes();
+    c.priority = bytes();
     return c;
   }
   Evaluation evaluation(int n_robots) {

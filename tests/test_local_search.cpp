@@ -242,6 +242,135 @@ TEST(LocalSearch, LargeCellsWithNeighbourListsAddNoPenaltiesAndRespectTheBudget)
   }
 }
 
+/// (T, Σ t_β) of s with its configurations, robots in order.
+std::pair<double, double> all_times(const Problem& problem, Schedule s) {
+  compute_times(problem, s);
+  double mx = 0.0, sm = 0.0;
+  for (std::size_t b = 0; b < s.tours.size(); ++b) {
+    mx = b == 0 ? s.tours[b].cycle_time : std::max(mx, s.tours[b].cycle_time);
+    sm += s.tours[b].cycle_time;
+  }
+  return {mx, sm};
+}
+
+/// How many moves of the large-cell neighbourhood (MODEL.md §6a: each task's 10 nearest tasks,
+/// symmetrised; 2-opt, or-opt, relocate, swap where they join neighbours) improve s's (T, Σ t_β),
+/// each built naively and timed from scratch; `moves` counts every move built.
+int brute_improving_large(const Problem& problem, const Schedule& s, int& moves) {
+  const int n = problem.n_tasks(), robots = problem.n_robots();
+  std::vector<std::uint8_t> near(static_cast<std::size_t>(n) * n, 0);
+  for (int p = 0; p < n; ++p) {
+    std::vector<std::pair<double, int>> d;
+    for (int q = 0; q < n; ++q)
+      d.emplace_back((problem.cell().tasks[p].xyz - problem.cell().tasks[q].xyz).norm(), q);
+    std::sort(d.begin(), d.end());
+    for (int k = 0; k <= ga::kNeighbours; ++k)
+      near[p * n + d[k].second] = near[d[k].second * n + p] = 1;
+  }
+  const auto joined = [&](int p, int q) { return near[p * n + q] != 0; };
+  const auto [tm, ts] = all_times(problem, s);
+  int improving = 0;
+  moves = 0;
+  const auto judge = [&](const Schedule& x) {
+    ++moves;
+    const auto [nm, ns] = all_times(problem, x);
+    if (ga::better_times(nm, ns, tm, ts)) ++improving;
+  };
+  for (int b = 0; b < robots; ++b) {
+    const auto& v = s.tours[b].visits;
+    const int m = static_cast<int>(v.size());
+    for (int i = 0; i + 1 < m; ++i)
+      for (int j = i + 1; j < m; ++j) {
+        if ((i == 0 && j == m - 1) || !joined(v[i].task, v[(j + 1) % m].task)) continue;
+        Schedule x = s;
+        std::reverse(x.tours[b].visits.begin() + i, x.tours[b].visits.begin() + j + 1);
+        judge(x);
+      }
+    std::vector<int> nodes;
+    for (const Visit& w : v) nodes.push_back(w.task * kConfigs + w.config);
+    for (int len = 1; len <= 3 && len < m - 1; ++len)
+      for (int i = 0; i + len <= m; ++i)
+        for (int q = 0; q < m - len - 1; ++q)
+          for (int r = 0; r < (len > 1 ? 2 : 1); ++r) {
+            const int end = v[r != 0 ? i + len - 1 : i].task;
+            if (!joined(v[(i + len + q) % m].task, end)) continue;
+            Schedule x = s;
+            const std::vector<int> out = ga::apply_or_opt(nodes, i, len, q, r != 0);
+            for (int k = 0; k < m; ++k) x.tours[b].visits[k] = {out[k] / kConfigs, out[k] % kConfigs};
+            judge(x);
+          }
+  }
+  for (int a = 0; a < robots; ++a)
+    for (int b = 0; b < robots; ++b) {
+      if (a == b) continue;
+      const auto& va = s.tours[a].visits;
+      const auto& vb = s.tours[b].visits;
+      const int ma = static_cast<int>(va.size()), mb = static_cast<int>(vb.size());
+      const RobotTables& tb = problem.robot(b);
+      const RobotTables& ta = problem.robot(a);
+      if (!(robots == 2 && ma + s.tours[a].unreachable_tasks.size() < 2))
+        for (int i = 0; i < ma; ++i)
+          for (int l = 0; l < kConfigs; ++l) {
+            if (!tb.reachable(va[i].task) || !tb.valid[tb.node(va[i].task, l)]) continue;
+            for (int j = 0; j < std::max(mb, 1); ++j) {
+              if (mb > 1 && !joined(va[i].task, vb[j].task) &&
+                  !joined(va[i].task, vb[(j + 1) % mb].task))
+                continue;
+              Schedule x = s;
+              x.tours[a].visits.erase(x.tours[a].visits.begin() + i);
+              auto& to = x.tours[b].visits;
+              to.insert(to.empty() ? to.end() : to.begin() + j + 1, Visit{va[i].task, l});
+              judge(x);
+            }
+          }
+      if (b < a) continue;
+      for (int i = 0; i < ma; ++i)
+        for (int j = 0; j < mb; ++j) {
+          const int p = va[i].task, q = vb[j].task;
+          if (!tb.reachable(p) || !ta.reachable(q)) continue;
+          if (mb > 1 && !joined(p, vb[(j + mb - 1) % mb].task) && !joined(p, vb[(j + 1) % mb].task))
+            continue;
+          for (int la = 0; la < kConfigs; ++la)
+            for (int lb = 0; lb < kConfigs; ++lb) {
+              if (!ta.valid[ta.node(q, la)] || !tb.valid[tb.node(p, lb)]) continue;
+              Schedule x = s;
+              x.tours[a].visits[i] = {q, la};
+              x.tours[b].visits[j] = {p, lb};
+              judge(x);
+            }
+        }
+    }
+  return improving;
+}
+
+TEST(LocalSearch, IncrementalDescentReachesALocalOptimumOfTheFullScan) {
+  // The don't-look-bit descent of large cells (only anchors near a change are rescreened) against
+  // the slow oracle: afterwards no move of the neighbourhood, built and timed naively, improves.
+  for (int m : {2, 3}) {
+    const Problem problem(generate_cell(ga::kNeighbourListMinTasks + 2, 3,
+                                        GenerateSpec{m == 2 ? "facing" : "line", m, 0.0}));
+    const BatchEvaluator evaluator(problem);
+    ga::LocalSearch search(evaluator);
+    ga::Rng rng(11);
+    Chromosome c;
+    random_start(problem, evaluator, search, rng, c);
+    Schedule s = decode(problem, c);
+    search.choose_all_configs(s);
+    int moves = 0;
+    EXPECT_GT(brute_improving_large(problem, s, moves), 0);  // a random start is no optimum
+    const auto [t0, s0] = all_times(problem, s);
+    EXPECT_GT(search.descend_screened(s), 0);
+    const auto [t1, s1] = all_times(problem, s);
+    EXPECT_TRUE(ga::better_times(t1, s1, t0, s0));
+    double stored = 0.0;  // the descent keeps the tours' times current
+    for (const RobotTour& tour : s.tours) stored += tour.cycle_time;
+    EXPECT_NEAR(stored, s1, kTol);
+    EXPECT_EQ(search.count_improving(s), 0);
+    EXPECT_EQ(brute_improving_large(problem, s, moves), 0);
+    EXPECT_GT(moves, 1000);
+  }
+}
+
 TEST(LocalSearch, HandsUnreachableTasksToTheRobotThatReachesThem) {
   const Problem problem(
       io::load_cell(std::string(CELLSCHED_SOURCE_DIR) + "/configs/mixed_cell.json"));

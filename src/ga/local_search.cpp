@@ -156,6 +156,10 @@ LocalSearch::LocalSearch(const BatchEvaluator& evaluator)
     for (int q = 0; q < n; ++q)
       if (near_[static_cast<std::size_t>(p) * n + q] != 0) near_list_[p].push_back(q);
   position_.assign(n, -1);
+  robot_of_.assign(n, -1);
+  queued_.assign(n, 0);
+  sig_.assign(n, {-2, -2, -2});
+  frozen_.assign(n, 0);
 }
 
 void LocalSearch::neighbour_positions(const Schedule& s, int b, int task,
@@ -196,17 +200,36 @@ void LocalSearch::choose_all_configs(Schedule& s) const {
   compute_times(problem_, s);
 }
 
-void LocalSearch::screen(const Schedule& s, const Evaluation& e) {
-  candidates_.clear();
-  const Times now = times_of(e);
+LocalSearch::Times LocalSearch::times_of(const Schedule& s) const noexcept {
+  Times now{};
+  now.max = s.tours[0].cycle_time;
+  for (int r = 0; r < robots_; ++r) {
+    now.robot[r] = s.tours[r].cycle_time;
+    now.max = std::max(now.max, now.robot[r]);
+    now.sum += now.robot[r];
+  }
+  return now;
+}
+
+void LocalSearch::load(const Schedule& s) {
+  if (!near_.empty()) std::fill(robot_of_.begin(), robot_of_.end(), -1);
   for (int b = 0; b < robots_; ++b) {
     const RobotTables& tab = problem_.robot(b);
     nodes_[b].clear();
     for (const Visit& v : s.tours[b].visits) nodes_[b].push_back(tab.node(v.task, v.config));
     if (!near_.empty())
-      for (std::size_t k = 0; k < s.tours[b].visits.size(); ++k)
+      for (std::size_t k = 0; k < s.tours[b].visits.size(); ++k) {
         position_[s.tours[b].visits[k].task] = static_cast<int>(k);
+        robot_of_[s.tours[b].visits[k].task] = b;
+      }
   }
+}
+
+void LocalSearch::screen(const Schedule& s, const Evaluation& e) { screen(s, times_of(e)); }
+
+void LocalSearch::screen(const Schedule& s, const Times& now) {
+  candidates_.clear();
+  load(s);
   for (int b = 0; b < robots_; ++b) screen_within(s, b, now);
   for (int a = 0; a < robots_; ++a)
     for (int b = 0; b < robots_; ++b)
@@ -241,7 +264,7 @@ void LocalSearch::offer(const Times& now, int a, double ta, int b, double tb, co
 // neighbours, found from each task's neighbour list, in the same order as the full loops (which
 // skip every other move): the same candidates, in O(m · neighbours) instead of O(m²) per tour.
 
-void LocalSearch::screen_within(const Schedule& s, int b, const Times now) {
+void LocalSearch::screen_within(const Schedule& s, int b, const Times now, int only) {
   const RobotTables& tab = problem_.robot(b);
   const std::span<const int> nodes(nodes_[b]);
   const int m = static_cast<int>(nodes.size());
@@ -253,7 +276,8 @@ void LocalSearch::screen_within(const Schedule& s, int b, const Times now) {
           {0, 0, MoveKind::two_opt, robot, 0, 0, 0, 0, i, j, 0});
   };
   // 2-opt within the robot: reversing nodes[i…j] joins nodes[i] and nodes[j + 1].
-  for (int i = 0; i + 1 < m; ++i) {
+  const int i_end = only >= 0 ? std::min(only + 1, m - 1) : m - 1;
+  for (int i = std::max(only, 0); i < i_end; ++i) {
     if (listed) {
       const int before[] = {-1};
       neighbour_positions(s, b, nodes[i] / kConfigs, before);
@@ -264,6 +288,14 @@ void LocalSearch::screen_within(const Schedule& s, int b, const Times now) {
     for (int j = i + 1; j < m; ++j)
       if (joins(nodes[i], nodes[at(j + 1, m)])) two_opt(i, j);
   }
+  if (only >= 0 && listed && m > 2) {
+    // Anchored at nodes[only] as nodes[j + 1]: j = only − 1 (mod m), i at its neighbours' places.
+    const int j = at(only - 1, m);
+    const int here[] = {0};
+    neighbour_positions(s, b, nodes[only] / kConfigs, here);
+    for (const int i : scratch_)
+      if (i < j) two_opt(i, j);
+  }
   // Or-opt: segments of 1…3 visits moved elsewhere in the tour, either way round, after
   // u = nodes[i + len + q], which they join at nodes[i] (r = 0) or nodes[i + len − 1] (r = 1).
   const auto or_opt = [&](int len, int i, int q, int r) {
@@ -271,29 +303,37 @@ void LocalSearch::screen_within(const Schedule& s, int b, const Times now) {
           {0, 0, MoveKind::or_opt, robot, 0, 0, 0, static_cast<std::uint8_t>(r), i, q, len});
   };
   std::vector<int> keys;
-  for (int len = 1; len <= kOrOptMaxLength && len < m - 1; ++len)
-    for (int i = 0; i + len <= m; ++i) {
-      const int ways = len > 1 ? 2 : 1;
-      if (!listed) {
-        for (int q = 0; q < m - len - 1; ++q)
-          for (int r = 0; r < ways; ++r)
-            if (joins(nodes[at(i + len + q, m)], nodes[r != 0 ? i + len - 1 : i]))
-              or_opt(len, i, q, r);
-        continue;
-      }
-      keys.clear();
-      for (int r = 0; r < ways; ++r) {
-        const int shift[] = {-(i + len)};
-        neighbour_positions(s, b, nodes[r != 0 ? i + len - 1 : i] / kConfigs, shift);
-        for (const int q : scratch_)
-          if (q < m - len - 1) keys.push_back(q * 2 + r);
-      }
-      std::sort(keys.begin(), keys.end());
-      for (const int key : keys) or_opt(len, i, key / 2, key % 2);
+  const auto segment = [&](int len, int i) {
+    const int ways = len > 1 ? 2 : 1;
+    if (!listed) {
+      for (int q = 0; q < m - len - 1; ++q)
+        for (int r = 0; r < ways; ++r)
+          if (joins(nodes[at(i + len + q, m)], nodes[r != 0 ? i + len - 1 : i]))
+            or_opt(len, i, q, r);
+      return;
     }
+    keys.clear();
+    for (int r = 0; r < ways; ++r) {
+      const int shift[] = {-(i + len)};
+      neighbour_positions(s, b, nodes[r != 0 ? i + len - 1 : i] / kConfigs, shift);
+      for (const int q : scratch_)
+        if (q < m - len - 1) keys.push_back(q * 2 + r);
+    }
+    std::sort(keys.begin(), keys.end());
+    for (const int key : keys) or_opt(len, i, key / 2, key % 2);
+  };
+  for (int len = 1; len <= kOrOptMaxLength && len < m - 1; ++len) {
+    if (only < 0) {
+      for (int i = 0; i + len <= m; ++i) segment(len, i);
+      continue;
+    }
+    // Anchored: the segments that begin or end at visit `only`.
+    if (only + len <= m) segment(len, only);
+    if (len > 1 && only - len + 1 >= 0) segment(len, only - len + 1);
+  }
 }
 
-void LocalSearch::screen_relocations(const Schedule& s, int a, int b, const Times now) {
+void LocalSearch::screen_relocations(const Schedule& s, int a, int b, const Times now, int only) {
   // A visit of robot a to robot b, in each valid configuration there, inserted after nb[j] where
   // it joins nb[j] or nb[j + 1]; with two robots each keeps a task.
   const RobotTour& from = s.tours[a];
@@ -303,7 +343,8 @@ void LocalSearch::screen_relocations(const Schedule& s, int a, int b, const Time
   const std::span<const int> na(nodes_[a]), nb(nodes_[b]);
   const int ma = static_cast<int>(na.size()), mb = static_cast<int>(nb.size());
   std::vector<int> places;
-  for (int i = 0; i < ma; ++i) {
+  const int i_end = only >= 0 ? std::min(only + 1, ma) : ma;
+  for (int i = std::max(only, 0); i < i_end; ++i) {
     const int task = from.visits[i].task;
     if (!tb.reachable(task)) continue;
     const double dwell = problem_.dwell(task);
@@ -332,7 +373,7 @@ void LocalSearch::screen_relocations(const Schedule& s, int a, int b, const Time
   }
 }
 
-void LocalSearch::screen_swaps(const Schedule& s, int a, int b, const Times now) {
+void LocalSearch::screen_swaps(const Schedule& s, int a, int b, const Times now, int only) {
   // A visit of robot a with one of robot b (whose neighbour in b's tour it joins), each in its
   // best configuration at the new place.
   const RobotTables& t0tab = problem_.robot(a);
@@ -340,7 +381,9 @@ void LocalSearch::screen_swaps(const Schedule& s, int a, int b, const Times now)
   const std::span<const int> n0(nodes_[a]), n1(nodes_[b]);
   const int m1 = static_cast<int>(n1.size());
   std::vector<int> places;
-  for (int i = 0; i < static_cast<int>(n0.size()); ++i) {
+  const int m0 = static_cast<int>(n0.size());
+  const int i_end = only >= 0 ? std::min(only + 1, m0) : m0;
+  for (int i = std::max(only, 0); i < i_end; ++i) {
     const int p = s.tours[a].visits[i].task;
     if (!t1tab.reachable(p)) continue;
     places.clear();
@@ -471,39 +514,6 @@ Evaluation LocalSearch::improve(Chromosome& c, int max_checks, LocalSearchStats*
   c = encode(problem_, s);
   if (stats) *stats += st;
   return e;
-}
-
-// Large cells: the best screened move is taken on its times alone, kUncheckedBatch in a row, and
-// only the batch's end is evaluated in full; a batch that adds penalties or gains nothing is
-// undone, and the search goes on move by move (improve's loop).
-void LocalSearch::descend_in_batches(Schedule& s, Evaluation& e, int max_checks,
-                                     LocalSearchStats& st) {
-  constexpr int kUncheckedBatch = 16;
-  const auto later = [this](int x, int y) { return precedes(y, x); };
-  while (st.checked < max_checks) {
-    Schedule next = s;
-    Evaluation guess = e;
-    int taken = 0;
-    for (; taken < kUncheckedBatch; ++taken) {
-      screen(next, guess);
-      if (order_.empty()) break;
-      std::pop_heap(order_.begin(), order_.end(), later);
-      next = apply(next, candidates_[order_.back()]);
-      for (int b = 0; b < robots_; ++b) guess.robot_cycle_time[b] = next.tours[b].cycle_time;
-    }
-    if (taken == 0) return;
-    choose_all_configs(next);
-    const Evaluation ne = evaluate(next);
-    ++st.checked;
-    if (penalties(ne) > penalties(e) ||
-        !better_times(ne.cycle_time, ne.robot_time_sum(), e.cycle_time, e.robot_time_sum())) {
-      ++st.rejected;
-      return;
-    }
-    s = std::move(next);
-    e = ne;
-    st.accepted += taken;
-  }
 }
 
 template <class Accept>

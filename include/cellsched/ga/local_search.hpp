@@ -3,6 +3,7 @@
 // (config_choice.hpp), and tour rotations/reversals that change only the timeline.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <span>
 #include <utility>
@@ -64,6 +65,14 @@ class LocalSearch {
   /// Best configurations for every tour of s (times recomputed).
   void choose_all_configs(Schedule& s) const;
 
+  /// Large cells (N ≥ kNeighbourListMinTasks): the descent by screened times alone, with
+  /// don't-look bits, from s to a schedule where no screened move improves (T, Σ t_β), with
+  /// fixed configurations except those the moves set (no collisions, no full evaluation); returns
+  /// the moves taken. The slow oracle of the incremental rescreening (tests).
+  int descend_screened(Schedule& s);
+  /// Improving moves a full screening of s finds (every anchor; the neighbourhood of §6a).
+  int count_improving(const Schedule& s);
+
  private:
   /// The neighbourhoods (the meaning of a candidate's fields is at each value in the .cpp).
   enum class MoveKind : std::uint8_t { two_opt, or_opt, relocate, swap, rotate, reconfig };
@@ -89,14 +98,32 @@ class LocalSearch {
 
   /// Screens every move of s and leaves the improving ones in candidates_, best first.
   void screen(const Schedule& s, const Evaluation& e);
+  void screen(const Schedule& s, const Times& now);
+  /// nodes_, and from kNeighbourListMinTasks on position_ and robot_of_, for s.
+  void load(const Schedule& s);
+  /// Large cells: only the moves anchored at `task` (its 2-opts either side, the or-opt segments
+  /// it begins or ends, its relocations, its swaps either way) into candidates_, unsorted.
+  void screen_anchor(const Schedule& s, int task, const Times& now);
+  /// Times of s's tours (their cycle_time fields).
+  Times times_of(const Schedule& s) const noexcept;
+  /// Don't-look bits: queues (in tour order) the tasks of s whose signature (its node and its
+  /// two tour neighbours' nodes) differs from sig_, and updates sig_.
+  void activate_changed(const Schedule& s);
+  /// Clears the queue and the signatures, then queues every visited task of s in tour order.
+  void reset_bits(const Schedule& s);
+  void activate(int task);
+  /// Takes screened moves on `next` until `limit` are taken or no unfrozen anchor has a screened
+  /// move that improves; returns how many were taken. The queue carries over between calls. With
+  /// a trail: the schedule after each move into it, each move's anchor into trail_anchors_.
+  int descend_unchecked(Schedule& next, int limit, std::vector<Schedule>* trail = nullptr);
   /// Counts a screened move (robot a at ta, b at tb); keeps it when its (T, Σ t_β) beats `now`.
   void offer(const Times& now, int a, double ta, int b, double tb, const Candidate& c);
-  /// 2-opt and or-opt within robot b's tour.
-  void screen_within(const Schedule& s, int b, Times now);
-  /// Relocations of a visit of robot a to robot b.
-  void screen_relocations(const Schedule& s, int a, int b, Times now);
-  /// Swaps of a visit of robot a with one of robot b.
-  void screen_swaps(const Schedule& s, int a, int b, Times now);
+  /// 2-opt and or-opt within robot b's tour (only ≥ 0: the moves anchored at visit `only`).
+  void screen_within(const Schedule& s, int b, Times now, int only = -1);
+  /// Relocations of a visit of robot a (only ≥ 0: of visit `only`) to robot b.
+  void screen_relocations(const Schedule& s, int a, int b, Times now, int only = -1);
+  /// Swaps of a visit of robot a (only ≥ 0: visit `only`) with one of robot b.
+  void screen_swaps(const Schedule& s, int a, int b, Times now, int only = -1);
   /// Collision repairs (rotations, reversals, one visit's configuration) into candidates_.
   void screen_repairs(const Evaluation& e);
   /// Orders candidates_ by (T, t_1 + t_2), stably: a heap in order_ that take_first pops.
@@ -126,7 +153,14 @@ class LocalSearch {
   std::vector<std::uint8_t> near_;  ///< [p·N + q]: q among p's neighbours or p among q's; empty
                                     ///< below kNeighbourListMinTasks (every move screened)
   std::vector<std::vector<int>> near_list_;  ///< [p]: the q with near_[p·N + q], ascending
-  std::vector<int> position_;  ///< [task]: its visit's index in its robot's tour (screen())
+  std::vector<int> position_;  ///< [task]: its visit's index in its robot's tour (load())
+  std::vector<int> robot_of_;  ///< [task]: its robot (−1: not visited; load())
+  std::vector<std::array<int, 3>> sig_;  ///< [task]: signatures() when last looked at
+  std::vector<int> queue_;               ///< tasks to look at (don't-look bit off), FIFO
+  std::size_t queue_head_ = 0;
+  std::vector<std::uint8_t> queued_;  ///< [task]: in queue_
+  std::vector<std::uint8_t> frozen_;  ///< [task]: its best move was found to add penalties
+  std::vector<int> trail_anchors_;    ///< descend_unchecked's anchors of the trail's moves
   std::vector<int> scratch_;   ///< sorted positions or keys of one screening step
   /// Large cells: the sorted distinct visit indices (mod m) k + d, d ∈ `offsets`, over the visits
   /// k of robot b whose tasks neighbour `task`, into scratch_.

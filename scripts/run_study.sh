@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# The shared body of the one-command study scripts (compare.sh, timing_study.sh, island_study.sh):
-# sets up and builds, installs gnuplot for the plots if it is missing, then runs
+# The shared body of the one-command study scripts (compare.sh, timing_study.sh, island_study.sh,
+# scale_study.sh): sets up and builds, installs gnuplot for the plots if it is missing, then runs
 # `scripts/studies.py STUDY --cli BUILD/cellsched ARGS…`.
 #
 #   scripts/run_study.sh STUDY [studies.py options…]

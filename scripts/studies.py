@@ -2,10 +2,11 @@
 """The studies of docs/studies.md: Table 1 (compare), the timing study, the island study, the
 pagmo2 peer and the memetic quality study.
 
-Python 3 standard library only. Called by scripts/compare.sh, scripts/timing_study.sh,
+Python 3 standard library only (the scale study's plot uses matplotlib when it is installed and
+writes its SVG itself when not). Called by scripts/compare.sh, scripts/timing_study.sh,
 scripts/island_study.sh and scripts/peer_study.sh (which build the CLI first); run directly as
 
-    scripts/studies.py {compare|timing|island|peer|quality} --cli build/cellsched [--quick] [--jobs J]
+    scripts/studies.py {compare|timing|island|peer|quality|robots|scale} --cli build/cellsched [--quick] [--jobs J]
 
 (`peer` runs build/bench/peer_pagmo, next to the CLI's build/bench/, which prints its own table.)
 
@@ -572,18 +573,26 @@ def solve_run(cli: str, config: Path, preset: str, seed: int, out: Path, threads
             "status": r.get("status"), "wall_s": wall, "cpu_s": cpu}
 
 
+def private_cli(a: argparse.Namespace, name: str) -> Path:
+    """The study's work folder under out_dir, with a private copy of the binary in it (a.cli now
+    names the copy), so that a rebuild during a long study cannot disturb it."""
+    work = a.out_dir / name
+    work.mkdir(parents=True, exist_ok=True)
+    cli_copy = work / "cellsched"
+    tmp = work / ".cellsched.tmp"
+    shutil.copy2(a.cli, tmp)
+    tmp.replace(cli_copy)  # a rename, so that a copy still running elsewhere is no obstacle
+    a.cli = str(cli_copy)
+    return work
+
+
 def reached(objective: float, optimum: float) -> bool:
     """Whether a run's E equals the certified optimum (to the result file's rounding)."""
     return objective <= optimum * (1 + 1e-6)
 
 
 def study_quality(a: argparse.Namespace) -> None:
-    work = a.out_dir / "quality"
-    work.mkdir(parents=True, exist_ok=True)
-    # A private copy of the binary, so that a rebuild during the (long) study cannot disturb it.
-    cli_copy = work / "cellsched"
-    shutil.copy2(a.cli, cli_copy)
-    a.cli = str(cli_copy)
+    work = private_cli(a, "quality")
     threads = 2
     if a.quick:
         small = [(8, 1), (10, 2)]
@@ -755,11 +764,7 @@ def study_quality(a: argparse.Namespace) -> None:
 
 def study_robots(a: argparse.Namespace) -> None:
     """Memetic preset on generated 3-robot cells (N ≤ 10) against `exact`'s certified optimum."""
-    work = a.out_dir / "robots"
-    work.mkdir(parents=True, exist_ok=True)
-    cli_copy = work / "cellsched"
-    shutil.copy2(a.cli, cli_copy)
-    a.cli = str(cli_copy)
+    work = private_cli(a, "robots")
     threads, limit = 2, 5.0
     if a.quick:
         cells = [("ring", 8, 1, 0.0), ("line", 9, 1, 0.3)]
@@ -823,6 +828,167 @@ def study_robots(a: argparse.Namespace) -> None:
     update_doc(a.doc, "robots", "\n".join(L))
 
 
+# ----------------------------------------------------------------------------- scale (issue 19)
+
+def validate(cli: str, config: Path, result: Path) -> bool:
+    """Whether `cellsched evaluate` recomputes the result's E and collisions."""
+    checked = result.with_name(result.stem + ".evaluated.json")
+    run_timed([cli, "evaluate", str(config), str(result), "--out", str(checked)])
+    r, e = load(result), load(checked)
+    return (math.isclose(r["objective"], e["objective"], rel_tol=1e-9)
+            and r["collisions"] == e["collisions"])
+
+
+def plot_gap(points: dict[str, list[tuple[int, float]]], out: Path) -> None:
+    """Gap to the bound against N, one line per series: matplotlib, else a hand-written SVG."""
+    out.parent.mkdir(parents=True, exist_ok=True)
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+        fig, ax = plt.subplots(figsize=(6, 3.6))
+        for name, pts in points.items():
+            ax.plot([n for n, _ in pts], [g for _, g in pts], marker="o", label=name)
+        ax.set_xlabel("tasks N")
+        ax.set_ylabel("gap 1 − bound / E (%)")
+        ax.set_xscale("log", base=2)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        fig.savefig(out)
+        plt.close(fig)
+        return
+    except ImportError:
+        pass
+    w, h, pad = 600, 360, 50
+    ns = sorted({n for pts in points.values() for n, _ in pts}) or [1]
+    top = max([g for pts in points.values() for _, g in pts] + [1.0])
+    lo, hi = math.log2(ns[0]), math.log2(ns[-1]) if ns[-1] > ns[0] else math.log2(ns[0]) + 1
+    def xy(n: float, g: float) -> tuple[float, float]:
+        return (pad + (w - 2 * pad) * (math.log2(n) - lo) / (hi - lo),
+                h - pad - (h - 2 * pad) * g / top)
+    colours = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b"]
+    svg = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" font-size="11">',
+           f'<rect width="{w}" height="{h}" fill="white"/>',
+           f'<line x1="{pad}" y1="{h - pad}" x2="{w - pad}" y2="{h - pad}" stroke="black"/>',
+           f'<line x1="{pad}" y1="{pad}" x2="{pad}" y2="{h - pad}" stroke="black"/>',
+           f'<text x="{w / 2}" y="{h - 12}" text-anchor="middle">tasks N</text>',
+           f'<text x="14" y="{h / 2}" transform="rotate(-90 14 {h / 2})" text-anchor="middle">'
+           'gap 1 − bound / E (%)</text>']
+    for n in ns:
+        x, _ = xy(n, 0)
+        svg.append(f'<text x="{x:.1f}" y="{h - pad + 14}" text-anchor="middle">{n}</text>')
+    for k in range(5):
+        g = top * k / 4
+        _, y = xy(ns[0], g)
+        svg.append(f'<text x="{pad - 4}" y="{y + 4:.1f}" text-anchor="end">{g:.0f}</text>')
+    for k, (name, pts) in enumerate(points.items()):
+        c = colours[k % len(colours)]
+        path = " ".join(f"{x:.1f},{y:.1f}" for x, y in (xy(n, g) for n, g in pts))
+        svg.append(f'<polyline points="{path}" fill="none" stroke="{c}"/>')
+        for n, g in pts:
+            x, y = xy(n, g)
+            svg.append(f'<circle cx="{x:.1f}" cy="{y:.1f}" r="3" fill="{c}"/>')
+        svg.append(f'<text x="{w - pad - 150}" y="{pad + 14 * k}" fill="{c}">{name}</text>')
+    svg.append("</svg>")
+    out.write_text("\n".join(svg) + "\n")
+
+
+def study_scale(a: argparse.Namespace) -> None:
+    """Memetic (10 s, 60 s), two-phase and the lower bound on generated cells of N = 25…200 tasks,
+    two and four robots; every schedule validated with `cellsched evaluate`."""
+    work = private_cli(a, "scale")
+    threads = 2
+    sizes = [int(x) for x in a.points.split(",")] if a.points else [25, 50, 100, 200]
+    robots = [2, 4]
+    limits = [10.0] if a.quick else [10.0, 60.0]
+    seeds = [1] if a.quick else [1, 2, 3]
+    two_phase_limit = 30 if a.quick else 600  # s; two-phase grows steeply with N
+    started = stamp()
+    rows: list[dict] = []
+    table = []
+    for m in robots:
+        for n in sizes:
+            layout = "facing" if m == 2 else "line"
+            stem = f"{layout}{m}_n{n}"
+            cell = work / f"{stem}.json"
+            if not cell.exists():
+                subprocess.run([a.cli, "generate", "--points", str(n), "--seed", "1", "--layout",
+                                layout, "--robots", str(m), "--out", str(cell)], check=True)
+            bound_out = work / f"{stem}.bound.json"
+            run_timed([a.cli, "exact", str(cell), "--bound-only", "--out", str(bound_out)])
+            b = load(bound_out)["search"]
+            bound, bound_s = b["relaxed_lower_bound_s"], b.get("bound_time_s")
+            two = work / f"{stem}.two_phase.json"
+            two_e, two_ok = None, True
+            if not two.exists():  # kept from an earlier run of the study (it is deterministic)
+                try:
+                    subprocess.run([a.cli, "two-phase", str(cell), "--out", str(two)], check=True,
+                                   timeout=two_phase_limit, stdout=subprocess.DEVNULL)
+                except subprocess.TimeoutExpired:
+                    print(f"scale: two-phase on {stem} over {two_phase_limit} s, left out",
+                          file=sys.stderr)
+            if two.exists():
+                two_e, two_ok = load(two)["objective"], validate(a.cli, cell, two)
+            runs = {}
+            for limit in limits:
+                runs[limit] = []
+                for seed in seeds:
+                    out = work / f"run_{stem}_{limit:g}_{seed}.json"
+                    r = solve_run(a.cli, cell, "memetic", seed, out, threads, limit)
+                    r.update({"cell": stem, "n": n, "robots": m, "seed": seed, "limit_s": limit,
+                              "bound_s": bound, "valid": validate(a.cli, cell, out),
+                              "gap": 1.0 - bound / r["objective"]})
+                    runs[limit].append(r)
+                    rows.append(r)
+            table.append((stem, n, m, bound, bound_s, two_e, two_ok, runs))
+            print(f"scale: {stem} done", file=sys.stderr)
+    # A run over some sizes only (--points) gets its own section, CSV and plot beside the full one.
+    name = "scale" + ("-n" + a.points.replace(",", "-") if a.points else "")
+    stem = name.replace("-", "_")
+    write_csv(a.out_dir / f"{stem}.csv", rows)
+    img = ROOT / "docs" / "img" / f"{stem}_gap.svg"
+    series: dict[str, list[tuple[int, float]]] = {}
+    for stem, n, m, bound, _, two_e, _, runs in table:
+        for limit, rs in runs.items():
+            med = statistics.median(r["objective"] for r in rs)
+            series.setdefault(f"memetic {limit:g} s, M = {m}", []).append(
+                (n, 100.0 * (1.0 - bound / med)))
+        if two_e is not None:
+            series.setdefault(f"two-phase, M = {m}", []).append((n, 100.0 * (1.0 - bound / two_e)))
+    plot_gap(series, img)
+    all_valid = all(r["valid"] for r in rows) and all(x[6] for x in table)
+    L = ["## Search that scales: gap to the lower bound against N (issue 19)", "",
+         f"Command: `{command_line('scale_study.sh', a.quick)}"
+         f"{' --points ' + a.points if a.points else ''}` "
+         f"({'quick mode: one seed, 10 s only' if a.quick else 'full: 3 seeds, 10 s and 60 s'}); "
+         f"{started} at the start, {stamp()} at the end. Cells: `cellsched generate --points N "
+         "--seed 1 --layout facing` (M = 2) or `--layout line --robots 4` (M = 4). Bound: `exact "
+         "--bound-only` (search.relaxed_lower_bound_s, docs/model.md §7). Memetic: `solve "
+         f"--preset memetic --time-limit L --generations 100000000 --threads {threads}`, one run "
+         "at a time on the shared machine, so a time budget buys less CPU than on an idle one. "
+         "Gap = 1 − bound / E (E: median over the seeds). Every schedule (memetic and two-phase) "
+         "was re-evaluated with `cellsched evaluate`: "
+         f"{'all agree (same E and collisions)' if all_valid else 'SOME DISAGREE (see the CSV)'}."
+         f" Two-phase is left out (–) where it took over {two_phase_limit} s.",
+         "", "| cell | N | M | bound (s) | bound time (s) | two-phase E | gap | "
+         + " | ".join(f"memetic {lim:g} s: median E (gens) | gap" for lim in limits) + " |",
+         "|---|---|---|---|---|---|---|" + "---|---|" * len(limits)]
+    for stem, n, m, bound, bound_s, two_e, _, runs in table:
+        cells = []
+        for limit in limits:
+            rs = runs[limit]
+            med = statistics.median(r["objective"] for r in rs)
+            gens = "/".join(str(r["generations"]) for r in rs)
+            cells.append(f"{fmt(med, 3)} ({gens}) | {100.0 * (1.0 - bound / med):.1f} %")
+        two_gap = f"{100.0 * (1.0 - bound / two_e):.1f} %" if two_e is not None else "–"
+        L.append(f"| {stem} | {n} | {m} | {fmt(bound, 3)} | {fmt(bound_s, 3)} | {fmt(two_e, 3)} | "
+                 f"{two_gap} | " + " | ".join(cells) + " |")
+    L += ["", f"![gap to the bound against N](img/{img.name})", "",
+          f"Raw figures: `out/studies/{stem}.csv`.", ""]
+    update_doc(a.doc, name, "\n".join(L))
+
+
 # ----------------------------------------------------------------------------- main
 
 # ----------------------------------------------------------------------------- pagmo2 peer
@@ -858,13 +1024,16 @@ def study_peer(a: argparse.Namespace) -> None:
 
 def main() -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("study", choices=["compare", "timing", "island", "peer", "quality", "robots"])
+    p.add_argument("study", choices=["compare", "timing", "island", "peer", "quality", "robots",
+                                     "scale"])
     p.add_argument("--cli", required=True, help="path of the cellsched binary")
     p.add_argument("--quick", action="store_true", help="few cells and seeds, for smoke testing")
     p.add_argument("--jobs", type=int, default=None,
                    help="runs at a time (default: 2 for compare, 1 for timing, island and quality)")
     p.add_argument("--threads", type=int, default=min(2, os.cpu_count() or 1),
                    help="solver threads per run (island study, peer)")
+    p.add_argument("--points", default=None,
+                   help="scale: comma-separated task counts (default 25,50,100,200)")
     p.add_argument("--out-dir", type=Path, default=ROOT / "out" / "studies")
     p.add_argument("--doc", type=Path, default=ROOT / "docs" / "studies.md")
     a = p.parse_args()
@@ -873,7 +1042,8 @@ def main() -> int:
         a.jobs = min(2, os.cpu_count() or 1) if a.study == "compare" else 1
     start = time.perf_counter()
     {"compare": study_compare, "timing": study_timing, "island": study_island,
-     "peer": study_peer, "quality": study_quality, "robots": study_robots}[a.study](a)
+     "peer": study_peer, "quality": study_quality, "robots": study_robots,
+     "scale": study_scale}[a.study](a)
     print(f"studies: {a.study} took {time.perf_counter() - start:.0f} s", file=sys.stderr)
     return 0
 

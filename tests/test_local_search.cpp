@@ -218,11 +218,16 @@ TEST(LocalSearch, AddsNoCollisionsAndRespectsTheBudget) {
   }
 }
 
+/// A generated cell of kNeighbourListMinTasks + extra tasks: facing for two robots, a line for m.
+Cell large_cell(int extra, std::uint64_t seed, int m) {
+  return generate_cell(ga::kNeighbourListMinTasks + extra, seed,
+                       GenerateSpec{m == 2 ? "facing" : "line", m, 0.0});
+}
+
 TEST(LocalSearch, LargeCellsWithNeighbourListsAddNoPenaltiesAndRespectTheBudget) {
   // N ≥ kNeighbourListMinTasks: batched descent and restricted screening (MODEL.md §6a).
   for (int m : {2, 3}) {
-    const Problem problem(generate_cell(ga::kNeighbourListMinTasks + 6, 2,
-                                        GenerateSpec{m == 2 ? "facing" : "line", m, 0.0}));
+    const Problem problem(large_cell(6, 2, m));
     const BatchEvaluator evaluator(problem);
     ga::LocalSearch search(evaluator);
     ga::Rng rng(5);
@@ -347,8 +352,7 @@ TEST(LocalSearch, IncrementalDescentReachesALocalOptimumOfTheFullScan) {
   // The don't-look-bit descent of large cells (only anchors near a change are rescreened) against
   // the slow oracle: afterwards no move of the neighbourhood, built and timed naively, improves.
   for (int m : {2, 3}) {
-    const Problem problem(generate_cell(ga::kNeighbourListMinTasks + 2, 3,
-                                        GenerateSpec{m == 2 ? "facing" : "line", m, 0.0}));
+    const Problem problem(large_cell(2, 3, m));
     const BatchEvaluator evaluator(problem);
     ga::LocalSearch search(evaluator);
     ga::Rng rng(11);

@@ -894,6 +894,11 @@ def plot_gap(points: dict[str, list[tuple[int, float]]], out: Path) -> None:
     out.write_text("\n".join(svg) + "\n")
 
 
+def gap_to(bound: float, e: float, collisions: int) -> float:
+    """1 − bound / E for a collision-free schedule; NaN where it collides (E is a penalty)."""
+    return 1.0 - bound / e if collisions == 0 else math.nan
+
+
 def study_scale(a: argparse.Namespace) -> None:
     """Memetic (10 s, 60 s), two-phase and the lower bound on generated cells of N = 25…200 tasks,
     two and four robots; every schedule validated with `cellsched evaluate`."""
@@ -920,7 +925,7 @@ def study_scale(a: argparse.Namespace) -> None:
             b = load(bound_out)["search"]
             bound, bound_s = b["relaxed_lower_bound_s"], b.get("bound_time_s")
             two = work / f"{stem}.two_phase.json"
-            two_e, two_ok = None, True
+            two_e, two_coll, two_ok = None, 0, True
             if not two.exists():  # kept from an earlier run of the study (it is deterministic)
                 try:
                     subprocess.run([a.cli, "two-phase", str(cell), "--out", str(two)], check=True,
@@ -929,63 +934,95 @@ def study_scale(a: argparse.Namespace) -> None:
                     print(f"scale: two-phase on {stem} over {two_phase_limit} s, left out",
                           file=sys.stderr)
             if two.exists():
-                two_e, two_ok = load(two)["objective"], validate(a.cli, cell, two)
+                t = load(two)
+                two_e, two_coll, two_ok = t["objective"], t["collisions"], validate(a.cli, cell, two)
             runs = {}
             for limit in limits:
                 runs[limit] = []
                 for seed in seeds:
                     out = work / f"run_{stem}_{limit:g}_{seed}.json"
-                    r = solve_run(a.cli, cell, "memetic", seed, out, threads, limit)
+                    if a.reuse and out.exists():  # --reuse: the run already on disk
+                        x = load(out)
+                        r = {"objective": x["objective"], "collisions": x["collisions"],
+                             "generations": x["search"].get("generations")}
+                    else:
+                        r = solve_run(a.cli, cell, "memetic", seed, out, threads, limit)
                     r.update({"cell": stem, "n": n, "robots": m, "seed": seed, "limit_s": limit,
                               "bound_s": bound, "valid": validate(a.cli, cell, out),
-                              "gap": 1.0 - bound / r["objective"]})
+                              "gap": gap_to(bound, r["objective"], r["collisions"])})
                     runs[limit].append(r)
                     rows.append(r)
-            table.append((stem, n, m, bound, bound_s, two_e, two_ok, runs))
+            table.append((stem, n, m, bound, bound_s, (two_e, two_coll), two_ok, runs))
             print(f"scale: {stem} done", file=sys.stderr)
     # A run over some sizes only (--points) gets its own section, CSV and plot beside the full one.
     name = "scale" + ("-n" + a.points.replace(",", "-") if a.points else "")
-    stem = name.replace("-", "_")
-    write_csv(a.out_dir / f"{stem}.csv", rows)
-    img = ROOT / "docs" / "img" / f"{stem}_gap.svg"
+    base = name.replace("-", "_")
+    write_csv(a.out_dir / f"{base}.csv", rows)
+    img = ROOT / "docs" / "img" / f"{base}_gap.svg"
+
+    def median_run(rs: list[dict]) -> tuple[float, int]:
+        """The median E over the seeds and that run's collisions (a lower E never collides more)."""
+        r = sorted(rs, key=lambda r: r["objective"])[(len(rs) - 1) // 2]
+        return r["objective"], r["collisions"]
+
+    def shown(e: float | None, coll: int, bound: float) -> str:
+        """E and the gap as table cells; a colliding schedule's E is its penalty, so no gap."""
+        if e is None:
+            return "– | –"
+        if coll > 0:
+            return f"collides ({coll}) | –"
+        return f"{fmt(e, 3)} | {100.0 * gap_to(bound, e, coll):.1f} %"
+
     series: dict[str, list[tuple[int, float]]] = {}
-    for stem, n, m, bound, _, two_e, _, runs in table:
+    for _, n, m, bound, _, (two_e, two_coll), _, runs in table:
         for limit, rs in runs.items():
-            med = statistics.median(r["objective"] for r in rs)
-            series.setdefault(f"memetic {limit:g} s, M = {m}", []).append(
-                (n, 100.0 * (1.0 - bound / med)))
-        if two_e is not None:
-            series.setdefault(f"two-phase, M = {m}", []).append((n, 100.0 * (1.0 - bound / two_e)))
-    plot_gap(series, img)
+            med, coll = median_run(rs)
+            if coll == 0:
+                series.setdefault(f"memetic {limit:g} s, M = {m}", []).append(
+                    (n, 100.0 * gap_to(bound, med, coll)))
+        if two_e is not None and two_coll == 0:
+            series.setdefault(f"two-phase, M = {m}", []).append(
+                (n, 100.0 * gap_to(bound, two_e, two_coll)))
+    if len(sizes) > 1:  # one size makes no plot against N
+        plot_gap(series, img)
+    reused = ""
+    if a.reuse:  # when the memetic runs were really made: their files' times
+        times = sorted(os.path.getmtime(work / f"run_{x['cell']}_{x['limit_s']:g}_{x['seed']}.json")
+                       for x in rows)
+        span = [time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime(t)) for t in (times[0], times[-1])]
+        reused = f" (table re-made with --reuse; the memetic runs ended {span[0]} – {span[1]})"
     all_valid = all(r["valid"] for r in rows) and all(x[6] for x in table)
-    L = ["## Search that scales: gap to the lower bound against N (issue 19)", "",
+    L = ["## Search that scales: gap to the lower bound against N (issue 19"
+         f"{', N = ' + a.points if a.points else ''})", "",
          f"Command: `{command_line('scale_study.sh', a.quick)}"
-         f"{' --points ' + a.points if a.points else ''}` "
+         f"{' --points ' + a.points if a.points else ''}{' --reuse' if a.reuse else ''}` "
          f"({'quick mode: one seed, 10 s only' if a.quick else 'full: 3 seeds, 10 s and 60 s'}); "
-         f"{started} at the start, {stamp()} at the end. Cells: `cellsched generate --points N "
+         f"{started} at the start, {stamp()} at the end{reused}. Cells: `cellsched generate --points N "
          "--seed 1 --layout facing` (M = 2) or `--layout line --robots 4` (M = 4). Bound: `exact "
          "--bound-only` (search.relaxed_lower_bound_s, docs/model.md §7). Memetic: `solve "
          f"--preset memetic --time-limit L --generations 100000000 --threads {threads}`, one run "
          "at a time on the shared machine, so a time budget buys less CPU than on an idle one. "
-         "Gap = 1 − bound / E (E: median over the seeds). Every schedule (memetic and two-phase) "
-         "was re-evaluated with `cellsched evaluate`: "
+         "Gap = 1 − bound / E (E: the median run over the seeds, generations of each run in "
+         "brackets); *collides (k)*: the schedule has k collisions, so its E is a penalty and no "
+         "gap is given. Every schedule (memetic and two-phase) was re-evaluated with `cellsched "
+         "evaluate`: "
          f"{'all agree (same E and collisions)' if all_valid else 'SOME DISAGREE (see the CSV)'}."
          f" Two-phase is left out (–) where it took over {two_phase_limit} s.",
          "", "| cell | N | M | bound (s) | bound time (s) | two-phase E | gap | "
-         + " | ".join(f"memetic {lim:g} s: median E (gens) | gap" for lim in limits) + " |",
+         + " | ".join(f"memetic {lim:g} s: median E (generations) | gap" for lim in limits) + " |",
          "|---|---|---|---|---|---|---|" + "---|---|" * len(limits)]
-    for stem, n, m, bound, bound_s, two_e, _, runs in table:
+    for stem, n, m, bound, bound_s, (two_e, two_coll), _, runs in table:
         cells = []
         for limit in limits:
-            rs = runs[limit]
-            med = statistics.median(r["objective"] for r in rs)
-            gens = "/".join(str(r["generations"]) for r in rs)
-            cells.append(f"{fmt(med, 3)} ({gens}) | {100.0 * (1.0 - bound / med):.1f} %")
-        two_gap = f"{100.0 * (1.0 - bound / two_e):.1f} %" if two_e is not None else "–"
-        L.append(f"| {stem} | {n} | {m} | {fmt(bound, 3)} | {fmt(bound_s, 3)} | {fmt(two_e, 3)} | "
-                 f"{two_gap} | " + " | ".join(cells) + " |")
-    L += ["", f"![gap to the bound against N](img/{img.name})", "",
-          f"Raw figures: `out/studies/{stem}.csv`.", ""]
+            med, coll = median_run(runs[limit])
+            gens = "/".join(str(r["generations"]) for r in runs[limit])
+            e_cell, gap_cell = shown(med, coll, bound).split(" | ")
+            cells.append(f"{e_cell} ({gens}) | {gap_cell}")
+        L.append(f"| {stem} | {n} | {m} | {fmt(bound, 3)} | {fmt(bound_s, 3)} | "
+                 f"{shown(two_e, two_coll, bound)} | " + " | ".join(cells) + " |")
+    if len(sizes) > 1:
+        L += ["", f"![gap to the bound against N](img/{img.name})"]
+    L += ["", f"Raw figures: `out/studies/{base}.csv`.", ""]
     update_doc(a.doc, name, "\n".join(L))
 
 
@@ -1034,6 +1071,8 @@ def main() -> int:
                    help="solver threads per run (island study, peer)")
     p.add_argument("--points", default=None,
                    help="scale: comma-separated task counts (default 25,50,100,200)")
+    p.add_argument("--reuse", action="store_true",
+                   help="scale: take the memetic runs already in out_dir instead of running them")
     p.add_argument("--out-dir", type=Path, default=ROOT / "out" / "studies")
     p.add_argument("--doc", type=Path, default=ROOT / "docs" / "studies.md")
     a = p.parse_args()

@@ -82,6 +82,20 @@ Start choose_start(const CollisionChecker& checker, int b, double arrive, double
   return start;  // no cause: it starts at once, contacts and all, nothing known clear
 }
 
+/// The rests end at T (a rest that starts at T has no length and goes).
+void end_rests_at_cycle_time(int m, WaitPlan& plan) {
+  for (int b = 0; b < m; ++b) {
+    Timeline& tl = plan.timeline[b];
+    if (tl.back().start < plan.cycle_time) {
+      tl.back().end = plan.cycle_time;
+    } else {
+      tl.pop_back();
+      plan.end_visit[b].pop_back();
+      plan.known_clear[b].pop_back();
+    }
+  }
+}
+
 }  // namespace
 
 void insert_waits(const Problem& problem, const CollisionChecker* checker,
@@ -153,17 +167,7 @@ void insert_waits(const Problem& problem, const CollisionChecker* checker,
     plan.cycle_time = std::max(plan.cycle_time, t);
     if (checker && r + 1 < m) add_events(b, t, plan);
   }
-  // The rests end at T (a rest that starts at T has no length and goes).
-  for (int b = 0; b < m; ++b) {
-    Timeline& tl = plan.timeline[b];
-    if (tl.back().start < plan.cycle_time) {
-      tl.back().end = plan.cycle_time;
-    } else {
-      tl.pop_back();
-      plan.end_visit[b].pop_back();
-      plan.known_clear[b].pop_back();
-    }
-  }
+  end_rests_at_cycle_time(m, plan);
 }
 
 std::vector<Interlock> coordinate(const Problem& problem, Schedule& s,

@@ -1,15 +1,15 @@
 #!/usr/bin/env bash
 # scripts/coordination_study.sh [BIN] [SECONDS] [SEEDS]: penalty vs wait coordination (docs/model.md
 # §3b) on 20 generated cells with dwells. Per cell: the memetic preset with --time-limit SECONDS
-# (default 4) and --threads 1 for each seed of SEEDS (default "1 2 3") in both modes, so equal
-# search time; the median E of each mode over the seeds and the gain of wait's median; exact's
+# (default 10, no generation budget) and --threads 1 for each seed of SEEDS (default "1 2 3") in
+# both modes, so equal search time; the median E of each mode over the seeds and the gain of wait's median; exact's
 # relaxed optimum T* (a lower bound in both modes) and the gap of each median to it; exact's
 # certified optimum in wait mode where it certifies within 10 s; and, for the wait-mode run of
 # median E, the total and largest wait and the number of interlocks. Every schedule is checked
 # with `cellsched evaluate`. Markdown on stdout (docs/studies.md, "Coordination by waiting").
 set -euo pipefail
 bin=${1:-build/cellsched}
-seconds=${2:-4}
+seconds=${2:-10}
 seeds=${3:-1 2 3}
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
@@ -35,8 +35,9 @@ for mode in ("penalty", "wait"):
 PY
   for s in $seeds; do
     for mode in penalty wait; do  # alternated, so both modes see the same machine load
-      "$bin" solve "$tmp/c.$mode.json" --preset memetic --time-limit "$seconds" --seed "$s" \
-        --threads 1 --quiet --out "$tmp/$mode.$s.json"
+      # No generation budget: the time limit alone ends both, so both search equally long.
+      "$bin" solve "$tmp/c.$mode.json" --preset memetic --time-limit "$seconds" \
+        --generations 1000000000 --seed "$s" --threads 1 --quiet --out "$tmp/$mode.$s.json"
       "$bin" evaluate "$tmp/c.$mode.json" "$tmp/$mode.$s.json" > "$tmp/check.json"
       python3 - "$tmp/$mode.$s.json" "$tmp/check.json" <<'PY'
 import json, sys

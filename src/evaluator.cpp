@@ -54,6 +54,25 @@ BatchEvaluator::BatchEvaluator(const Problem& problem, bool check_collisions)
 BatchEvaluator::~BatchEvaluator() = default;
 
 Evaluation BatchEvaluator::evaluate(const Schedule& s) const {
+  const int m = problem_.n_robots();
+  if (wait_ && !s.waits_given && static_cast<int>(s.tours.size()) == m) {
+    // The chromosome path's tail on the schedule's visit nodes: the same waits, times and counts
+    // as coordinate() and a full count, without building a Schedule or a plan per call.
+    Workspace& ws = workspace();
+    Evaluation e;
+    for (int b = 0; b < m; ++b) {
+      const RobotTables& tab = problem_.robot(b);
+      ws.nodes[b].clear();
+      for (const Visit& v : s.tours[b].visits) ws.nodes[b].push_back(tab.node(v.task, v.config));
+      e.unreachable += static_cast<int>(s.tours[b].unreachable_tasks.size());
+    }
+    if (!s.priority.empty() && static_cast<int>(s.priority.size()) != m)
+      throw std::invalid_argument("evaluate: the priority order must name every robot once");
+    for (int r = 0; r < m; ++r) ws.order[r] = s.priority.empty() ? r : s.priority[r];
+    count_with_waits(ws, e);
+    e.objective = objective(e.cycle_time, e.penalties());
+    return e;
+  }
   Evaluation e;
   Schedule timed = s;
   if (wait_ && !s.waits_given) {

@@ -7,6 +7,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <iostream>
 #include <csignal>
 #include <limits>
 #include <memory>
@@ -367,7 +368,10 @@ Outcome run_solve(const SolveOptions& o) {
     }
   }
   if (ranks->any(unwritable.has_value())) {
-    if (unwritable) throw *unwritable;
+    // Rank 0 says why (as main would) before the others leave: a rank that exits 2 first makes
+    // mpirun end the job, which could cut rank 0 off before its message.
+    if (unwritable) std::cerr << "cellsched: error: " << unwritable->what() << std::endl;
+    ranks->any(false);
     return Outcome::rejected;
   }
   SolveRun run(o, config, *ranks);

@@ -322,7 +322,7 @@ TEST(Archipelago, SettingsThatFailValidationAreACallersBug) {
   EXPECT_THROW(Archipelago(evaluator, o), std::invalid_argument);
   o.topology = Topology::none;
   EXPECT_NO_THROW(Archipelago(evaluator, o));  // no migration, no limit
-  Chromosome wrong{{0, 1, 2}, {0, 0, 0}, {0}};
+  Chromosome wrong{{0, 1, 2}, {0, 0, 0}, {0}, {}};
   EXPECT_THROW(Archipelago(evaluator, small_options(), wrong), std::invalid_argument);
   EXPECT_EQ(resolve_threads(3), 3);
   EXPECT_GE(resolve_threads(0), 1);

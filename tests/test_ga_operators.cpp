@@ -114,7 +114,7 @@ TEST(Rng, BelowIsUniformAndInRange) {
 // --- chromosomes ---
 
 TEST(Operators, BinaryPartIsCfgBitsMostSignificantFirstThenSplit) {
-  Chromosome c{{0, 1, 2, 3}, {3, 6, 5, 7}, {1, 0}};  // the paper's genes 011 110 101 111
+  Chromosome c{{0, 1, 2, 3}, {3, 6, 5, 7}, {1, 0}, {}};  // the paper's genes 011 110 101 111
   ASSERT_EQ(binary_length(4), 14);
   const std::vector<int> expected = {0, 1, 1, 1, 1, 0, 1, 0, 1, 1, 1, 1, 1, 0};
   for (int i = 0; i < 14; ++i) EXPECT_EQ(binary_bit(c, i), expected[i]) << i;
@@ -281,8 +281,8 @@ TEST(Operators, CrossoverRateIsHonoured) {
   // Parents with no bit in common: a crossed child always mixes them (the cut lies in 1…L−1),
   // a copied one equals its parent.
   constexpr int kN = 9;
-  Chromosome a{{}, std::vector<std::uint8_t>(kN, 0), std::vector<std::uint8_t>(kN - 2, 0)};
-  Chromosome b{{}, std::vector<std::uint8_t>(kN, 7), std::vector<std::uint8_t>(kN - 2, 1)};
+  Chromosome a{{}, std::vector<std::uint8_t>(kN, 0), std::vector<std::uint8_t>(kN - 2, 0), {}};
+  Chromosome b{{}, std::vector<std::uint8_t>(kN, 7), std::vector<std::uint8_t>(kN - 2, 1), {}};
   for (int i = 0; i < kN; ++i) {
     a.seq.push_back(i);
     b.seq.push_back(kN - 1 - i);

@@ -273,7 +273,10 @@ int brute_improving_large(const Problem& problem, const Schedule& s, int& moves)
       near[p * n + d[k].second] = near[d[k].second * n + p] = 1;
   }
   const auto joined = [&](int p, int q) { return near[p * n + q] != 0; };
-  const auto [tm, ts] = all_times(problem, s);
+  // Plain variables: a lambda may not capture structured bindings before clang 16.
+  const auto times = all_times(problem, s);
+  const auto& tm = times.first;
+  const auto& ts = times.second;
   int improving = 0;
   moves = 0;
   const auto judge = [&](const Schedule& x) {

@@ -99,7 +99,7 @@ TEST(Decode, SplitsSequenceAndComputesCycleTimes) {
 
 TEST(Decode, SingleTaskTourHasNoMove) {
   const Problem problem(facing_cell(3, 0.5));
-  Chromosome c{{2, 0, 1}, {0, 0, 0}, {0}};
+  Chromosome c{{2, 0, 1}, {0, 0, 0}, {0}, {}};
   ASSERT_EQ(c.n1(), 1);
   const Schedule s = decode(problem, c);
   EXPECT_DOUBLE_EQ(s.tours[0].cycle_time, problem.dwell(2));
@@ -115,7 +115,7 @@ TEST(Decode, UnreachableTasksAreLeftOutOfTheTour) {
   const Problem problem(cell);
   ASSERT_TRUE(problem.robot(0).reachable(4));
   ASSERT_FALSE(problem.robot(1).reachable(4));
-  Chromosome c{{0, 1, 4, 2, 3}, {0, 0, 0, 0, 0}, {0, 0, 0}};  // N1 = 1: task 4 goes to robot 2
+  Chromosome c{{0, 1, 4, 2, 3}, {0, 0, 0, 0, 0}, {0, 0, 0}, {}};  // N1 = 1: task 4 goes to robot 2
   const Schedule s = decode(problem, c);
   ASSERT_EQ(s.tours[1].unreachable_tasks, std::vector<int>{4});
   EXPECT_EQ(s.tours[1].visits.size(), 3u);

@@ -96,6 +96,18 @@ Evaluation BatchEvaluator::evaluate(const Schedule& s) const {
 }
 
 Evaluation BatchEvaluator::coordinate(Schedule& s) const {
+  if (wait_ && !s.waits_given && static_cast<int>(s.tours.size()) == problem_.n_robots()) {
+    // evaluate(s) chose the waits in this thread's plan: write them in, once, instead of choosing
+    // them again and counting the written schedule anew.
+    const Evaluation e = evaluate(s);
+    const WaitPlan& plan = workspace().plan;
+    for (std::size_t b = 0; b < s.tours.size(); ++b)
+      for (std::size_t i = 0; i < s.tours[b].visits.size(); ++i)
+        s.tours[b].visits[i].wait = plan.wait[b][i];
+    s.waits_given = true;
+    compute_times(problem_, s);
+    return e;
+  }
   if (wait_ && !s.waits_given) {
     cellsched::coordinate(problem_, s, collision_.get());
     s.waits_given = true;

@@ -59,6 +59,15 @@ void expect_same(const Evaluation& a, const Evaluation& b, const std::string& wh
   EXPECT_EQ(a.robot_cycle_time, b.robot_cycle_time) << what;
 }
 
+/// `robot` leaves visit 0 when `until` departs from `until_visit`.
+void expect_departure_lock(const Interlock& lock, int robot, int until, int until_visit) {
+  EXPECT_EQ(lock.robot, robot);
+  EXPECT_EQ(lock.visit, 0);
+  EXPECT_EQ(lock.until_robot, until);
+  EXPECT_EQ(lock.until_visit, until_visit);
+  EXPECT_TRUE(lock.until_depart);
+}
+
 TEST(Coordination, TimelinesWithWaitsHaveExactlyTheCollisionsReported) {
   // Seeded random chromosomes on facing cells with dwells: the dense oracle, sampling the
   // schedule rebuilt from its arrivals and waits, finds every reported pair and no other (within
@@ -230,11 +239,7 @@ TEST(Coordination, SharedStationRightWaitsUntilLeftDeparts) {
   const RobotTables& r = problem.robot(1);
   const double left_depart = l.tau(node(problem, 0, 2, 0), node(problem, 0, 1, 0)) + 1.0;
   ASSERT_EQ(locks.size(), 1u);
-  EXPECT_EQ(locks[0].robot, 1);
-  EXPECT_EQ(locks[0].visit, 0);
-  EXPECT_EQ(locks[0].until_robot, 0);
-  EXPECT_EQ(locks[0].until_visit, 1);
-  EXPECT_TRUE(locks[0].until_depart);
+  expect_departure_lock(locks[0], 1, 0, 1);
   EXPECT_DOUBLE_EQ(locks[0].wait, left_depart);
   EXPECT_DOUBLE_EQ(s.tours[1].visits[0].wait, left_depart);
   EXPECT_EQ(s.tours[0].visits[0].wait, 0.0);
@@ -252,11 +257,7 @@ TEST(Coordination, SharedStationRightWaitsUntilLeftDeparts) {
   const std::vector<Interlock> back = coordinate(problem, swapped);
   const double right_depart = r.tau(node(problem, 1, 4, 0), node(problem, 1, 3, 0)) + 1.0;
   ASSERT_EQ(back.size(), 1u);
-  EXPECT_EQ(back[0].robot, 0);
-  EXPECT_EQ(back[0].visit, 0);
-  EXPECT_EQ(back[0].until_robot, 1);
-  EXPECT_EQ(back[0].until_visit, 1);
-  EXPECT_TRUE(back[0].until_depart);
+  expect_departure_lock(back[0], 0, 1, 1);
   EXPECT_DOUBLE_EQ(swapped.tours[0].visits[0].wait, right_depart);
   EXPECT_EQ(swapped.tours[1].visits[0].wait, 0.0);
   Chromosome c = encode(problem, swapped);

@@ -172,16 +172,16 @@ namespace {
 class Collisions {
  public:
   Collisions(const Problem& problem, const CollisionCount& given) : count_(given) {
-    if (priority_length(problem) > 0) {
+    const bool waits = priority_length(problem) > 0;
+    if (waits || !count_) evaluator_ = std::make_unique<BatchEvaluator>(problem);
+    if (waits) {
       // Waits: each schedule takes the priority order of least E, and its waits (MODEL.md §7).
-      if (!evaluator_) evaluator_ = std::make_unique<BatchEvaluator>(problem);
       coordinate_ = [ev = evaluator_.get(),
                      orders = priority_orders(problem.n_robots())](Schedule& s) {
         return best_waits(*ev, orders, s);
       };
     }
     if (count_) return;
-    if (!evaluator_) evaluator_ = std::make_unique<BatchEvaluator>(problem);
     // Obstacle collisions count like robot ones: a schedule with either is not collision-free.
     count_ = [ev = evaluator_.get()](const Schedule& s) {
       const Evaluation e = ev->evaluate(s);

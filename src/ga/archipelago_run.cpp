@@ -77,7 +77,8 @@ class Archipelago::Run {
   void checkpoint();
   /// Over several ranks: every rank's islands' digests (records, migrants) to every rank.
   void share_digests(bool with_migrants);
-  /// Over several ranks: every rank's islands' whole states to every rank (the search() thread).
+  /// Over several ranks: every rank's islands' whole states to rank 0 (the search() thread), the
+  /// one that writes checkpoints and the result; the others keep following the digests.
   void share_states();
   /// Whether any rank passes true (this one's alone in-process).
   bool any_rank(bool mine) const { return ranks_.any(mine); }
@@ -210,10 +211,11 @@ void Archipelago::Run::share_states() {
   state::Json mine = state::Json::array();
   for (const int i : owned()) mine.push_back(islands[i]->save_state());
   const std::vector<std::uint8_t> bytes = state::Json::to_cbor(mine);
-  const std::vector<std::string> all = ranks_.all_gather(std::string(bytes.begin(), bytes.end()));
+  const std::vector<std::string> all =
+      ranks_.gather_to_first(std::string(bytes.begin(), bytes.end()));
   ++state_exchanges_;
   for (const std::string& blob : all) state_bytes_ += static_cast<std::int64_t>(blob.size());
-  for (int r = 0; r < ranks_.size(); ++r) {
+  for (int r = 0; r < static_cast<int>(all.size()); ++r) {
     if (r == ranks_.rank()) continue;
     const state::Json theirs = state::Json::from_cbor(all[static_cast<std::size_t>(r)]);
     const state::Reader reader(theirs);

@@ -27,6 +27,8 @@ class Ranks {
   bool owns(int island) const noexcept { return owner(island) == rank(); }
   /// Every rank's bytes, in rank order (this rank's `mine` at rank()).
   virtual std::vector<std::string> all_gather(const std::string& mine) const { return {mine}; }
+  /// Every rank's bytes, in rank order, on rank 0; an empty list on the other ranks.
+  virtual std::vector<std::string> gather_to_first(const std::string& mine) const { return {mine}; }
   /// Whether any rank passes true.
   virtual bool any(bool mine) const { return mine; }
 

@@ -53,26 +53,11 @@ class MpiRanks final : public ga::Ranks {
   int size() const noexcept override { return size_; }
 
   std::vector<std::string> all_gather(const std::string& mine) const override {
-    if (mine.size() > static_cast<std::size_t>(INT_MAX))
-      throw InputError("the islands of one rank exceed 2 GiB of state: use fewer per rank");
-    const std::lock_guard<std::mutex> lock(mutex_);
-    int count = static_cast<int>(mine.size());
-    std::vector<int> counts(static_cast<std::size_t>(size_)), starts(counts.size());
-    MPI_Allgather(&count, 1, MPI_INT, counts.data(), 1, MPI_INT, MPI_COMM_WORLD);
-    long long total = 0;
-    for (std::size_t r = 0; r < counts.size(); ++r) {
-      if (total > INT_MAX) throw InputError("the islands' states exceed 2 GiB: use fewer islands");
-      starts[r] = static_cast<int>(total);
-      total += counts[r];
-    }
-    std::string all(static_cast<std::size_t>(total), '\0');
-    MPI_Allgatherv(mine.data(), count, MPI_BYTE, all.data(), counts.data(), starts.data(), MPI_BYTE,
-                   MPI_COMM_WORLD);
-    std::vector<std::string> out;
-    for (std::size_t r = 0; r < counts.size(); ++r)
-      out.push_back(
-          all.substr(static_cast<std::size_t>(starts[r]), static_cast<std::size_t>(counts[r])));
-    return out;
+    return collect(mine, true);
+  }
+
+  std::vector<std::string> gather_to_first(const std::string& mine) const override {
+    return collect(mine, false);
   }
 
   bool any(bool mine) const override {
@@ -115,6 +100,39 @@ class MpiRanks final : public ga::Ranks {
   }
 
  private:
+  /// Every rank's bytes in rank order: to every rank (`everyone`) or to rank 0 alone (the others
+  /// get an empty list).
+  std::vector<std::string> collect(const std::string& mine, bool everyone) const {
+    if (mine.size() > static_cast<std::size_t>(INT_MAX))
+      throw InputError("the islands of one rank exceed 2 GiB of state: use fewer per rank");
+    const std::lock_guard<std::mutex> lock(mutex_);
+    int count = static_cast<int>(mine.size());
+    std::vector<int> counts(static_cast<std::size_t>(size_)), starts(counts.size());
+    if (everyone)
+      MPI_Allgather(&count, 1, MPI_INT, counts.data(), 1, MPI_INT, MPI_COMM_WORLD);
+    else
+      MPI_Gather(&count, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, MPI_COMM_WORLD);
+    const bool receives = everyone || rank_ == 0;
+    long long total = 0;
+    for (std::size_t r = 0; receives && r < counts.size(); ++r) {
+      if (total > INT_MAX) throw InputError("the islands' states exceed 2 GiB: use fewer islands");
+      starts[r] = static_cast<int>(total);
+      total += counts[r];
+    }
+    std::string all(static_cast<std::size_t>(total), '\0');
+    if (everyone)
+      MPI_Allgatherv(mine.data(), count, MPI_BYTE, all.data(), counts.data(), starts.data(),
+                     MPI_BYTE, MPI_COMM_WORLD);
+    else
+      MPI_Gatherv(mine.data(), count, MPI_BYTE, all.data(), counts.data(), starts.data(), MPI_BYTE,
+                  0, MPI_COMM_WORLD);
+    std::vector<std::string> out;
+    for (std::size_t r = 0; receives && r < counts.size(); ++r)
+      out.push_back(
+          all.substr(static_cast<std::size_t>(starts[r]), static_cast<std::size_t>(counts[r])));
+    return out;
+  }
+
   /// One stop request, from any rank (the mutex held).
   void receive_stop() const {
     int word = 0;

@@ -176,6 +176,8 @@ if(CELLSCHED_BUILD_BENCH)
       get_filename_component(bench_name ${bench_source} NAME_WE)
       add_executable(${bench_name} ${bench_source})
       target_link_libraries(${bench_name} PRIVATE cellsched_core benchmark::benchmark)
+      # For benchmarks that read the source tree's files (configs/meshes/fixture.stl).
+      target_compile_definitions(${bench_name} PRIVATE CELLSCHED_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
       set_target_properties(${bench_name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
     endforeach()
   endif()

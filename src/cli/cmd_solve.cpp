@@ -348,14 +348,42 @@ Outcome SolveRun::run() {
   return finish(result);
 }
 
+namespace {
+
+/// Over several ranks every rank checks the same input, and an error is said once, by rank 0 (its
+/// own, else the first other rank's, named): true when some rank found one. A rank that exits 2
+/// first would make mpirun end the job, which could cut rank 0 off before its message, so every
+/// rank waits for rank 0 to have said it.
+bool rejected_by_any(const ga::Ranks& ranks, const std::optional<InputError>& error) {
+  if (!ranks.any(error.has_value())) return false;
+  const std::vector<std::string> said = ranks.all_gather(error ? error->what() : "");
+  if (ranks.rank() == 0)
+    for (std::size_t r = 0; r < said.size(); ++r)
+      if (!said[r].empty()) {
+        std::cerr << "cellsched: error: " << (r == 0 ? "" : "rank " + std::to_string(r) + ": ")
+                  << said[r] << std::endl;
+        break;
+      }
+  ranks.any(false);
+  return true;
+}
+
+}  // namespace
+
 Outcome run_solve(const SolveOptions& o) {
-  if (!(o.checkpoint_every_s >= 0) || !std::isfinite(o.checkpoint_every_s))
-    throw InputError("--checkpoint-every: must be a number of seconds, 0 or more");
-  const io::Config config = read_config(o.config);
   const std::unique_ptr<ga::Ranks> ranks = make_ranks();
+  std::optional<io::Config> config;
+  std::optional<InputError> bad;
+  try {
+    if (!(o.checkpoint_every_s >= 0) || !std::isfinite(o.checkpoint_every_s))
+      throw InputError("--checkpoint-every: must be a number of seconds, 0 or more");
+    config = read_config(o.config);
+  } catch (const InputError& e) {
+    bad = e;
+  }
+  if (rejected_by_any(*ranks, bad)) return Outcome::rejected;
   // Output paths fail before the search, not after it (rank 0 writes them; the other ranks stop
   // with it).
-  std::optional<InputError> unwritable;
   if (ranks->rank() == 0) {
     try {
       if (!o.out.empty()) require_writable(o.out, "--out");
@@ -364,17 +392,11 @@ Outcome run_solve(const SolveOptions& o) {
       const std::string& checkpoint = o.checkpoint.empty() ? o.resume : o.checkpoint;
       if (!checkpoint.empty()) require_writable(checkpoint, "--checkpoint");
     } catch (const InputError& e) {
-      unwritable = e;
+      bad = e;
     }
   }
-  if (ranks->any(unwritable.has_value())) {
-    // Rank 0 says why (as main would) before the others leave: a rank that exits 2 first makes
-    // mpirun end the job, which could cut rank 0 off before its message.
-    if (unwritable) std::cerr << "cellsched: error: " << unwritable->what() << std::endl;
-    ranks->any(false);
-    return Outcome::rejected;
-  }
-  SolveRun run(o, config, *ranks);
+  if (rejected_by_any(*ranks, bad)) return Outcome::rejected;
+  SolveRun run(o, *config, *ranks);
   return run.run();
 }
 

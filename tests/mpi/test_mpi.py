@@ -119,12 +119,20 @@ def case_stop(tmp):
         sys.exit(f"time limit over 2 ranks: status {got['search']['status']}")
     # Bad input is reported once, by rank 0, with exit code 2 from the job (and no rank left
     # waiting in a collective for it).
-    for option in ("--out", "--checkpoint"):
-        bad = subprocess.run([MPIEXEC, "--oversubscribe", "-np", "2", MPI_CLI, "solve", config,
-                              option, os.path.join(tmp, "no-such-dir", "x.json")],
+    broken = os.path.join(tmp, "broken.json")
+    with open(broken, "w") as f:
+        f.write('{"robots": 3}')
+    cases = [(what, [config, option, os.path.join(tmp, "no-such-dir", "x.json")])
+             for what, option in (("unwritable --out", "--out"),
+                                  ("unwritable --checkpoint", "--checkpoint"))]
+    cases += [("a bad config", [broken]), ("a bad option", [config, "--checkpoint-every", "-1"])]
+    for what, args in cases:
+        bad = subprocess.run([MPIEXEC, "--oversubscribe", "-np", "3", MPI_CLI, "solve", *args],
                              env=ENV, capture_output=True, text=True, timeout=60)
         if bad.returncode != 2 or bad.stderr.count("cellsched: error:") != 1:
-            sys.exit(f"unwritable {option} over 2 ranks: exit {bad.returncode}, stderr:\n{bad.stderr[-2000:]}")
+            sys.exit(f"{what} over 3 ranks: exit {bad.returncode}, stderr:\n{bad.stderr[-2000:]}")
+    if "/robots: expected an array" not in bad.stderr and "--checkpoint-every" not in bad.stderr:
+        sys.exit(f"a bad option over 3 ranks: no message naming it:\n{bad.stderr[-2000:]}")
 
 
 # A run of about a second with small populations, stopped near its start (a resumed run must keep

@@ -70,9 +70,11 @@ void follow_two_epochs(int robots, Preset preset,
   const Migrants sent = migrants_of(island, 6);
   for (const Chromosome& c : sent.members)  // `wait` mode: the priority genes travel too
     EXPECT_EQ(static_cast<int>(c.priority.size()), priority_length(problem));
-  write_digest(island, -1, sent, bytes);
+  write_digest(island, -1, bytes);
+  write_migrants(sent, island.n_robots(), bytes);
   std::size_t at = 0;
-  expect_migrants(read_digest(bytes, at, copy), sent);
+  read_digest(bytes, at, copy);
+  expect_migrants(read_migrants(bytes, at, copy.n_robots()), sent);
   EXPECT_EQ(at, bytes.size());
   expect_followed(island, copy);
 
@@ -82,15 +84,22 @@ void follow_two_epochs(int robots, Preset preset,
   }
   for (int g = 0; g < 5; ++g) island.evolve(false);
   bytes.clear();
-  write_digest(island, 4, Migrants{}, bytes);
+  write_digest(island, 4, bytes);
+  write_migrants(Migrants{}, island.n_robots(), bytes);
   at = 0;
-  EXPECT_TRUE(read_digest(bytes, at, copy).members.empty());
+  read_digest(bytes, at, copy);
+  EXPECT_TRUE(read_migrants(bytes, at, copy.n_robots()).members.empty());
+  EXPECT_EQ(at, bytes.size());
   expect_followed(island, copy);
 
   // A digest cut short is a bug, not bad input.
   at = 0;
   Island other(evaluator, parameters, Rng::stream(3, 1), preset);
-  EXPECT_THROW(read_digest(std::string_view(bytes).substr(0, bytes.size() - 1), at, other),
+  const std::size_t migrants_at = bytes.size() - 4;  // the empty migrants' count
+  EXPECT_THROW(read_digest(std::string_view(bytes).substr(0, migrants_at - 1), at, other),
+               std::length_error);
+  at = migrants_at;
+  EXPECT_THROW(read_migrants(std::string_view(bytes).substr(0, bytes.size() - 1), at, 2),
                std::length_error);
 }
 

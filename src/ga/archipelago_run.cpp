@@ -2,12 +2,15 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 #include <memory>
 #include <mutex>
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <tbb/task_arena.h>
@@ -75,8 +78,12 @@ class Archipelago::Run {
   void report() const;
   /// RunControl::on_checkpoint with the whole state.
   void checkpoint();
-  /// Over several ranks: every rank's islands' digests (records, migrants) to every rank.
+  /// Over several ranks: every rank's islands' records to every rank, and (`with_migrants`, after
+  /// an epoch with migration) their migrants to the ranks whose islands take them.
   void share_digests(bool with_migrants);
+  /// The migrants of this rank's islands to the ranks that take them, theirs from the others; the
+  /// bytes this rank sent.
+  std::int64_t share_migrants();
   /// Over several ranks: every rank's islands' whole states to rank 0 (the search() thread), the
   /// one that writes checkpoints and the result; the others keep following the digests.
   void share_states();
@@ -182,26 +189,72 @@ void Archipelago::Run::share_digests(bool with_migrants) {
   std::vector<std::unique_ptr<Island>>& islands = progress_.islands;
   const bool migrating =
       with_migrants && options_.topology != Topology::none && options_.migrants > 0;
+  // The migrants first: each rank learns from the records how many bytes of them all ranks sent.
+  std::int64_t migrant_bytes = 0;
+  if (migrating)
+    migrant_bytes = share_migrants();
+  else
+    std::fill(migrants_.begin(), migrants_.end(), Migrants{});
   std::string mine;
-  for (const int i : owned()) {
-    migrants_[i] = migrating ? migrants_of(*islands[i], options_.migrants) : Migrants{};
-    write_digest(*islands[i], followed_[i], migrants_[i], mine);
-  }
+  for (const int i : owned()) write_digest(*islands[i], followed_[i], mine);
+  mine.append(reinterpret_cast<const char*>(&migrant_bytes), sizeof migrant_bytes);
   const std::vector<std::string> all = ranks_.all_gather(mine);
   ++exchanges_;
-  for (const std::string& blob : all) shared_bytes_ += static_cast<std::int64_t>(blob.size());
   for (int r = 0; r < ranks_.size(); ++r) {
-    if (r == ranks_.rank()) continue;
     const std::string& blob = all[static_cast<std::size_t>(r)];
+    if (blob.size() < sizeof migrant_bytes) throw std::logic_error("a rank's digests are cut short");
+    std::int64_t sent = 0;
+    std::memcpy(&sent, blob.data() + blob.size() - sizeof sent, sizeof sent);
+    shared_bytes_ += static_cast<std::int64_t>(blob.size() - sizeof sent) + sent;
+    if (r == ranks_.rank()) continue;
+    const std::string_view records(blob.data(), blob.size() - sizeof sent);
     std::size_t at = 0;
     for (int i = r; i < options_.islands; i += ranks_.size()) {
-      migrants_[i] = read_digest(blob, at, *islands[i]);
+      read_digest(records, at, *islands[i]);
       if (ranks_.rank() == 0) offer_improvement(*islands[i]);
     }
-    if (at != blob.size()) throw std::logic_error("a rank's island digests do not match its islands");
+    if (at != records.size())
+      throw std::logic_error("a rank's island digests do not match its islands");
   }
   for (int i = 0; i < options_.islands; ++i) followed_[i] = islands[i]->generation();
   share_s_ += seconds_since(t);
+}
+
+std::int64_t Archipelago::Run::share_migrants() {
+  const int k = options_.islands, n_ranks = ranks_.size();
+  const std::vector<std::unique_ptr<Island>>& islands = progress_.islands;
+  // taken[r][i]: an island of rank r receives island i's migrants (the topology's sources).
+  std::vector<std::vector<char>> taken(static_cast<std::size_t>(n_ranks), std::vector<char>(k, 0));
+  const std::vector<std::vector<int>> sources = migration_sources(options_.topology, k);
+  for (int j = 0; j < k; ++j)
+    for (const int i : sources[j]) taken[ranks_.owner(j)][i] = 1;
+  std::vector<std::string> to_each(static_cast<std::size_t>(n_ranks));
+  std::vector<char> from(static_cast<std::size_t>(n_ranks), 0);
+  std::int64_t sent = 0;
+  for (int i = 0; i < k; ++i) {
+    const int owner = ranks_.owner(i);
+    if (owner != ranks_.rank()) {
+      if (taken[ranks_.rank()][i] != 0) from[owner] = 1;
+      continue;
+    }
+    migrants_[i] = migrants_of(*islands[i], options_.migrants);
+    for (int r = 0; r < n_ranks; ++r)
+      if (r != ranks_.rank() && taken[r][i] != 0)
+        write_migrants(migrants_[i], islands[i]->n_robots(), to_each[r]);
+  }
+  for (const std::string& blob : to_each) sent += static_cast<std::int64_t>(blob.size());
+  const std::vector<std::string> got = ranks_.send_receive(to_each, from);
+  for (int r = 0; r < n_ranks; ++r) {
+    if (r == ranks_.rank()) continue;
+    std::size_t at = 0;
+    const std::string& blob = got[static_cast<std::size_t>(r)];
+    for (int i = r; i < k; i += n_ranks)
+      migrants_[i] = taken[ranks_.rank()][i] != 0
+                         ? read_migrants(blob, at, islands[i]->n_robots())
+                         : Migrants{};
+    if (at != blob.size()) throw std::logic_error("a rank's migrants do not match its islands");
+  }
+  return sent;
 }
 
 void Archipelago::Run::share_states() {

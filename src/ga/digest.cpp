@@ -115,7 +115,7 @@ Migrants migrants_of(const Island& island, int count) {
   return m;
 }
 
-void write_digest(const Island& island, int after, const Migrants& migrants, std::string& out) {
+void write_digest(const Island& island, int after, std::string& out) {
   ByteWriter w(out);
   w.put(static_cast<std::int32_t>(island.generation()));
   const auto newer = [after](const auto& record) { return record.generation > after; };
@@ -137,14 +137,18 @@ void write_digest(const Island& island, int after, const Migrants& migrants, std
     w.chromosome(i->chromosome);
     w.evaluation(i->evaluation, island.n_robots());
   }
+}
+
+void write_migrants(const Migrants& migrants, int n_robots, std::string& out) {
+  ByteWriter w(out);
   w.count(migrants.members.size());
   for (std::size_t m = 0; m < migrants.members.size(); ++m) {
     w.chromosome(migrants.members[m]);
-    w.evaluation(migrants.evaluations[m], island.n_robots());
+    w.evaluation(migrants.evaluations[m], n_robots);
   }
 }
 
-Migrants read_digest(std::string_view bytes, std::size_t& at, Island& island) {
+void read_digest(std::string_view bytes, std::size_t& at, Island& island) {
   ByteReader r(bytes, at);
   const int generation = r.get<std::int32_t>();
   std::vector<IslandGeneration> log(r.count());
@@ -162,12 +166,16 @@ Migrants read_digest(std::string_view bytes, std::size_t& at, Island& island) {
     i.evaluation = r.evaluation(island.n_robots());
   }
   island.follow(generation, log, improvements);
+}
+
+Migrants read_migrants(std::string_view bytes, std::size_t& at, int n_robots) {
+  ByteReader r(bytes, at);
   Migrants m;
   m.members.resize(r.count());
   m.evaluations.resize(m.members.size());
   for (std::size_t k = 0; k < m.members.size(); ++k) {
     m.members[k] = r.chromosome();
-    m.evaluations[k] = r.evaluation(island.n_robots());
+    m.evaluations[k] = r.evaluation(n_robots);
   }
   return m;
 }

@@ -29,6 +29,15 @@ class Ranks {
   virtual std::vector<std::string> all_gather(const std::string& mine) const { return {mine}; }
   /// Every rank's bytes, in rank order, on rank 0; an empty list on the other ranks.
   virtual std::vector<std::string> gather_to_first(const std::string& mine) const { return {mine}; }
+  /// Point to point: to_each[r] goes to rank r where it is not empty (one entry per rank), and
+  /// what each rank r with from[r] set sent this one is returned at r (the rest empty). Every
+  /// rank calls it at the same point; from[r] must be set exactly where rank r sends this one
+  /// bytes.
+  virtual std::vector<std::string> send_receive(const std::vector<std::string>& to_each,
+                                                const std::vector<char>& from) const {
+    (void)from;
+    return to_each;
+  }
   /// Whether any rank passes true.
   virtual bool any(bool mine) const { return mine; }
 

@@ -22,6 +22,8 @@ namespace {
 
 /// The tag of a stop request (its one int is unused).
 constexpr int kStopTag = 20;
+/// The tag of the migrants one rank sends another after an epoch.
+constexpr int kMigrantTag = 21;
 
 class MpiRanks final : public ga::Ranks {
  public:
@@ -58,6 +60,34 @@ class MpiRanks final : public ga::Ranks {
 
   std::vector<std::string> gather_to_first(const std::string& mine) const override {
     return collect(mine, false);
+  }
+
+  std::vector<std::string> send_receive(const std::vector<std::string>& to_each,
+                                        const std::vector<char>& from) const override {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    const std::size_t n = static_cast<std::size_t>(size_);
+    std::vector<MPI_Request> sends;
+    for (std::size_t r = 0; r < n; ++r) {
+      if (to_each[r].empty()) continue;
+      if (to_each[r].size() > static_cast<std::size_t>(INT_MAX))
+        throw InputError("the migrants of one rank exceed 2 GiB: use fewer migrants");
+      sends.emplace_back();
+      MPI_Isend(to_each[r].data(), static_cast<int>(to_each[r].size()), MPI_BYTE,
+                static_cast<int>(r), kMigrantTag, MPI_COMM_WORLD, &sends.back());
+    }
+    std::vector<std::string> got(n);
+    for (std::size_t r = 0; r < n; ++r) {
+      if (from[r] == 0) continue;
+      MPI_Status status;
+      MPI_Probe(static_cast<int>(r), kMigrantTag, MPI_COMM_WORLD, &status);
+      int count = 0;
+      MPI_Get_count(&status, MPI_BYTE, &count);
+      got[r].resize(static_cast<std::size_t>(count));
+      MPI_Recv(got[r].data(), count, MPI_BYTE, static_cast<int>(r), kMigrantTag, MPI_COMM_WORLD,
+               MPI_STATUS_IGNORE);
+    }
+    MPI_Waitall(static_cast<int>(sends.size()), sends.data(), MPI_STATUSES_IGNORE);
+    return got;
   }
 
   bool any(bool mine) const override {

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <numeric>
 
 #include "cellsched/config_choice.hpp"
 
@@ -17,58 +18,100 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 /// Multiplicative-weights steps per case of robots left out.
 constexpr int kIterations = 200;
-/// Subgradient steps on the node penalties π of each robot's weights, up to this many tasks.
-constexpr int kPenaltyIterations = 100;
-constexpr int kPenaltyMaxTasks = 150;
+/// Subgradient steps on the node penalties π (all robots together).
+constexpr int kJointIterations = 600;
+/// Steps without a better value before the step length halves.
+constexpr int kPatience = 20;
+/// The Polyak steps aim this far (relatively) above the best value so far.
+constexpr double kTargetGap = 0.05;
+/// The step-length factor below which the steps stop.
+constexpr double kLeastTheta = 1e-3;
+/// Above this many tasks the steps look only at each node's kCandidates nearest tasks (the
+/// weights that count are recomputed over every task).
+constexpr int kAllNeighbours = 40;
+constexpr int kCandidates = 16;
 
-/// One robot's cheapest moves d[(p·8 + c)·N + q] = min over V(q) of τ((p, c), (q, ·)); +inf
-/// where q = p, q is out of reach or c is not valid at p.
-std::vector<double> cheapest_moves(const RobotTables& t) {
+/// Candidate neighbour tasks of one robot's nodes: [node·k + i], nearest first, −1 padding;
+/// k = 0 means every task (the exact weights).
+struct Candidates {
+  int k = 0;
+  std::vector<int> task;
+};
+
+/// The k tasks nearest to each valid node (p, c) of robot t by min over V(q) of τ.
+Candidates nearest_tasks(const RobotTables& t, int k) {
   const int n = t.n_tasks;
-  std::vector<double> d(static_cast<std::size_t>(n) * kConfigs * n, kInf);
-  for (int p = 0; p < n; ++p)
-    for (int c = 0; c < kConfigs; ++c) {
-      if (!t.valid[t.node(p, c)]) continue;
-      double* row = &d[static_cast<std::size_t>(t.node(p, c)) * n];
-      for (int q = 0; q < n; ++q)
-        for (int k = 0; q != p && k < kConfigs; ++k)
-          if (t.valid[t.node(q, k)]) row[q] = std::min(row[q], t.tau(t.node(p, c), t.node(q, k)));
+  Candidates cand{k, std::vector<int>(static_cast<std::size_t>(n) * kConfigs * k, -1)};
+  std::vector<std::pair<double, int>> row;
+  for (int u = 0; u < n * kConfigs; ++u) {
+    if (!t.valid[u]) continue;
+    row.clear();
+    for (int q = 0; q < n; ++q) {
+      double v = kInf;
+      for (int c = 0; q != u / kConfigs && c < kConfigs; ++c)
+        if (t.valid[t.node(q, c)]) v = std::min(v, t.tau(u, t.node(q, c)));
+      if (std::isfinite(v)) row.emplace_back(v, q);
     }
-  return d;
+    const auto kept = std::min<std::size_t>(static_cast<std::size_t>(k), row.size());
+    std::partial_sort(row.begin(), row.begin() + static_cast<std::ptrdiff_t>(kept), row.end());
+    for (std::size_t i = 0; i < kept; ++i)
+      cand.task[static_cast<std::size_t>(u) * k + i] = row[i].second;
+  }
+  return cand;
 }
 
-/// Σ_p of one robot's weights under node penalties π (moves priced τ + π_p + π_q): w[p] =
-/// dwell + min_c ½(two least d + π_q) − π_p; chosen[q] counts the tasks whose two least take q.
-double penalised_weights(const Problem& problem, const std::vector<double>& d,
-                         const std::vector<double>& pi, std::vector<double>& w,
-                         std::vector<int>& chosen) {
-  const int n = static_cast<int>(w.size());
-  std::fill(chosen.begin(), chosen.end(), 0);
-  double sum = 0;
-  for (int p = 0; p < n; ++p) {
-    if (!std::isfinite(w[p])) continue;
-    double least = kInf;
-    int q1 = -1, q2 = -1;
-    for (int c = 0; c < kConfigs; ++c) {
-      const double* row = &d[(static_cast<std::size_t>(p) * kConfigs + c) * n];
-      double m1 = kInf, m2 = kInf;
-      int a1 = -1, a2 = -1;
-      for (int q = 0; q < n; ++q) {
-        const double v = row[q] + pi[q];
-        if (v < m1) {
-          m2 = m1, a2 = a1, m1 = v, a1 = q;
-        } else if (v < m2) {
-          m2 = v, a2 = q;
-        }
+/// One task's weight under node penalties π: min over c of dwell + ½(two least over distinct
+/// tasks q of min over V(q) of τ((p, c), (q, c′)) + π(q, c′)) − π(p, c), with its choices.
+struct Choice {
+  double w = kInf;
+  double size = 0;                         ///< the sum of its terms' magnitudes (round-off)
+  int node = -1, first = -1, second = -1;  ///< (p, c) and the two neighbour nodes taken
+};
+
+Choice task_choice(const RobotTables& t, double dwell, const std::vector<double>& pi,
+                   const Candidates& cand, int p) {
+  const int n = t.n_tasks, k = cand.k > 0 ? cand.k : n;
+  Choice best;
+  for (int c = 0; c < kConfigs; ++c) {
+    const int u = t.node(p, c);
+    if (!t.valid[u]) continue;
+    double m1 = kInf, m2 = kInf;
+    int a1 = -1, a2 = -1;
+    for (int i = 0; i < k; ++i) {
+      const int q = cand.k > 0 ? cand.task[static_cast<std::size_t>(u) * k + i] : i;
+      if (q < 0) break;
+      if (q == p) continue;
+      double v = kInf;
+      int a = -1;
+      for (int c2 = 0; c2 < kConfigs; ++c2) {
+        const int x = t.node(q, c2);
+        if (t.valid[x] && t.tau(u, x) + pi[x] < v) v = t.tau(u, x) + pi[x], a = x;
       }
-      if (0.5 * (m1 + m2) < least) least = 0.5 * (m1 + m2), q1 = a1, q2 = a2;
+      if (v < m1) {
+        m2 = m1, a2 = a1, m1 = v, a1 = a;
+      } else if (v < m2) {
+        m2 = v, a2 = a;
+      }
     }
-    w[p] = problem.dwell(p) + least - pi[p];
-    if (q1 >= 0) ++chosen[q1];
-    if (q2 >= 0) ++chosen[q2];
-    sum += w[p];
+    const double w = dwell + 0.5 * (m1 + m2) - pi[u];
+    if (!(w < best.w)) continue;
+    const auto size = [&](int x) { return t.tau(u, x) + std::abs(pi[x]); };
+    best = {w, dwell + 0.5 * (size(a1) + size(a2)) + std::abs(pi[u]), u, a1, a2};
   }
-  return sum;
+  return best;
+}
+
+/// One robot's weights under π (+inf where it cannot reach p or reaches fewer than 3 tasks).
+std::vector<Choice> robot_choices(const Problem& problem, int b, const std::vector<double>& pi,
+                                  const Candidates& cand) {
+  const RobotTables& t = problem.robot(b);
+  const int n = t.n_tasks;
+  std::vector<Choice> out(n);
+  int reached = 0;
+  for (int p = 0; p < n; ++p) reached += t.reachable(p) ? 1 : 0;
+  for (int p = 0; reached >= 3 && p < n; ++p)
+    if (t.reachable(p)) out[p] = task_choice(t, problem.dwell(p), pi, cand, p);
+  return out;
 }
 
 /// The Lagrangian term of one case: tasks of the robots outside `left_out` priced at
@@ -129,29 +172,100 @@ double case_bound(const std::vector<double>& w, int n, int m, std::uint32_t left
 
 }  // namespace
 
-std::vector<double> task_weights(const Problem& problem, bool penalised) {
-  const int n = problem.n_tasks(), m = problem.n_robots();
-  std::vector<double> w(static_cast<std::size_t>(m) * n, kInf);
-  for (int b = 0; b < m; ++b) {
-    const RobotTables& t = problem.robot(b);
-    int reached = 0;
-    for (int p = 0; p < n; ++p) reached += t.reachable(p) ? 1 : 0;
-    if (reached < 3) continue;
-    const std::vector<double> d = cheapest_moves(t);
-    std::vector<double> pi(n, 0.0), wb(n, kInf), best;
-    std::vector<int> chosen(n, 0);
-    double best_sum = -kInf, step = 0;
-    for (int it = 0; it < (penalised && n <= kPenaltyMaxTasks ? kPenaltyIterations : 1); ++it) {
-      for (int p = 0; p < n; ++p) wb[p] = t.reachable(p) ? 0.0 : kInf;
-      const double sum = penalised_weights(problem, d, pi, wb, chosen);
-      if (sum > best_sum) best_sum = sum, best = wb;
-      if (it == 0) step = 0.05 * sum / reached;  // a twentieth of the mean weight
-      step *= 0.97;
-      for (int p = 0; p < n; ++p)
-        if (t.reachable(p)) pi[p] += step * (0.5 * chosen[p] - 1.0);
-    }
-    std::copy(best.begin(), best.end(), w.begin() + static_cast<std::ptrdiff_t>(b) * n);
+namespace {
+
+using Penalties = std::vector<std::vector<double>>;  ///< π[robot][node]
+
+/// Σ_p min_β λ_β w_βp of the case with no robot left out; loads[β] gets the weights priced at β
+/// and grad[β] the subgradient in π_β: ½ at each neighbour node taken, −1 at each task's own.
+double priced_split(const std::vector<std::vector<Choice>>& choices,
+                    const std::vector<double>& lambda, Penalties& grad,
+                    std::vector<double>& loads) {
+  const int m = static_cast<int>(choices.size()), n = static_cast<int>(choices[0].size());
+  for (std::vector<double>& g : grad) std::fill(g.begin(), g.end(), 0.0);
+  std::fill(loads.begin(), loads.end(), 0.0);
+  double sum = 0;
+  for (int p = 0; p < n; ++p) {
+    int best = -1;
+    for (int b = 0; b < m; ++b)
+      if (std::isfinite(choices[b][p].w) &&
+          (best < 0 || lambda[b] * choices[b][p].w < lambda[best] * choices[best][p].w))
+        best = b;
+    if (best < 0) continue;  // no robot of three or more tasks: left to the cases of §7
+    const Choice& c = choices[best][p];
+    sum += lambda[best] * c.w;
+    loads[best] += c.w;
+    grad[best][c.first] += 0.5;
+    grad[best][c.second] += 0.5;
+    grad[best][c.node] -= 1.0;
   }
+  return sum;
+}
+
+/// One multiplicative-weights step of λ on the robots' loads (those with a load only).
+void reweigh(std::vector<double>& lambda, const std::vector<double>& loads, double eta) {
+  double mean = 0, norm = 0;
+  for (double l : loads) mean += l / static_cast<double>(loads.size());
+  if (!(mean > 0)) return;
+  for (std::size_t b = 0; b < lambda.size(); ++b)
+    norm += lambda[b] *= std::exp(eta * (loads[b] / mean - 1.0));
+  for (double& l : lambda) l /= norm;
+}
+
+/// Node penalties π by subgradient (Polyak) steps on the split's Lagrangian with no robot left
+/// out, jointly with λ: π_β(q, c) rises where the tasks priced at β take (q, c) as a neighbour
+/// more often than twice the times a task of β sits at (q, c). Any π is valid (MODEL.md §7).
+Penalties joint_penalties(const Problem& problem) {
+  const int n = problem.n_tasks(), m = problem.n_robots();
+  std::vector<Candidates> cand(m);
+  for (int b = 0; b < m && n > kAllNeighbours; ++b)
+    cand[b] = nearest_tasks(problem.robot(b), kCandidates);
+  Penalties pi(m, std::vector<double>(static_cast<std::size_t>(n) * kConfigs, 0.0));
+  Penalties best_pi = pi, grad = pi;
+  std::vector<std::vector<Choice>> choices(m);
+  std::vector<double> lambda(m, 1.0 / m), loads(m, 0.0);
+  double best = -kInf, theta = 1.0, eta = 0.5;
+  for (int it = 0, stale = 0; it < kJointIterations; ++it, eta *= 0.99) {
+    for (int b = 0; b < m; ++b) choices[b] = robot_choices(problem, b, pi[b], cand[b]);
+    const double value = priced_split(choices, lambda, grad, loads);
+    if (value > best) {
+      best = value, best_pi = pi, stale = 0;
+    } else if (++stale >= kPatience) {
+      theta *= 0.5, stale = 0;
+      if (theta < kLeastTheta) break;  // the steps no longer move the value
+    }
+    double norm = 0;
+    for (int b = 0; b < m; ++b)
+      for (double g : grad[b]) norm += lambda[b] * lambda[b] * g * g;
+    if (!(norm > 0) || !(best > 0)) break;  // a set of tours: no step raises it
+    const double step = theta * ((1.0 + kTargetGap) * best - value) / norm;
+    for (int b = 0; b < m; ++b)
+      for (std::size_t x = 0; x < pi[b].size(); ++x) pi[b][x] += step * lambda[b] * grad[b][x];
+    reweigh(lambda, loads, eta);
+  }
+  return best_pi;
+}
+
+}  // namespace
+
+std::vector<double> task_weights(const Problem& problem, bool penalised, double* round_off) {
+  const int n = problem.n_tasks(), m = problem.n_robots();
+  const Penalties pi =
+      penalised ? joint_penalties(problem)
+                : Penalties(m, std::vector<double>(static_cast<std::size_t>(n) * kConfigs, 0.0));
+  std::vector<double> w(static_cast<std::size_t>(m) * n, kInf), size(n, 0.0);
+  for (int b = 0; b < m; ++b) {
+    const std::vector<Choice> choices = robot_choices(problem, b, pi[b], Candidates{});
+    for (int p = 0; p < n; ++p) {
+      w[static_cast<std::size_t>(b) * n + p] = choices[p].w;
+      if (std::isfinite(choices[p].w)) size[p] = std::max(size[p], choices[p].size);
+    }
+  }
+  // Each weight is a few roundings of terms of at most size[p]; a case sums at most N of them
+  // times λ ≤ 1, so its error is below (N + 8)·u·Σ size (MODEL.md §7).
+  constexpr double kUnitRoundOff = std::numeric_limits<double>::epsilon() / 2;
+  if (round_off != nullptr)
+    *round_off = (n + 8) * kUnitRoundOff * std::accumulate(size.begin(), size.end(), 0.0);
   return w;
 }
 
@@ -174,14 +288,17 @@ Result relaxed_lower_bound(const Problem& problem) {
   const int n = problem.n_tasks(), m = problem.n_robots();
   Result r;
   for (int p = 0; p < n; ++p) r.dwell_bound = std::max(r.dwell_bound, problem.dwell(p));
-  double least = -kInf;
+  double least = 0;
   for (bool penalised : {false, true}) {  // both valid: the larger counts
     std::vector<double> lambda;
-    const double b = split_bound(task_weights(problem, penalised), n, m, lambda);
-    if (b > least) least = b, r.multipliers = lambda;
+    double round_off = 0;
+    const std::vector<double> w = task_weights(problem, penalised, &round_off);
+    const double b = split_bound(w, n, m, lambda);
+    const double safe = b - std::max(kSlack * std::abs(b), round_off);
+    if (safe > least) least = safe, r.multipliers = lambda;
   }
   if (r.multipliers.empty()) r.multipliers.assign(m, 0.0);
-  r.cycle_time = std::max(r.dwell_bound, std::max(0.0, least) * (1.0 - kSlack));
+  r.cycle_time = std::max(r.dwell_bound, least);
   r.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;
 }

@@ -1,5 +1,6 @@
 // A lower bound on the cycle time of every schedule, for any N and any M (MODEL.md §7,
-// `relaxed_lower_bound_s`): half-sums of the two cheapest incident moves, a Lagrangian split.
+// `relaxed_lower_bound_s`): half-sums of the two cheapest incident moves under node penalties,
+// a Lagrangian split.
 #pragma once
 
 #include <vector>
@@ -9,7 +10,8 @@
 
 namespace cellsched::bound {
 
-/// Relative slack taken off the bound for the round-off of its sums (≤ 10⁻¹² of T for N ≤ 1024).
+/// Relative slack taken off the bound for the round-off of its sums, or the computed round-off
+/// bound where that is larger (MODEL.md §7).
 inline constexpr double kSlack = 1e-9;
 
 /// What relaxed_lower_bound yields.
@@ -22,9 +24,16 @@ struct Result {
 
 /// w[β][p]: dwell_p + the least over V(β, p) of half the two cheapest moves to distinct tasks β
 /// reaches (+inf where β cannot reach p or reaches fewer than 3 tasks). [robot · N + task].
-/// `penalised`: moves priced τ + π_p + π_q, minus 2π_p per task, π by subgradient steps.
-std::vector<double> task_weights(const Problem& problem, bool penalised);
-/// The bound of MODEL.md §7 (cheap: O(N²·64·M) for the weights, then O(2^M · N · M · 200)).
+/// `penalised`: moves into node (q, c) priced τ + π_β(q, c), minus π_β(p, c) at p's own node,
+/// π by subgradient steps on the split's Lagrangian, all robots together (MODEL.md §7).
+/// `round_off`, if given, gets a bound on the float error of any case's sum of them (s).
+std::vector<double> task_weights(const Problem& problem, bool penalised,
+                                 double* round_off = nullptr);
+/// min over the cases of robots left out of max over λ of L(K, λ) for one weight table
+/// (MODEL.md §7, before the slack); `lambda` gets the binding case's λ.
+double split_bound(const std::vector<double>& w, int n, int m, std::vector<double>& lambda);
+/// The bound of MODEL.md §7 (cheap: O(600·M·N·64·min(N, 16)) for the penalties, then
+/// O(2^M · N · M · 200) for the cases).
 Result relaxed_lower_bound(const Problem& problem);
 /// A quick valid schedule for any N (exact --bound-only): each task, in id order, to the robot
 /// reaching it with the least weight so far (M = 2: each robot keeps a task), best configurations.

@@ -83,8 +83,8 @@ double brute_tour(const Problem& problem, int b, std::vector<int> tasks) {
         for (int a = 0; a < kConfigs; ++a)
           for (int c = 0; std::isfinite(cost[a]) && c < kConfigs; ++c)
             if (t.valid[t.node(tasks[i], c)])
-              next[c] = std::min(next[c], cost[a] + t.tau(t.node(tasks[i - 1], a),
-                                                          t.node(tasks[i], c)));
+              next[c] =
+                  std::min(next[c], cost[a] + t.tau(t.node(tasks[i - 1], a), t.node(tasks[i], c)));
         cost = next;
       }
       for (int a = 0; a < kConfigs; ++a)
@@ -140,7 +140,8 @@ TEST(Bound, TighterThanTheHalfSumsAlone) {
   for (std::uint64_t seed = 1; seed <= 3; ++seed) {
     const Problem problem(generate_cell(12, seed, "facing"));
     std::vector<double> lambda;
-    const double plain = bound::split_bound(bound::task_weights(problem, false), 12, 2, lambda);
+    const double plain =
+        bound::split_bound(bound::task_weights(problem, bound::Penalty::none), 12, 2, lambda);
     EXPECT_GT(bound::relaxed_lower_bound(problem).cycle_time, 1.03 * plain) << seed;
   }
 }

@@ -18,8 +18,9 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 /// Multiplicative-weights steps per case of robots left out.
 constexpr int kIterations = 200;
-/// Subgradient steps on the node penalties π (all robots together).
+/// Subgradient steps on the node penalties π: on the split's Lagrangian, on each robot's weights.
 constexpr int kJointIterations = 600;
+constexpr int kEachRobotIterations = 300;
 /// Steps without a better value before the step length halves.
 constexpr int kPatience = 20;
 /// The Polyak steps aim this far (relatively) above the best value so far.
@@ -30,6 +31,8 @@ constexpr double kLeastTheta = 1e-3;
 /// weights that count are recomputed over every task).
 constexpr int kAllNeighbours = 40;
 constexpr int kCandidates = 16;
+/// Cases whose split penalties are tuned, the least first.
+constexpr int kSplitRounds = 8;
 
 /// Candidate neighbour tasks of one robot's nodes: [node·k + i], nearest first, −1 padding;
 /// k = 0 means every task (the exact weights).
@@ -176,29 +179,40 @@ namespace {
 
 using Penalties = std::vector<std::vector<double>>;  ///< π[robot][node]
 
-/// Σ_p min_β λ_β w_βp of the case with no robot left out; loads[β] gets the weights priced at β
-/// and grad[β] the subgradient in π_β: ½ at each neighbour node taken, −1 at each task's own.
-double priced_split(const std::vector<std::vector<Choice>>& choices,
-                    const std::vector<double>& lambda, Penalties& grad,
+/// Σ_p min_β λ_β w_βp over the robots not left out (each_robot: Σ_p Σ_β λ_β w_βp, every
+/// robot with every task it reaches); loads[β] gets the weights priced at β and grad[β] the
+/// subgradient in π_β: ½ at each neighbour node taken, −1 at each task's own.
+double priced_split(const std::vector<std::vector<Choice>>& choices, Penalty mode,
+                    std::uint32_t left_out, const std::vector<double>& lambda, Penalties& grad,
                     std::vector<double>& loads) {
   const int m = static_cast<int>(choices.size()), n = static_cast<int>(choices[0].size());
   for (std::vector<double>& g : grad) std::fill(g.begin(), g.end(), 0.0);
   std::fill(loads.begin(), loads.end(), 0.0);
   double sum = 0;
+  const auto price = [&](const Choice& c, int b) {
+    sum += lambda[b] * c.w;
+    loads[b] += c.w;
+    grad[b][c.first] += 0.5;
+    grad[b][c.second] += 0.5;
+    grad[b][c.node] -= 1.0;
+  };
+  std::vector<std::pair<double, int>> picks;  // (price, p·M + robot) of the split
   for (int p = 0; p < n; ++p) {
     int best = -1;
-    for (int b = 0; b < m; ++b)
-      if (std::isfinite(choices[b][p].w) &&
-          (best < 0 || lambda[b] * choices[b][p].w < lambda[best] * choices[best][p].w))
-        best = b;
-    if (best < 0) continue;  // no robot of three or more tasks: left to the cases of §7
-    const Choice& c = choices[best][p];
-    sum += lambda[best] * c.w;
-    loads[best] += c.w;
-    grad[best][c.first] += 0.5;
-    grad[best][c.second] += 0.5;
-    grad[best][c.node] -= 1.0;
-  }
+    for (int b = 0; b < m; ++b) {
+      if (!std::isfinite(choices[b][p].w) || (left_out >> b & 1U)) continue;
+      if (mode == Penalty::each_robot) price(choices[b][p], b);
+      if (best < 0 || lambda[b] * choices[b][p].w < lambda[best] * choices[best][p].w) best = b;
+    }
+    if (best >= 0) picks.emplace_back(lambda[best] * choices[best][p].w, p * m + best);
+  }  // a task no robot of three or more tasks reaches is left to the cases of §7
+  if (mode != Penalty::split) return sum;
+  const auto kept = static_cast<std::ptrdiff_t>(
+      std::max<std::size_t>(picks.size(), 2 * std::popcount(left_out)) -
+      2 * std::popcount(left_out));  // the case's 2|K| dearest tasks are dropped
+  std::nth_element(picks.begin(), picks.begin() + kept, picks.end());
+  for (auto it = picks.begin(); it != picks.begin() + kept; ++it)
+    price(choices[it->second % m][it->second / m], it->second % m);
   return sum;
 }
 
@@ -212,22 +226,26 @@ void reweigh(std::vector<double>& lambda, const std::vector<double>& loads, doub
   for (double& l : lambda) l /= norm;
 }
 
-/// Node penalties π by subgradient (Polyak) steps on the split's Lagrangian with no robot left
-/// out, jointly with λ: π_β(q, c) rises where the tasks priced at β take (q, c) as a neighbour
-/// more often than twice the times a task of β sits at (q, c). Any π is valid (MODEL.md §7).
-Penalties joint_penalties(const Problem& problem) {
+/// Node penalties π by subgradient (Polyak) steps on the split's Lagrangian of one case of robots
+/// left out, jointly with λ, from `pi` (each_robot: on each robot's weights of every task it
+/// reaches, λ fixed): π_β(q, c) rises where the tasks priced at β take (q, c) as a neighbour more
+/// often than twice the times a task of β sits at (q, c). Any π is valid (MODEL.md §7).
+Penalties node_penalties(const Problem& problem, Penalty mode, std::uint32_t left_out,
+                         Penalties pi) {
   const int n = problem.n_tasks(), m = problem.n_robots();
   std::vector<Candidates> cand(m);
   for (int b = 0; b < m && n > kAllNeighbours; ++b)
     cand[b] = nearest_tasks(problem.robot(b), kCandidates);
-  Penalties pi(m, std::vector<double>(static_cast<std::size_t>(n) * kConfigs, 0.0));
   Penalties best_pi = pi, grad = pi;
   std::vector<std::vector<Choice>> choices(m);
-  std::vector<double> lambda(m, 1.0 / m), loads(m, 0.0);
+  std::vector<double> lambda(m, 0.0), loads(m, 0.0);
+  for (int b = 0; b < m; ++b)
+    if (!(left_out >> b & 1U)) lambda[b] = 1.0 / (m - std::popcount(left_out));
   double best = -kInf, theta = 1.0, eta = 0.5;
-  for (int it = 0, stale = 0; it < kJointIterations; ++it, eta *= 0.99) {
+  const int iterations = mode == Penalty::split ? kJointIterations : kEachRobotIterations;
+  for (int it = 0, stale = 0; it < iterations; ++it, eta *= 0.99) {
     for (int b = 0; b < m; ++b) choices[b] = robot_choices(problem, b, pi[b], cand[b]);
-    const double value = priced_split(choices, lambda, grad, loads);
+    const double value = priced_split(choices, mode, left_out, lambda, grad, loads);
     if (value > best) {
       best = value, best_pi = pi, stale = 0;
     } else if (++stale >= kPatience) {
@@ -241,32 +259,50 @@ Penalties joint_penalties(const Problem& problem) {
     const double step = theta * ((1.0 + kTargetGap) * best - value) / norm;
     for (int b = 0; b < m; ++b)
       for (std::size_t x = 0; x < pi[b].size(); ++x) pi[b][x] += step * lambda[b] * grad[b][x];
-    reweigh(lambda, loads, eta);
+    if (mode == Penalty::split) reweigh(lambda, loads, eta);
   }
   return best_pi;
 }
 
-}  // namespace
+/// One weight table (the weights under π, over every task) with the bound on its round-off.
+struct Table {
+  std::vector<double> w;
+  double round_off = 0;
+  Penalties pi;
+};
 
-std::vector<double> task_weights(const Problem& problem, bool penalised, double* round_off) {
+Table weights_under(const Problem& problem, Penalties pi) {
   const int n = problem.n_tasks(), m = problem.n_robots();
-  const Penalties pi =
-      penalised ? joint_penalties(problem)
-                : Penalties(m, std::vector<double>(static_cast<std::size_t>(n) * kConfigs, 0.0));
-  std::vector<double> w(static_cast<std::size_t>(m) * n, kInf), size(n, 0.0);
+  Table t{std::vector<double>(static_cast<std::size_t>(m) * n, kInf), 0.0, std::move(pi)};
+  std::vector<double> size(n, 0.0);
   for (int b = 0; b < m; ++b) {
-    const std::vector<Choice> choices = robot_choices(problem, b, pi[b], Candidates{});
+    const std::vector<Choice> choices = robot_choices(problem, b, t.pi[b], Candidates{});
     for (int p = 0; p < n; ++p) {
-      w[static_cast<std::size_t>(b) * n + p] = choices[p].w;
+      t.w[static_cast<std::size_t>(b) * n + p] = choices[p].w;
       if (std::isfinite(choices[p].w)) size[p] = std::max(size[p], choices[p].size);
     }
   }
   // Each weight is a few roundings of terms of at most size[p]; a case sums at most N of them
   // times λ ≤ 1, so its error is below (N + 8)·u·Σ size (MODEL.md §7).
   constexpr double kUnitRoundOff = std::numeric_limits<double>::epsilon() / 2;
-  if (round_off != nullptr)
-    *round_off = (n + 8) * kUnitRoundOff * std::accumulate(size.begin(), size.end(), 0.0);
-  return w;
+  t.round_off = (n + 8) * kUnitRoundOff * std::accumulate(size.begin(), size.end(), 0.0);
+  return t;
+}
+
+Penalties no_penalties(const Problem& problem) {
+  return Penalties(problem.n_robots(),
+                   std::vector<double>(static_cast<std::size_t>(problem.n_tasks()) * kConfigs));
+}
+
+}  // namespace
+
+std::vector<double> task_weights(const Problem& problem, Penalty mode, double* round_off,
+                                 std::uint32_t left_out) {
+  Table t = weights_under(problem, mode == Penalty::none ? no_penalties(problem)
+                                                         : node_penalties(problem, mode, left_out,
+                                                                          no_penalties(problem)));
+  if (round_off != nullptr) *round_off = t.round_off;
+  return std::move(t.w);
 }
 
 /// min over the cases of robots left out of max_λ L for one weight table (before the slack).
@@ -283,29 +319,74 @@ double split_bound(const std::vector<double>& w, int n, int m, std::vector<doubl
   return std::isfinite(least) ? least : 0.0;  // finite: the case of T*'s split is feasible
 }
 
+namespace {
+
+/// max over λ of one case's L from one table, less its round-off (stops once above `cap`).
+double safe_case(const Table& t, int n, int m, std::uint32_t left_out, double cap,
+                 std::vector<double>& lambda) {
+  const double g = case_bound(t.w, n, m, left_out, cap, lambda);
+  return std::isfinite(g) ? g - std::max(kSlack * std::abs(g), t.round_off) : g;
+}
+
+/// Each case's value (§7: π may differ between cases): the larger of the tables without and
+/// with each robot's penalties, then the split's penalties for the least cases, a few rounds.
+std::vector<double> case_values(const Problem& problem, std::vector<std::vector<double>>& lambdas) {
+  const int n = problem.n_tasks(), m = problem.n_robots();
+  const std::uint32_t cases = (1U << m) - 1;
+  const Table plain = weights_under(problem, no_penalties(problem));
+  const Table each =
+      weights_under(problem, node_penalties(problem, Penalty::each_robot, 0, plain.pi));
+  std::vector<double> value(cases, kInf);
+  lambdas.assign(cases, {});
+  double least = kInf;
+  for (std::uint32_t k = 0; k < cases; ++k) {
+    value[k] = safe_case(plain, n, m, k, least, lambdas[k]);
+    std::vector<double> lambda;
+    if (value[k] < least)
+      if (const double v = safe_case(each, n, m, k, least, lambda); v > value[k])
+        value[k] = v, lambdas[k] = lambda;
+    least = std::min(least, value[k]);
+  }
+  std::vector<std::uint8_t> tuned(cases, 0);
+  for (int round = 0; round < kSplitRounds; ++round) {
+    const auto k =
+        static_cast<std::uint32_t>(std::min_element(value.begin(), value.end()) - value.begin());
+    if (tuned[k] || !std::isfinite(value[k])) break;
+    tuned[k] = 1;
+    // Start: with no robot left out from π = 0, else from each robot's π (the better on the cells
+    // of tests/test_bound.cpp and configs/; any start is valid).
+    const Penalties& start = k == 0 ? plain.pi : each.pi;
+    std::vector<double> lambda;
+    const Table split = weights_under(problem, node_penalties(problem, Penalty::split, k, start));
+    const double v = safe_case(split, n, m, k, kInf, lambda);
+    if (v > value[k]) value[k] = v, lambdas[k] = lambda;
+  }
+  return value;
+}
+
+}  // namespace
+
 Result relaxed_lower_bound(const Problem& problem) {
   const auto start = std::chrono::steady_clock::now();
   const int n = problem.n_tasks(), m = problem.n_robots();
   Result r;
   for (int p = 0; p < n; ++p) r.dwell_bound = std::max(r.dwell_bound, problem.dwell(p));
-  double least = 0;
-  for (bool penalised : {false, true}) {  // both valid: the larger counts
-    std::vector<double> lambda;
-    double round_off = 0;
-    const std::vector<double> w = task_weights(problem, penalised, &round_off);
-    const double b = split_bound(w, n, m, lambda);
-    const double safe = b - std::max(kSlack * std::abs(b), round_off);
-    if (safe > least) least = safe, r.multipliers = lambda;
-  }
-  if (r.multipliers.empty()) r.multipliers.assign(m, 0.0);
-  r.cycle_time = std::max(r.dwell_bound, least);
+  std::vector<std::vector<double>> lambdas;
+  const std::vector<double> value = case_values(problem, lambdas);
+  const auto k = std::min_element(value.begin(), value.end()) - value.begin();
+  // n ≤ 2M: every robot may take at most two tasks; +inf: no case is feasible, which the case of
+  // T*'s split is, so it does not occur.
+  const double least = n <= 2 * m || !std::isfinite(value[k]) ? 0.0 : value[k];
+  r.multipliers = lambdas[k];
+  if (r.multipliers.empty() || least <= 0) r.multipliers.assign(m, 0.0);
+  r.cycle_time = std::max(r.dwell_bound, std::max(0.0, least));
   r.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;
 }
 
 Schedule balanced_schedule(const Problem& problem) {
   const int n = problem.n_tasks(), m = problem.n_robots();
-  std::vector<double> w = task_weights(problem, false), load(m, 0.0);
+  std::vector<double> w = task_weights(problem, Penalty::none), load(m, 0.0);
   std::vector<std::vector<int>> orders(m);
   const auto weight = [&](int b, int p) {
     const double wp = w[static_cast<std::size_t>(b) * n + p];

@@ -3,6 +3,7 @@
 // a Lagrangian split.
 #pragma once
 
+#include <cstdint>
 #include <vector>
 
 #include "cellsched/problem.hpp"
@@ -22,13 +23,17 @@ struct Result {
   double wall_time_s = 0;           ///< time taken
 };
 
+/// Node penalties of the weights (MODEL.md §7): none, by subgradient steps on each robot's weights
+/// of every task it reaches, or on the split's Lagrangian (all robots and λ together).
+enum class Penalty { none, each_robot, split };
+
 /// w[β][p]: dwell_p + the least over V(β, p) of half the two cheapest moves to distinct tasks β
 /// reaches (+inf where β cannot reach p or reaches fewer than 3 tasks). [robot · N + task].
-/// `penalised`: moves into node (q, c) priced τ + π_β(q, c), minus π_β(p, c) at p's own node,
-/// π by subgradient steps on the split's Lagrangian, all robots together (MODEL.md §7).
-/// `round_off`, if given, gets a bound on the float error of any case's sum of them (s).
-std::vector<double> task_weights(const Problem& problem, bool penalised,
-                                 double* round_off = nullptr);
+/// With penalties: moves into node (q, c) priced τ + π_β(q, c), minus π_β(p, c) at p's own node.
+/// `round_off`, if given, gets a bound on the float error of any case's sum of them (s);
+/// `left_out`: the robots the split's penalties leave out (a case of §7).
+std::vector<double> task_weights(const Problem& problem, Penalty mode, double* round_off = nullptr,
+                                 std::uint32_t left_out = 0);
 /// min over the cases of robots left out of max over λ of L(K, λ) for one weight table
 /// (MODEL.md §7, before the slack); `lambda` gets the binding case's λ.
 double split_bound(const std::vector<double>& w, int n, int m, std::vector<double>& lambda);

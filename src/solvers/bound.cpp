@@ -173,10 +173,6 @@ double case_bound(const std::vector<double>& w, int n, int m, std::uint32_t left
   return best;
 }
 
-}  // namespace
-
-namespace {
-
 using Penalties = std::vector<std::vector<double>>;  ///< π[robot][node]
 
 /// Σ_p min_β λ_β w_βp over the robots not left out (each_robot: Σ_p Σ_β λ_β w_βp, every

@@ -37,8 +37,8 @@ std::vector<double> task_weights(const Problem& problem, Penalty mode, double* r
 /// min over the cases of robots left out of max over λ of L(K, λ) for one weight table
 /// (MODEL.md §7, before the slack); `lambda` gets the binding case's λ.
 double split_bound(const std::vector<double>& w, int n, int m, std::vector<double>& lambda);
-/// The bound of MODEL.md §7 (cheap: O(600·M·N·64·min(N, 16)) for the penalties, then
-/// O(2^M · N · M · 200) for the cases).
+/// The bound of MODEL.md §7 (cheap: 300 + 600 steps of O(M·N·64·min(N, 16)) for the penalties,
+/// 600 more per further case tuned (at most 8), O(2^M · N · M · 200) for the cases' λ).
 Result relaxed_lower_bound(const Problem& problem);
 /// A quick valid schedule for any N (exact --bound-only): each task, in id order, to the robot
 /// reaching it with the least weight so far (M = 2: each robot keeps a task), best configurations.

@@ -136,7 +136,9 @@ double lagrangian(const std::vector<double>& w, int n, int m, std::uint32_t left
   if (kept > 0 && !std::isfinite(price[kept - 1].first)) return kInf;  // infeasible case
   std::fill(loads.begin(), loads.end(), 0.0);
   double sum = 0;
-  for (int i = 0; i < kept; ++i) {
+  // The K robots' tasks are at most the `dropped` dearest; a dropped price below 0 stays in the
+  // sum (penalties may make a price negative, and leaving it out would raise the sum).
+  for (int i = 0; i < n && (i < kept || price[i].first < 0); ++i) {
     sum += price[i].first;
     const int b = price[i].second;
     loads[b] += price[i].first / lambda[b];

@@ -38,12 +38,7 @@ PY
       # No generation budget: the time limit alone ends both, so both search equally long.
       "$bin" solve "$tmp/c.$mode.json" --preset memetic --time-limit "$seconds" \
         --generations 1000000000 --seed "$s" --threads 1 --quiet --out "$tmp/$mode.$s.json"
-      "$bin" evaluate "$tmp/c.$mode.json" "$tmp/$mode.$s.json" > "$tmp/check.json"
-      python3 - "$tmp/$mode.$s.json" "$tmp/check.json" <<'PY'
-import json, sys
-a, b = (json.load(open(p)) for p in sys.argv[1:3])
-assert a["objective"] == b["objective"] and a["collisions"] == b["collisions"], sys.argv[1]
-PY
+      "$(dirname "${BASH_SOURCE[0]}")/check_schedule.sh" "$bin" "$tmp/c.$mode.json" "$tmp/$mode.$s.json"
     done
   done
   rm -f "$tmp/exact.json" "$tmp/exact_wait.json"

@@ -16,6 +16,8 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr int kOrOptMaxLength = 3;
 /// Candidates one round evaluates in full at most from kNeighbourListMinTasks tasks on.
 constexpr int kLargeCellTries = 8;
+/// Full evaluations rescue_rejected may spend repairing one refused move (within max_checks).
+constexpr int kRescueChecks = 24;
 
 // A candidate's fields by MoveKind: two_opt robot, i, j; or_opt robot, i, len, j = q, reversed;
 // relocate robot (from), to (the robot it goes to), i (visit), j (insert after, in `to`),
@@ -59,69 +61,6 @@ LocalSearchStats& LocalSearchStats::operator+=(const LocalSearchStats& o) noexce
   accepted += o.accepted;
   rejected += o.rejected;
   return *this;
-}
-
-double tour_move_time(const RobotTables& t, std::span<const int> nodes) noexcept {
-  const int m = static_cast<int>(nodes.size());
-  if (m < 2) return 0.0;
-  double sum = 0.0;
-  for (int i = 0; i < m; ++i) sum += t.tau(nodes[i], nodes[(i + 1) % m]);
-  return sum;
-}
-
-double two_opt_delta(const RobotTables& t, std::span<const int> nodes, int i, int j) noexcept {
-  const int m = static_cast<int>(nodes.size());
-  if (i == 0 && j == m - 1) return 0.0;  // the whole tour reversed: the same closed tour
-  const int prev = nodes[at(i - 1, m)], next = nodes[at(j + 1, m)];
-  return t.tau(prev, nodes[j]) + t.tau(nodes[i], next) - t.tau(prev, nodes[i]) -
-         t.tau(nodes[j], next);
-}
-
-// The segment nodes[i…i+len−1] (i + len ≤ m, len < m − 1) is cut out and put back between r_q and
-// r_{q+1} of the remaining tour r = nodes[i+len], nodes[i+len+1], … (cyclic), 0 ≤ q < m − len − 1.
-double or_opt_delta(const RobotTables& t, std::span<const int> nodes, int i, int len, int q,
-                    bool reversed) noexcept {
-  const int m = static_cast<int>(nodes.size());
-  const int first = nodes[i], last = nodes[i + len - 1];
-  const int prev = nodes[at(i - 1, m)], next = nodes[at(i + len, m)];
-  const double removal = t.tau(prev, next) - t.tau(prev, first) - t.tau(last, next);
-  const int u = nodes[at(i + len + q, m)], v = nodes[at(i + len + q + 1, m)];
-  const double insertion = reversed ? t.tau(u, last) + t.tau(first, v) - t.tau(u, v)
-                                    : t.tau(u, first) + t.tau(last, v) - t.tau(u, v);
-  return removal + insertion;
-}
-
-std::vector<int> apply_or_opt(std::span<const int> nodes, int i, int len, int q, bool reversed) {
-  const int m = static_cast<int>(nodes.size());
-  std::vector<int> out;
-  out.reserve(nodes.size());
-  // The remaining tour from r_0 to r_q, the segment, then r_{q+1} onwards.
-  for (int r = 0; r <= q; ++r) out.push_back(nodes[at(i + len + r, m)]);
-  for (int s = 0; s < len; ++s) out.push_back(nodes[reversed ? i + len - 1 - s : i + s]);
-  for (int r = q + 1; r < m - len; ++r) out.push_back(nodes[at(i + len + r, m)]);
-  return out;
-}
-
-double removal_delta(const RobotTables& t, std::span<const int> nodes, int i) noexcept {
-  const int m = static_cast<int>(nodes.size());
-  if (m < 2) return 0.0;
-  const int prev = nodes[at(i - 1, m)], next = nodes[at(i + 1, m)];
-  return t.tau(prev, next) - t.tau(prev, nodes[i]) - t.tau(nodes[i], next);
-}
-
-double insertion_delta(const RobotTables& t, std::span<const int> nodes, int j, int node) noexcept {
-  const int m = static_cast<int>(nodes.size());
-  if (m == 0) return 0.0;
-  const int u = nodes[j], v = nodes[(j + 1) % m];
-  return t.tau(u, node) + t.tau(node, v) - t.tau(u, v);
-}
-
-double replacement_delta(const RobotTables& t, std::span<const int> nodes, int i,
-                         int node) noexcept {
-  const int m = static_cast<int>(nodes.size());
-  if (m < 2) return 0.0;
-  const int prev = nodes[at(i - 1, m)], next = nodes[at(i + 1, m)];
-  return t.tau(prev, node) + t.tau(node, next) - t.tau(prev, nodes[i]) - t.tau(nodes[i], next);
 }
 
 bool better_times(double max_a, double sum_a, double max_b, double sum_b) noexcept {
@@ -230,13 +169,17 @@ void LocalSearch::screen(const Schedule& s, const Evaluation& e) { screen(s, tim
 void LocalSearch::screen(const Schedule& s, const Times& now) {
   candidates_.clear();
   load(s);
+  screen_moves(s, now);
+  sort_candidates();
+}
+
+void LocalSearch::screen_moves(const Schedule& s, const Times& now) {
   for (int b = 0; b < robots_; ++b) screen_within(s, b, now);
   for (int a = 0; a < robots_; ++a)
     for (int b = 0; b < robots_; ++b)
       if (b != a) screen_relocations(s, a, b, now);
   for (int a = 0; a < robots_; ++a)
     for (int b = a + 1; b < robots_; ++b) screen_swaps(s, a, b, now);
-  sort_candidates();
 }
 
 std::pair<double, double> LocalSearch::max_and_sum(const Times& now, int a, double ta, int b,
@@ -254,7 +197,9 @@ std::pair<double, double> LocalSearch::max_and_sum(const Times& now, int a, doub
 void LocalSearch::offer(const Times& now, int a, double ta, int b, double tb, const Candidate& c) {
   ++screened_;
   const auto [mx, sm] = max_and_sum(now, a, ta, b, tb);
-  if (!better_times(mx, sm, now.max, now.sum)) return;
+  // Repairs (small cells) keep every move that does not lengthen T; otherwise it must improve.
+  if (repairing_ ? mx > now.max + kLocalSearchEpsilon : !better_times(mx, sm, now.max, now.sum))
+    return;
   Candidate& taken = candidates_.emplace_back(c);
   taken.max_time = mx;
   taken.sum_time = sm;
@@ -487,6 +432,7 @@ Schedule LocalSearch::apply(const Schedule& s, const Candidate& c) const {
 Evaluation LocalSearch::improve(Chromosome& c, int max_checks, LocalSearchStats* stats) {
   LocalSearchStats st;
   screened_ = 0;
+  tours_reoptimised_ = false;
   Schedule s = decode(problem_, c);
   hand_over_unreachable(problem_, s);
   choose_all_configs(s);  // the decoder: no effort on configuration genes
@@ -502,12 +448,15 @@ Evaluation LocalSearch::improve(Chromosome& c, int max_checks, LocalSearchStats*
   if (!near_.empty()) descend_in_batches(s, e, max_checks, st);
   while (st.checked < max_checks) {
     screen(s, e);
+    has_rejected_ = false;
     if (take_first(s, e, max_checks, st, improves)) {
       reoptimise_configs(s, e, max_checks, st);
       continue;
     }
+    if (reoptimise_tours(s, e, max_checks, st)) continue;
+    if (rescue_rejected(s, e, max_checks, st)) continue;
     if (e.collisions + e.obstacle_collisions == 0) break;
-    screen_repairs(e);
+    screen_repairs(s, e);
     if (!take_first(s, e, max_checks, st, repairs)) break;
   }
   st.screened = screened_;
@@ -536,8 +485,41 @@ bool LocalSearch::take_first(Schedule& s, Evaluation& e, int max_checks, LocalSe
       return true;
     }
     ++st.rejected;
+    if (near_.empty() && !has_rejected_ && ne.penalties() > e.penalties() &&
+        better_times(ne.cycle_time, ne.robot_time_sum(), e.cycle_time, e.robot_time_sum())) {
+      rejected_ = std::move(next);
+      rejected_eval_ = ne;
+      has_rejected_ = true;
+    }
   }
   return false;
+}
+
+bool LocalSearch::rescue_rejected(Schedule& s, Evaluation& e, int max_checks,
+                                  LocalSearchStats& st) {
+  if (!has_rejected_) return false;
+  has_rejected_ = false;
+  Schedule r = std::move(rejected_);
+  Evaluation re = rejected_eval_;
+  const int limit = std::min(max_checks, static_cast<int>(st.checked) + kRescueChecks);
+  const auto repairs = [](const Evaluation& ne, const Evaluation& cur) {
+    return ne.objective < cur.objective;
+  };
+  while (re.penalties() > e.penalties() && st.checked < limit) {
+    load(r);
+    screen_repairs(r, re);
+    if (!take_first(r, re, limit, st, repairs)) break;
+  }
+  has_rejected_ = false;  // what the repairs refused is not rescued in turn
+  if (re.penalties() > e.penalties() ||
+      !better_times(re.cycle_time, re.robot_time_sum(), e.cycle_time, e.robot_time_sum())) {
+    load(s);  // the repairs screened r
+    return false;
+  }
+  s = std::move(r);
+  e = re;
+  ++st.accepted;
+  return true;
 }
 
 void LocalSearch::reoptimise_configs(Schedule& s, Evaluation& e, int max_checks,
@@ -560,7 +542,7 @@ void LocalSearch::reoptimise_configs(Schedule& s, Evaluation& e, int max_checks,
   }
 }
 
-void LocalSearch::screen_repairs(const Evaluation& e) {
+void LocalSearch::screen_repairs(const Schedule& s, const Evaluation& e) {
   // Other start visits and directions (same cycle time, other timeline) and other configurations
   // of one visit, cheapest in time first.
   candidates_.clear();
@@ -589,6 +571,7 @@ void LocalSearch::screen_repairs(const Evaluation& e) {
       }
     }
   }
+  if (near_.empty()) screen_slack_repairs(s, now);
   sort_candidates();
 }
 

@@ -7,11 +7,16 @@
 #include <unordered_set>
 
 #include "cellsched/ga/chunks.hpp"
+#include "cellsched/ga/local_search.hpp"
 #include "cellsched/ga/operators.hpp"
 
 namespace cellsched::ga {
 
 namespace {
+
+/// Below kNeighbourListMinTasks, one child in this many (at least one) is an elite ruined and
+/// recreated instead of bred.
+constexpr std::size_t kRuinedShare = 4;
 
 /// Per member and task: robot, successor and predecessor task in the robot's part of seq (cyclic).
 struct Adjacency {
@@ -227,11 +232,19 @@ void Memetic::breed(Island& island, bool parallel) {
   const std::size_t p = population.size();
   const std::uint64_t generation_key = island.rng().next();
   children_.resize(p);
+  const std::size_t elite = std::min(p, static_cast<std::size_t>(std::max(1, settings_.elite)));
+  const std::size_t first_ruined =
+      n_tasks_ < kNeighbourListMinTasks && p >= 2 ? p - std::max<std::size_t>(1, p / kRuinedShare)
+                                                  : p;
   for_chunks(p, 1, parallel, [&](std::size_t lo, std::size_t hi) {
     thread_local std::vector<std::uint8_t> scratch;
     thread_local Chromosome spare;
     for (std::size_t j = lo; j < hi; ++j) {
       Rng rng = Rng::keyed(generation_key, j);
+      if (j >= first_ruined) {  // small cells: the elites ruined and recreated
+        children_[j] = ruined(island.evaluator(), population[(j - first_ruined) % elite], rng);
+        continue;
+      }
       const Chromosome& a = population[tournament(evaluations, rng)];
       const Chromosome& b = population[tournament(evaluations, rng)];
       children_[j] = a;
@@ -240,6 +253,16 @@ void Memetic::breed(Island& island, bool parallel) {
                  inversion_p_, rng, scratch, island.split_values());
     }
   });
+}
+
+Chromosome Memetic::ruined(const BatchEvaluator& evaluator, const Chromosome& elite,
+                           Rng& rng) const {
+  const Problem& problem = evaluator.problem();
+  Schedule s = decode(problem, elite);
+  const int most = std::max(2, n_tasks_ / 4);
+  const int k = 2 + static_cast<int>(rng.below(static_cast<std::uint64_t>(most - 1)));
+  ruin_recreate(problem, s, k, rng, &evaluator);
+  return encode(problem, s);
 }
 
 void Memetic::select_survivors(Island& island) {

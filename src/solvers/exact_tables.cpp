@@ -116,7 +116,11 @@ SetsBySize sets_by_size(int n) {
 }  // namespace
 
 HeldKarp::HeldKarp(const Problem& problem, int robot, int threads) : robot_(robot) {
-  index_tasks(problem);
+  std::vector<int> tasks;
+  for (int p = 0; p < problem.n_tasks(); ++p)
+    if (problem.robot(robot).reachable(p)) tasks.push_back(p);
+  index_tasks(problem, tasks);
+  for (const int p : global_of_) reachable_ |= bit(p);
   tbb::task_arena arena(threads > 0 ? threads : tbb::info::default_concurrency());
   arena.execute([&] { exclude_obstacle_moves(problem); });
   fill_move_times(problem.robot(robot));
@@ -127,15 +131,21 @@ HeldKarp::HeldKarp(const Problem& problem, int robot, int threads) : robot_(robo
   });
 }
 
-void HeldKarp::index_tasks(const Problem& problem) {
+HeldKarp::HeldKarp(const Problem& problem, int robot, std::span<const int> tasks)
+    : robot_(robot) {
+  index_tasks(problem, tasks);
+  n_task_nodes_ = problem.n_tasks() * kConfigs;
+  fill_move_times(problem.robot(robot));
+  allocate_tables();
+  run_recurrence(false);
+}
+
+void HeldKarp::index_tasks(const Problem& problem, std::span<const int> tasks) {
   const RobotTables& t = problem.robot(robot_);
-  const int n_global = problem.n_tasks();
-  local_of_.assign(n_global, -1);
-  for (int p = 0; p < n_global; ++p) {
-    if (!t.reachable(p)) continue;
+  local_of_.assign(problem.n_tasks(), -1);
+  for (const int p : tasks) {
     local_of_[p] = static_cast<int>(global_of_.size());
     global_of_.push_back(p);
-    reachable_ |= bit(p);
   }
   const int n = n_local_ = static_cast<int>(global_of_.size());
   lane_of_.assign(static_cast<std::size_t>(n) * kConfigs, -1);
@@ -224,12 +234,17 @@ void HeldKarp::allocate_tables() {
   tour_.assign(n_sets, kInf);
 }
 
-void HeldKarp::run_recurrence() {
+void HeldKarp::run_recurrence(bool parallel) {
   const int n = n_local_;
   const SetsBySize order = sets_by_size(n);
   const std::vector<std::uint32_t>& by_size = order.sets;
   const Recurrence recurrence{first_node_.data(), tau_.data(), first_node_.back(), offset_.data(),
                               path_.data()};
+  if (!parallel) {
+    for (std::size_t i = order.layer_start[2]; i < order.layer_start[n + 1]; ++i)
+      recurrence(by_size[i], n_configs(std::countr_zero(by_size[i])));
+    return;
+  }
   for (int k = 2; k <= n; ++k) {
     parallel_for_range(
         tbb::blocked_range<std::size_t>(order.layer_start[k], order.layer_start[k + 1], 64),
@@ -370,9 +385,17 @@ void HeldKarp::trace_back(std::uint32_t local, int lane, int j, int v_j,
 }
 
 RobotTour HeldKarp::optimal_tour(const Problem& problem, std::uint32_t set) const {
+  if (set == 0 || (set & ~reachable_)) return {};
+  return local_tour(problem, to_local(set));
+}
+
+RobotTour HeldKarp::tour(const Problem& problem) const {
+  if (n_local_ == 0) return {};
+  return local_tour(problem, bit(n_local_) - 1);
+}
+
+RobotTour HeldKarp::local_tour(const Problem& problem, std::uint32_t local) const {
   RobotTour tour;
-  if (set == 0 || (set & ~reachable_)) return tour;
-  const std::uint32_t local = to_local(set);
   const int s = std::countr_zero(local);
   const int best_c = least_start_config(local);  // as tour_time chose it (first least)
   if (best_c < 0) return tour;

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "cellsched/evaluator.hpp"
+#include "cellsched/ga/random.hpp"
 #include "cellsched/schedule.hpp"
 
 namespace cellsched::ga {
@@ -20,6 +21,21 @@ inline constexpr double kLocalSearchEpsilon = 1e-9;
 inline constexpr int kNeighbourListMinTasks = 64;
 /// Nearest tasks (Euclidean, between task positions) each task lists as its neighbours.
 inline constexpr int kNeighbours = 10;
+/// Below kNeighbourListMinTasks: tours of 4 … this many visits are re-optimised exactly (§6a).
+inline constexpr int kExactTourMaxTasks = 10;
+
+/// Robot `robot`'s closed tour of least cycle time over `tasks` (each reachable by it, at most
+/// kMaxTasks of the exact solver), every order and valid configuration considered: Held–Karp
+/// over the tasks (the exact solver's tables, single-precision move times), times filled.
+RobotTour exact_tour(const Problem& problem, int robot, std::span<const int> tasks);
+
+/// Ruin and recreate (MODEL.md §6a): `k` distinct visited tasks drawn from rng (never the last
+/// visit of a robot when there are two robots) taken out of s, then put back one at a time in
+/// draw order, each at the robot (that reaches it), place and configuration of least screened
+/// (T, Σ t_β), first in robot, place, configuration order on ties; with an evaluator, the best
+/// by E (then Σ t_β) of the 3 least screened places, evaluated in full. Times recomputed.
+void ruin_recreate(const Problem& problem, Schedule& s, int k, Rng& rng,
+                   const BatchEvaluator* evaluator = nullptr);
 
 /// Sum of the closed tour's move times Σ τ over node indices p·8 + k (0 for fewer than 2 nodes).
 double tour_move_time(const RobotTables& t, std::span<const int> nodes) noexcept;
@@ -99,6 +115,8 @@ class LocalSearch {
   /// Screens every move of s and leaves the improving ones in candidates_, best first.
   void screen(const Schedule& s, const Evaluation& e);
   void screen(const Schedule& s, const Times& now);
+  /// Every 2-opt, or-opt, relocation and swap of s offered (nodes_ loaded), unsorted.
+  void screen_moves(const Schedule& s, const Times& now);
   /// nodes_, and from kNeighbourListMinTasks on position_ and robot_of_, for s.
   void load(const Schedule& s);
   /// Large cells: only the moves anchored at `task` (its 2-opts either side, the or-opt segments
@@ -124,8 +142,12 @@ class LocalSearch {
   void screen_relocations(const Schedule& s, int a, int b, Times now, int only = -1);
   /// Swaps of a visit of robot a (only ≥ 0: visit `only`) with one of robot b.
   void screen_swaps(const Schedule& s, int a, int b, Times now, int only = -1);
-  /// Collision repairs (rotations, reversals, one visit's configuration) into candidates_.
-  void screen_repairs(const Evaluation& e);
+  /// Collision repairs (rotations, reversals, one visit's configuration; below
+  /// kNeighbourListMinTasks also screen_slack_repairs) into candidates_.
+  void screen_repairs(const Schedule& s, const Evaluation& e);
+  /// The moves of screen() that do not lengthen T (robots with slack reordered, given or taken
+  /// tasks), appended to candidates_.
+  void screen_slack_repairs(const Schedule& s, const Times& now);
   /// Orders candidates_ by (T, t_1 + t_2), stably: a heap in order_ that take_first pops.
   void sort_candidates();
   /// Whether the move joining the tasks of nodes a and b is screened (always below the size).
@@ -143,6 +165,15 @@ class LocalSearch {
   void descend_in_batches(Schedule& s, Evaluation& e, int max_checks, LocalSearchStats& st);
   /// Best configurations for the tours of s after a move, taken when they gain and add nothing.
   void reoptimise_configs(Schedule& s, Evaluation& e, int max_checks, LocalSearchStats& st);
+  /// Below kNeighbourListMinTasks, once per improve() (at its first local optimum): every tour
+  /// of 4…kExactTourMaxTasks visits replaced by its exact_tour, all at once, then (if refused)
+  /// one robot at a time; taken when (T, Σ t_β) falls and the penalties do not rise. Whether
+  /// one was taken.
+  bool reoptimise_tours(Schedule& s, Evaluation& e, int max_checks, LocalSearchStats& st);
+  /// Below kNeighbourListMinTasks: the best-ranked move of the last round refused for adding
+  /// penalties, repaired (screen_repairs, taken when E falls, at most 24 evaluations within
+  /// max_checks); taken when its penalties are back to the current ones and (T, Σ t_β) still falls.
+  bool rescue_rejected(Schedule& s, Evaluation& e, int max_checks, LocalSearchStats& st);
   Schedule apply(const Schedule& s, const Candidate& c) const;
   Evaluation evaluate(const Schedule& s) const;
 
@@ -166,6 +197,11 @@ class LocalSearch {
   /// k of robot b whose tasks neighbour `task`, into scratch_.
   void neighbour_positions(const Schedule& s, int b, int task, std::span<const int> offsets);
   int robots_ = 2;
+  bool repairing_ = false;
+  Schedule rejected_;         ///< take_first's best-ranked refused move (has_rejected_)
+  Evaluation rejected_eval_;
+  bool has_rejected_ = false;
+  bool tours_reoptimised_ = false;  ///< reoptimise_tours ran in this improve() call  ///< offer() keeps moves that do not lengthen T (screen_slack_repairs)
   std::vector<int> nodes_[kMaxRobots];
   std::int64_t screened_ = 0;
 };

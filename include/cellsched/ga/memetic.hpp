@@ -67,6 +67,8 @@ class Memetic final : public BreedingStrategy {
   void select_survivors(Island& island);
   /// All but the elite drawn anew and locally searched, as of generation `generation`.
   void restart(Island& island, int generation, bool parallel);
+  /// Small cells: `elite` decoded, 2 … max(2, N/4) tasks (drawn) ruined and recreated, encoded.
+  Chromosome ruined(const BatchEvaluator& evaluator, const Chromosome& elite, Rng& rng) const;
   /// A binary-tournament winner's index.
   int tournament(std::span<const Evaluation> evaluations, Rng& rng) const;
 

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <functional>
 #include <limits>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -51,6 +52,10 @@ class HeldKarp {
  public:
   /// Computes the tables; `threads` 0 = all cores. Call check_solvable first.
   HeldKarp(const Problem& problem, int robot, int threads = 0);
+  /// The tables of one tour (the memetic preset's exact tour re-optimisation, MODEL.md §6a): over
+  /// `tasks` only (each reachable by the robot, at most kMaxTasks, any task index), on the calling
+  /// thread, no moves left out for obstacles. Only tour() answers on them.
+  HeldKarp(const Problem& problem, int robot, std::span<const int> tasks);
 
   int robot() const noexcept { return robot_; }
   /// Mask of the tasks this robot can reach.
@@ -64,6 +69,9 @@ class HeldKarp {
   double closed_time(std::uint32_t set, int start_config) const noexcept;
   /// One optimal closed tour over S (visits from min(S)), times filled; empty when none exists.
   RobotTour optimal_tour(const Problem& problem, std::uint32_t set) const;
+  /// One optimal closed tour over every task of the tables (visits from the first task given),
+  /// times filled: what optimal_tour gives for all of them.
+  RobotTour tour(const Problem& problem) const;
   /// Whether the move between task nodes p·8 + k (from → to) is left out of the tables: it
   /// touches a static obstacle both ways (MODEL.md §7, obstacles).
   bool excluded(int from, int to) const noexcept {
@@ -79,14 +87,16 @@ class HeldKarp {
   /// The moves between valid nodes of distinct reachable tasks that touch an obstacle both ways,
   /// where the cell checks collisions and has obstacles (inside the caller's task arena).
   void exclude_obstacle_moves(const Problem& problem);
-  /// Local indices, valid nodes (configurations) and dwell times of the reachable tasks.
-  void index_tasks(const Problem& problem);
+  /// Local indices, valid nodes (configurations) and dwell times of `tasks` (reachable ones).
+  void index_tasks(const Problem& problem, std::span<const int> tasks);
+  /// The tour of local set `local` (nonempty), read back out of D.
+  RobotTour local_tour(const Problem& problem, std::uint32_t local) const;
   /// τ between every two valid nodes (single precision).
   void fill_move_times(const RobotTables& t);
   /// Offsets of every D[S], and D and f unset.
   void allocate_tables();
-  /// D by the recurrence, sets in increasing size (inside the caller's task arena).
-  void run_recurrence();
+  /// D by the recurrence, sets in increasing size (inside the caller's task arena, or serial).
+  void run_recurrence(bool parallel = true);
   /// f(S) for every local set from D (inside the caller's task arena).
   void fill_tour_times();
   /// f(S) of one local set.

@@ -38,10 +38,7 @@ bool LocalSearch::reoptimise_tours(Schedule& s, Evaluation& e, int max_checks,
   const auto attempt = [&](std::span<const int> robots) {
     if (st.checked >= max_checks) return false;
     Schedule next = s;
-    for (const int b : robots) {
-      next.tours[b].visits = tours[b].visits;
-      next.tours[b].unreachable_tasks = s.tours[b].unreachable_tasks;
-    }
+    for (const int b : robots) next.tours[b].visits = tours[b].visits;
     compute_times(problem_, next);
     double next_sum = 0.0;
     for (const RobotTour& tour : next.tours) next_sum += tour.cycle_time;

@@ -197,11 +197,11 @@ class LocalSearch {
   /// k of robot b whose tasks neighbour `task`, into scratch_.
   void neighbour_positions(const Schedule& s, int b, int task, std::span<const int> offsets);
   int robots_ = 2;
-  bool repairing_ = false;
+  bool repairing_ = false;     ///< offer() keeps moves that do not lengthen T (screen_slack_repairs)
   Schedule rejected_;         ///< take_first's best-ranked refused move (has_rejected_)
   Evaluation rejected_eval_;
   bool has_rejected_ = false;
-  bool tours_reoptimised_ = false;  ///< reoptimise_tours ran in this improve() call  ///< offer() keeps moves that do not lengthen T (screen_slack_repairs)
+  bool tours_reoptimised_ = false;  ///< reoptimise_tours ran in this improve() call
   std::vector<int> nodes_[kMaxRobots];
   std::int64_t screened_ = 0;
 };

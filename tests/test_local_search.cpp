@@ -247,6 +247,41 @@ TEST(LocalSearch, LargeCellsWithNeighbourListsAddNoPenaltiesAndRespectTheBudget)
   }
 }
 
+TEST(LocalSearch, DeepSearchOfALargeCellEndsAtALocalOptimumOfEveryMove) {
+  // improve(…, deep): after the neighbour-list descent, every move is screened (MODEL.md §6a).
+  // Oracle: no schedule one move away, built naively, improves (T, t_1 + t_2); without collisions
+  // every screened improvement is taken. The fast search stops short of that on some starts.
+  Cell cell = large_cell(6, 4, 2);
+  cell.collision.enabled = false;
+  const Problem problem(cell);
+  const BatchEvaluator evaluator(problem);
+  ga::LocalSearch search(evaluator);
+  ga::Rng rng(7);
+  int fast_short = 0;
+  for (int trial = 0; trial < 3; ++trial) {
+    Chromosome c;
+    const Evaluation before = random_start(problem, evaluator, search, rng, c);
+    const auto improving = [&](const Chromosome& x) {
+      const Schedule s = decode(problem, x);
+      const auto [tm, ts] = times(problem, s);
+      int count = 0;
+      for (const Schedule& n : brute_neighbours(problem, s)) {
+        const auto [nm, ns] = times(problem, n);
+        count += ga::better_times(nm, ns, tm, ts) ? 1 : 0;
+      }
+      return count;
+    };
+    Chromosome fast = c;
+    search.improve(fast, 100000);
+    fast_short += improving(fast) > 0 ? 1 : 0;
+    const Evaluation e = search.improve(c, 100000, nullptr, true);
+    EXPECT_LE(e.objective, before.objective);
+    EXPECT_EQ(e.objective, evaluator.evaluate(c).objective);
+    EXPECT_EQ(improving(c), 0) << "trial " << trial;
+  }
+  EXPECT_GT(fast_short, 0);
+}
+
 /// (T, Σ t_β) of s with its configurations, robots in order.
 std::pair<double, double> all_times(const Problem& problem, Schedule s) {
   compute_times(problem, s);

@@ -214,7 +214,7 @@ void LocalSearch::screen_within(const Schedule& s, int b, const Times now, int o
   const std::span<const int> nodes(nodes_[b]);
   const int m = static_cast<int>(nodes.size());
   const auto robot = static_cast<std::uint8_t>(b);
-  const bool listed = !near_.empty();
+  const bool listed = this->listed();
   const auto two_opt = [&](int i, int j) {
     if (i == 0 && j == m - 1) return;
     offer(now, b, now.robot[b] + two_opt_delta(tab, nodes, i, j), -1, 0.0,
@@ -297,7 +297,7 @@ void LocalSearch::screen_relocations(const Schedule& s, int a, int b, const Time
     places.clear();
     if (mb <= 1) {
       places.push_back(0);
-    } else if (!near_.empty()) {
+    } else if (listed()) {
       const int at_or_before[] = {0, -1};
       neighbour_positions(s, b, task, at_or_before);
       places = scratch_;
@@ -332,7 +332,7 @@ void LocalSearch::screen_swaps(const Schedule& s, int a, int b, const Times now,
     const int p = s.tours[a].visits[i].task;
     if (!t1tab.reachable(p)) continue;
     places.clear();
-    if (m1 > 1 && !near_.empty()) {
+    if (m1 > 1 && listed()) {
       const int beside[] = {1, -1};
       neighbour_positions(s, b, p, beside);
       places = scratch_;
@@ -429,7 +429,8 @@ Schedule LocalSearch::apply(const Schedule& s, const Candidate& c) const {
 // one task on each), each tour gets its best configurations, then moves are taken until none
 // improves or `max_checks` full evaluations are spent: never worse than the decoded input with
 // optimal configurations.
-Evaluation LocalSearch::improve(Chromosome& c, int max_checks, LocalSearchStats* stats) {
+Evaluation LocalSearch::improve(Chromosome& c, int max_checks, LocalSearchStats* stats,
+                                bool deep) {
   LocalSearchStats st;
   screened_ = 0;
   tours_reoptimised_ = false;
@@ -446,6 +447,7 @@ Evaluation LocalSearch::improve(Chromosome& c, int max_checks, LocalSearchStats*
     return ne.objective < cur.objective;
   };
   if (!near_.empty()) descend_in_batches(s, e, max_checks, st);
+  deep_ = deep && !near_.empty();
   while (st.checked < max_checks) {
     screen(s, e);
     has_rejected_ = false;
@@ -459,6 +461,7 @@ Evaluation LocalSearch::improve(Chromosome& c, int max_checks, LocalSearchStats*
     screen_repairs(s, e);
     if (!take_first(s, e, max_checks, st, repairs)) break;
   }
+  deep_ = false;
   st.screened = screened_;
   c = encode(problem_, s);
   if (stats) *stats += st;
@@ -469,9 +472,9 @@ template <class Accept>
 bool LocalSearch::take_first(Schedule& s, Evaluation& e, int max_checks, LocalSearchStats& st,
                              const Accept& accept) {
   const auto later = [this](int x, int y) { return precedes(y, x); };
-  // Large cells (neighbour lists): at most kLargeCellTries candidates a round, best first.
+  // Large cells (neighbour lists, not deep): at most kLargeCellTries candidates a round, best first.
   for (int tried = 0; !order_.empty(); ++tried) {
-    if (st.checked >= max_checks || (!near_.empty() && tried >= kLargeCellTries)) break;
+    if (st.checked >= max_checks || (listed() && tried >= kLargeCellTries)) break;
     std::pop_heap(order_.begin(), order_.end(), later);
     const Candidate cand = candidates_[order_.back()];
     order_.pop_back();

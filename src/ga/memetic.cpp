@@ -308,11 +308,37 @@ void Memetic::restart(Island& island, int generation, bool parallel) {
   ++state_.restarts;
 }
 
+void Memetic::deepen_promising(Island& island, bool parallel) {
+  if (n_tasks_ < kNeighbourListMinTasks) return;
+  std::vector<double> parents;
+  for (const Evaluation& e : island.evaluations()) parents.push_back(e.objective);
+  const std::size_t k =
+      std::min(parents.size(), static_cast<std::size_t>(std::max(1, settings_.elite))) - 1;
+  std::nth_element(parents.begin(), parents.begin() + static_cast<std::ptrdiff_t>(k),
+                   parents.end());
+  std::vector<std::size_t> chosen;
+  for (std::size_t i = 0; i < children_.size(); ++i)
+    if (child_evaluations_[i].objective < parents[k]) chosen.push_back(i);
+  std::vector<LocalSearchStats> stats(chosen.size());
+  for_chunks(chosen.size(), 1, parallel, [&](std::size_t a, std::size_t b) {
+    LocalSearch search(island.evaluator());
+    for (std::size_t j = a; j < b; ++j) {
+      const std::size_t i = chosen[j];
+      child_evaluations_[i] = search.improve(children_[i], max_checks_, &stats[j], true);
+    }
+  });
+  for (const LocalSearchStats& st : stats) {
+    island.count_evaluations(st.checked);
+    state_.local_search += st;
+  }
+}
+
 void Memetic::evolve(Island& island, bool parallel) {
   breed(island, parallel);
   child_evaluations_.resize(children_.size());
   improve(island, children_, child_evaluations_, 0, children_.size(), parallel);
   for (const LocalSearchStats& st : child_stats_) state_.local_search += st;
+  deepen_promising(island, parallel);
   select_survivors(island);
   // Restart on stagnation: the island's best-ever is still that of the generation before.
   const int generation = island.generation() + 1;

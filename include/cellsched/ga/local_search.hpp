@@ -75,8 +75,11 @@ class LocalSearch {
   /// The evaluator must check collisions as the result will be judged (normally the cell's).
   explicit LocalSearch(const BatchEvaluator& evaluator);
 
-  /// Improves `c` in place (at most `max_checks` evaluations) and returns its evaluation.
-  Evaluation improve(Chromosome& c, int max_checks, LocalSearchStats* stats = nullptr);
+  /// Improves `c` in place (at most `max_checks` evaluations) and returns its evaluation. `deep`
+  /// (large cells only; below kNeighbourListMinTasks every search is): after the descent, the
+  /// move-by-move search screens every move and tries every candidate (MODEL.md §6a).
+  Evaluation improve(Chromosome& c, int max_checks, LocalSearchStats* stats = nullptr,
+                     bool deep = false);
 
   /// Best configurations for every tour of s (times recomputed).
   void choose_all_configs(Schedule& s) const;
@@ -152,9 +155,12 @@ class LocalSearch {
   void sort_candidates();
   /// Whether the move joining the tasks of nodes a and b is screened (always below the size).
   bool joins(int node_a, int node_b) const noexcept {
-    return near_.empty() || near_[static_cast<std::size_t>(node_a / kConfigs) * problem_.n_tasks() +
+    return !listed() || near_[static_cast<std::size_t>(node_a / kConfigs) * problem_.n_tasks() +
                                   node_b / kConfigs] != 0;
   }
+  /// Whether screening is restricted to the neighbour lists: large cells, except a deep search's
+  /// move-by-move phase.
+  bool listed() const noexcept { return !near_.empty() && !deep_; }
   /// Whether candidate x comes before y: (T, t_1 + t_2), then screening order.
   bool precedes(int x, int y) const noexcept;
   /// Evaluates candidates_ in order and takes the first that `accept(new, current)` allows.
@@ -197,6 +203,7 @@ class LocalSearch {
   /// k of robot b whose tasks neighbour `task`, into scratch_.
   void neighbour_positions(const Schedule& s, int b, int task, std::span<const int> offsets);
   int robots_ = 2;
+  bool deep_ = false;  ///< improve(…, deep)'s move-by-move phase: every move, every candidate
   bool repairing_ = false;     ///< offer() keeps moves that do not lengthen T (screen_slack_repairs)
   Schedule rejected_;         ///< take_first's best-ranked refused move (has_rejected_)
   Evaluation rejected_eval_;

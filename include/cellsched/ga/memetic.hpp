@@ -61,6 +61,9 @@ class Memetic final : public BreedingStrategy {
   /// Local search on members[lo…hi) into out and child_stats_, counting its checks on the island.
   void improve(Island& island, std::span<Chromosome> members, std::span<Evaluation> out,
                std::size_t lo, std::size_t hi, bool parallel);
+  /// Large cells: the children whose E beats the elite-th best member's searched again, deep
+  /// (LocalSearch::improve's `deep`), with a budget of their own.
+  void deepen_promising(Island& island, bool parallel);
   /// Children by tournament, crossover and mutation.
   void breed(Island& island, bool parallel);
   /// Survivors of the island's members ∪ children_ into the island.

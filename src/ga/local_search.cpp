@@ -25,7 +25,6 @@ constexpr int kRescueChecks = 24;
 // robot), config_b (at to); rotate robot, i (new first visit), reversed; reconfig robot, i
 // (visit), config_a.
 
-int at(int i, int m) noexcept { return ((i % m) + m) % m; }
 
 /// Collisions (robot and obstacle) and unreachable tasks: what a move must not add.
 int penalties(const Evaluation& e) noexcept { return e.penalties(); }
@@ -99,19 +98,38 @@ LocalSearch::LocalSearch(const BatchEvaluator& evaluator)
   queued_.assign(n, 0);
   sig_.assign(n, {-2, -2, -2});
   frozen_.assign(n, 0);
+  places_.resize(static_cast<std::size_t>(robots_) * n);
+  places_loaded_.assign(static_cast<std::size_t>(robots_) * n, 0);
 }
 
-void LocalSearch::neighbour_positions(const Schedule& s, int b, int task,
-                                      std::span<const int> offsets) {
+const std::vector<int>& LocalSearch::neighbour_places(int b, int task) {
+  const std::size_t key = static_cast<std::size_t>(b) * problem_.n_tasks() + task;
+  std::vector<int>& places = places_[key];
+  if (places_loaded_[key] == loads_) return places;
+  places_loaded_[key] = loads_;
+  places.clear();
+  for (const int q : near_list_[task])
+    if (robot_of_[q] == b) places.push_back(position_[q]);
+  std::sort(places.begin(), places.end());
+  return places;
+}
+
+void LocalSearch::neighbour_positions(int b, int task, std::span<const int> offsets) {
   scratch_.clear();
   const int m = static_cast<int>(nodes_[b].size());
-  for (const int q : near_list_[task]) {
-    const int k = position_[q];
-    if (k < 0 || k >= m || s.tours[b].visits[k].task != q) continue;
-    for (const int d : offsets) scratch_.push_back(at(k + d, m));
+  const std::vector<int>& places = neighbour_places(b, task);
+  if (m == 0 || places.empty()) return;
+  for (const int d : offsets) {
+    // k + d (mod m) over the sorted places: two ascending runs, rotated into one.
+    const auto begin = static_cast<std::ptrdiff_t>(scratch_.size());
+    for (const int k : places) scratch_.push_back(cyclic_index(k + d, m));
+    const auto run = scratch_.begin() + begin;
+    const auto drop = std::is_sorted_until(run, scratch_.end());
+    std::rotate(run, drop, scratch_.end());
+    if (begin > 0) std::inplace_merge(scratch_.begin(), run, scratch_.end());
   }
-  std::sort(scratch_.begin(), scratch_.end());
-  scratch_.erase(std::unique(scratch_.begin(), scratch_.end()), scratch_.end());
+  if (offsets.size() > 1)
+    scratch_.erase(std::unique(scratch_.begin(), scratch_.end()), scratch_.end());
 }
 
 LocalSearch::Times LocalSearch::times_of(const Evaluation& e) const noexcept {
@@ -151,6 +169,7 @@ LocalSearch::Times LocalSearch::times_of(const Schedule& s) const noexcept {
 }
 
 void LocalSearch::load(const Schedule& s) {
+  ++loads_;
   if (!near_.empty()) std::fill(robot_of_.begin(), robot_of_.end(), -1);
   for (int b = 0; b < robots_; ++b) {
     const RobotTables& tab = problem_.robot(b);
@@ -225,19 +244,19 @@ void LocalSearch::screen_within(const Schedule& s, int b, const Times now, int o
   for (int i = std::max(only, 0); i < i_end; ++i) {
     if (listed) {
       const int before[] = {-1};
-      neighbour_positions(s, b, nodes[i] / kConfigs, before);
+      neighbour_positions(b, nodes[i] / kConfigs, before);
       for (const int j : scratch_)
         if (j > i) two_opt(i, j);
       continue;
     }
     for (int j = i + 1; j < m; ++j)
-      if (joins(nodes[i], nodes[at(j + 1, m)])) two_opt(i, j);
+      if (joins(nodes[i], nodes[cyclic_index(j + 1, m)])) two_opt(i, j);
   }
   if (only >= 0 && listed && m > 2) {
     // Anchored at nodes[only] as nodes[j + 1]: j = only − 1 (mod m), i at its neighbours' places.
-    const int j = at(only - 1, m);
+    const int j = cyclic_index(only - 1, m);
     const int here[] = {0};
-    neighbour_positions(s, b, nodes[only] / kConfigs, here);
+    neighbour_positions(b, nodes[only] / kConfigs, here);
     for (const int i : scratch_)
       if (i < j) two_opt(i, j);
   }
@@ -253,14 +272,14 @@ void LocalSearch::screen_within(const Schedule& s, int b, const Times now, int o
     if (!listed) {
       for (int q = 0; q < m - len - 1; ++q)
         for (int r = 0; r < ways; ++r)
-          if (joins(nodes[at(i + len + q, m)], nodes[r != 0 ? i + len - 1 : i]))
+          if (joins(nodes[cyclic_index(i + len + q, m)], nodes[r != 0 ? i + len - 1 : i]))
             or_opt(len, i, q, r);
       return;
     }
     keys.clear();
     for (int r = 0; r < ways; ++r) {
       const int shift[] = {-(i + len)};
-      neighbour_positions(s, b, nodes[r != 0 ? i + len - 1 : i] / kConfigs, shift);
+      neighbour_positions(b, nodes[r != 0 ? i + len - 1 : i] / kConfigs, shift);
       for (const int q : scratch_)
         if (q < m - len - 1) keys.push_back(q * 2 + r);
     }
@@ -299,7 +318,7 @@ void LocalSearch::screen_relocations(const Schedule& s, int a, int b, const Time
       places.push_back(0);
     } else if (listed()) {
       const int at_or_before[] = {0, -1};
-      neighbour_positions(s, b, task, at_or_before);
+      neighbour_positions(b, task, at_or_before);
       places = scratch_;
     } else {
       for (int j = 0; j < mb; ++j) places.push_back(j);
@@ -334,7 +353,7 @@ void LocalSearch::screen_swaps(const Schedule& s, int a, int b, const Times now,
     places.clear();
     if (m1 > 1 && listed()) {
       const int beside[] = {1, -1};
-      neighbour_positions(s, b, p, beside);
+      neighbour_positions(b, p, beside);
       places = scratch_;
     } else {
       for (int j = 0; j < m1; ++j) places.push_back(j);
@@ -342,21 +361,27 @@ void LocalSearch::screen_swaps(const Schedule& s, int a, int b, const Times now,
     for (const int j : places) {
       const int q = s.tours[b].visits[j].task;
       if (!t0tab.reachable(q)) continue;
-      if (m1 > 1 && !joins(n0[i], n1[at(j - 1, m1)]) && !joins(n0[i], n1[at(j + 1, m1)])) continue;
+      if (m1 > 1 && !joins(n0[i], n1[cyclic_index(j - 1, m1)]) && !joins(n0[i], n1[cyclic_index(j + 1, m1)])) continue;
       double best0 = kInf, best1 = kInf;
       int l0 = 0, l1 = 0;
       for (int l = 0; l < kConfigs; ++l) {
-        if (t0tab.valid[t0tab.node(q, l)]) {
-          const double d = replacement_delta(t0tab, n0, i, t0tab.node(q, l));
-          if (d < best0) best0 = d, l0 = l;
-        }
-        if (t1tab.valid[t1tab.node(p, l)]) {
-          const double d = replacement_delta(t1tab, n1, j, t1tab.node(p, l));
-          if (d < best1) best1 = d, l1 = l;
-        }
+        if (!t0tab.valid[t0tab.node(q, l)]) continue;
+        const double d = replacement_delta(t0tab, n0, i, t0tab.node(q, l));
+        if (d < best0) best0 = d, l0 = l;
       }
       const double dw = problem_.dwell(q) - problem_.dwell(p);
-      offer(now, a, now.robot[a] + best0 + dw, b, now.robot[b] + best1 - dw,
+      const double ta = now.robot[a] + best0 + dw;
+      // Robot a alone above T (+ slack): offer() would refuse it whatever robot b gains.
+      if (ta > now.max + kLocalSearchEpsilon) {
+        ++screened_;
+        continue;
+      }
+      for (int l = 0; l < kConfigs; ++l) {
+        if (!t1tab.valid[t1tab.node(p, l)]) continue;
+        const double d = replacement_delta(t1tab, n1, j, t1tab.node(p, l));
+        if (d < best1) best1 = d, l1 = l;
+      }
+      offer(now, a, ta, b, now.robot[b] + best1 - dw,
             {0, 0, MoveKind::swap, static_cast<std::uint8_t>(a), static_cast<std::uint8_t>(b),
              static_cast<std::uint8_t>(l0), static_cast<std::uint8_t>(l1), 0, i, j, 0});
     }

@@ -8,7 +8,6 @@ namespace cellsched::ga {
 
 namespace {
 
-int at(int i, int m) noexcept { return ((i % m) + m) % m; }
 
 }  // namespace
 
@@ -23,7 +22,7 @@ double tour_move_time(const RobotTables& t, std::span<const int> nodes) noexcept
 double two_opt_delta(const RobotTables& t, std::span<const int> nodes, int i, int j) noexcept {
   const int m = static_cast<int>(nodes.size());
   if (i == 0 && j == m - 1) return 0.0;  // the whole tour reversed: the same closed tour
-  const int prev = nodes[at(i - 1, m)], next = nodes[at(j + 1, m)];
+  const int prev = nodes[cyclic_index(i - 1, m)], next = nodes[cyclic_index(j + 1, m)];
   return t.tau(prev, nodes[j]) + t.tau(nodes[i], next) - t.tau(prev, nodes[i]) -
          t.tau(nodes[j], next);
 }
@@ -34,9 +33,9 @@ double or_opt_delta(const RobotTables& t, std::span<const int> nodes, int i, int
                     bool reversed) noexcept {
   const int m = static_cast<int>(nodes.size());
   const int first = nodes[i], last = nodes[i + len - 1];
-  const int prev = nodes[at(i - 1, m)], next = nodes[at(i + len, m)];
+  const int prev = nodes[cyclic_index(i - 1, m)], next = nodes[cyclic_index(i + len, m)];
   const double removal = t.tau(prev, next) - t.tau(prev, first) - t.tau(last, next);
-  const int u = nodes[at(i + len + q, m)], v = nodes[at(i + len + q + 1, m)];
+  const int u = nodes[cyclic_index(i + len + q, m)], v = nodes[cyclic_index(i + len + q + 1, m)];
   const double insertion = reversed ? t.tau(u, last) + t.tau(first, v) - t.tau(u, v)
                                     : t.tau(u, first) + t.tau(last, v) - t.tau(u, v);
   return removal + insertion;
@@ -47,16 +46,16 @@ std::vector<int> apply_or_opt(std::span<const int> nodes, int i, int len, int q,
   std::vector<int> out;
   out.reserve(nodes.size());
   // The remaining tour from r_0 to r_q, the segment, then r_{q+1} onwards.
-  for (int r = 0; r <= q; ++r) out.push_back(nodes[at(i + len + r, m)]);
+  for (int r = 0; r <= q; ++r) out.push_back(nodes[cyclic_index(i + len + r, m)]);
   for (int s = 0; s < len; ++s) out.push_back(nodes[reversed ? i + len - 1 - s : i + s]);
-  for (int r = q + 1; r < m - len; ++r) out.push_back(nodes[at(i + len + r, m)]);
+  for (int r = q + 1; r < m - len; ++r) out.push_back(nodes[cyclic_index(i + len + r, m)]);
   return out;
 }
 
 double removal_delta(const RobotTables& t, std::span<const int> nodes, int i) noexcept {
   const int m = static_cast<int>(nodes.size());
   if (m < 2) return 0.0;
-  const int prev = nodes[at(i - 1, m)], next = nodes[at(i + 1, m)];
+  const int prev = nodes[cyclic_index(i - 1, m)], next = nodes[cyclic_index(i + 1, m)];
   return t.tau(prev, next) - t.tau(prev, nodes[i]) - t.tau(nodes[i], next);
 }
 
@@ -71,7 +70,7 @@ double replacement_delta(const RobotTables& t, std::span<const int> nodes, int i
                          int node) noexcept {
   const int m = static_cast<int>(nodes.size());
   if (m < 2) return 0.0;
-  const int prev = nodes[at(i - 1, m)], next = nodes[at(i + 1, m)];
+  const int prev = nodes[cyclic_index(i - 1, m)], next = nodes[cyclic_index(i + 1, m)];
   return t.tau(prev, node) + t.tau(node, next) - t.tau(prev, nodes[i]) - t.tau(nodes[i], next);
 }
 

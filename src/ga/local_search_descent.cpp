@@ -16,7 +16,6 @@ constexpr int kFruitlessFreezes = 2;
 /// Moves taken on screened times before a full evaluation.
 constexpr int kUncheckedBatch = 16;
 
-int cyclic(int i, int m) noexcept { return ((i % m) + m) % m; }
 
 }  // namespace
 
@@ -45,7 +44,7 @@ void LocalSearch::activate_changed(const Schedule& s) {
     const auto& v = s.tours[b].visits;
     const int m = static_cast<int>(v.size());
     const auto node = [&](int k) {
-      const Visit& w = v[cyclic(k, m)];
+      const Visit& w = v[cyclic_index(k, m)];
       return tab.node(w.task, w.config);
     };
     for (int k = 0; k < m; ++k) {

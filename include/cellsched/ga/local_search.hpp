@@ -64,6 +64,14 @@ struct LocalSearchStats {
   LocalSearchStats& operator+=(const LocalSearchStats& o) noexcept;
 };
 
+/// i mod m in [0, m) for m > 0 (a tour's visit index, cyclic); without a division for
+/// −m ≤ i < 2m, the screens' common case.
+inline int cyclic_index(int i, int m) noexcept {
+  if (i < 0) i += m;
+  else if (i >= m) i -= m;
+  return i >= 0 && i < m ? i : ((i % m) + m) % m;
+}
+
 /// (T, t_1 + t_2) ordering with kLocalSearchEpsilon slack: true when a is strictly better.
 bool better_times(double max_a, double sum_a, double max_b, double sum_b) noexcept;
 /// Whether evaluation a beats b: lower E, then (on equal E) lower t_1 + t_2.
@@ -201,7 +209,13 @@ class LocalSearch {
   std::vector<int> scratch_;   ///< sorted positions or keys of one screening step
   /// Large cells: the sorted distinct visit indices (mod m) k + d, d ∈ `offsets`, over the visits
   /// k of robot b whose tasks neighbour `task`, into scratch_.
-  void neighbour_positions(const Schedule& s, int b, int task, std::span<const int> offsets);
+  void neighbour_positions(int b, int task, std::span<const int> offsets);
+  /// Large cells: the sorted visit indices in robot b's tour of the tasks that neighbour `task`,
+  /// computed once per load().
+  const std::vector<int>& neighbour_places(int b, int task);
+  std::vector<std::vector<int>> places_;      ///< [b·N + task]: neighbour_places, when loaded
+  std::vector<std::uint64_t> places_loaded_;  ///< [b·N + task]: the load() it was computed at
+  std::uint64_t loads_ = 0;                   ///< load() calls so far
   int robots_ = 2;
   bool deep_ = false;  ///< improve(…, deep)'s move-by-move phase: every move, every candidate
   bool repairing_ = false;     ///< offer() keeps moves that do not lengthen T (screen_slack_repairs)

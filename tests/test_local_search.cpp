@@ -153,6 +153,17 @@ std::vector<Schedule> brute_neighbours(const Problem& problem, const Schedule& s
   return out;
 }
 
+/// How many of brute_neighbours(s) improve s's (T, t_1 + t_2) by more than the slack.
+int improving_neighbours(const Problem& problem, const Schedule& s) {
+  const auto [tm, ts] = times(problem, s);
+  int count = 0;
+  for (const Schedule& n : brute_neighbours(problem, s)) {
+    const auto [nm, ns] = times(problem, n);
+    count += ga::better_times(nm, ns, tm, ts) ? 1 : 0;
+  }
+  return count;
+}
+
 /// A random chromosome into c, and the evaluation of its decoded schedule with the best
 /// configurations: what the local search must not end above.
 Evaluation random_start(const Problem& problem, const BatchEvaluator& evaluator,
@@ -184,12 +195,7 @@ TEST(LocalSearch, ExactEvaluationNeverWorseAndLocallyOptimal) {
       EXPECT_GT(stats.screened, 0);
       // No neighbour is better in (T, sum) by more than the slack.
       const Schedule s = decode(problem, c);
-      const auto [tm, ts] = times(problem, s);
-      for (const Schedule& n : brute_neighbours(problem, s)) {
-        const auto [nm, ns] = times(problem, n);
-        EXPECT_FALSE(ga::better_times(nm, ns, tm, ts))
-            << "a neighbour improves (" << tm << ", " << ts << ") to (" << nm << ", " << ns << ")";
-      }
+      EXPECT_EQ(improving_neighbours(problem, s), 0);
       // The configurations are the best for the final tours.
       for (int b = 0; b < 2; ++b) {
         std::vector<int> order;
@@ -262,14 +268,7 @@ TEST(LocalSearch, DeepSearchOfALargeCellEndsAtALocalOptimumOfEveryMove) {
     Chromosome c;
     const Evaluation before = random_start(problem, evaluator, search, rng, c);
     const auto improving = [&](const Chromosome& x) {
-      const Schedule s = decode(problem, x);
-      const auto [tm, ts] = times(problem, s);
-      int count = 0;
-      for (const Schedule& n : brute_neighbours(problem, s)) {
-        const auto [nm, ns] = times(problem, n);
-        count += ga::better_times(nm, ns, tm, ts) ? 1 : 0;
-      }
-      return count;
+      return improving_neighbours(problem, decode(problem, x));
     };
     Chromosome fast = c;
     search.improve(fast, 100000);

@@ -25,7 +25,6 @@ constexpr int kRescueChecks = 24;
 // robot), config_b (at to); rotate robot, i (new first visit), reversed; reconfig robot, i
 // (visit), config_a.
 
-
 /// Collisions (robot and obstacle) and unreachable tasks: what a move must not add.
 int penalties(const Evaluation& e) noexcept { return e.penalties(); }
 
@@ -100,36 +99,6 @@ LocalSearch::LocalSearch(const BatchEvaluator& evaluator)
   frozen_.assign(n, 0);
   places_.resize(static_cast<std::size_t>(robots_) * n);
   places_loaded_.assign(static_cast<std::size_t>(robots_) * n, 0);
-}
-
-const std::vector<int>& LocalSearch::neighbour_places(int b, int task) {
-  const std::size_t key = static_cast<std::size_t>(b) * problem_.n_tasks() + task;
-  std::vector<int>& places = places_[key];
-  if (places_loaded_[key] == loads_) return places;
-  places_loaded_[key] = loads_;
-  places.clear();
-  for (const int q : near_list_[task])
-    if (robot_of_[q] == b) places.push_back(position_[q]);
-  std::sort(places.begin(), places.end());
-  return places;
-}
-
-void LocalSearch::neighbour_positions(int b, int task, std::span<const int> offsets) {
-  scratch_.clear();
-  const int m = static_cast<int>(nodes_[b].size());
-  const std::vector<int>& places = neighbour_places(b, task);
-  if (m == 0 || places.empty()) return;
-  for (const int d : offsets) {
-    // k + d (mod m) over the sorted places: two ascending runs, rotated into one.
-    const auto begin = static_cast<std::ptrdiff_t>(scratch_.size());
-    for (const int k : places) scratch_.push_back(cyclic_index(k + d, m));
-    const auto run = scratch_.begin() + begin;
-    const auto drop = std::is_sorted_until(run, scratch_.end());
-    std::rotate(run, drop, scratch_.end());
-    if (begin > 0) std::inplace_merge(scratch_.begin(), run, scratch_.end());
-  }
-  if (offsets.size() > 1)
-    scratch_.erase(std::unique(scratch_.begin(), scratch_.end()), scratch_.end());
 }
 
 LocalSearch::Times LocalSearch::times_of(const Evaluation& e) const noexcept {
@@ -361,7 +330,9 @@ void LocalSearch::screen_swaps(const Schedule& s, int a, int b, const Times now,
     for (const int j : places) {
       const int q = s.tours[b].visits[j].task;
       if (!t0tab.reachable(q)) continue;
-      if (m1 > 1 && !joins(n0[i], n1[cyclic_index(j - 1, m1)]) && !joins(n0[i], n1[cyclic_index(j + 1, m1)])) continue;
+      if (m1 > 1 && !joins(n0[i], n1[cyclic_index(j - 1, m1)]) &&
+          !joins(n0[i], n1[cyclic_index(j + 1, m1)]))
+        continue;
       double best0 = kInf, best1 = kInf;
       int l0 = 0, l1 = 0;
       for (int l = 0; l < kConfigs; ++l) {
@@ -454,8 +425,7 @@ Schedule LocalSearch::apply(const Schedule& s, const Candidate& c) const {
 // one task on each), each tour gets its best configurations, then moves are taken until none
 // improves or `max_checks` full evaluations are spent: never worse than the decoded input with
 // optimal configurations.
-Evaluation LocalSearch::improve(Chromosome& c, int max_checks, LocalSearchStats* stats,
-                                bool deep) {
+Evaluation LocalSearch::improve(Chromosome& c, int max_checks, LocalSearchStats* stats, bool deep) {
   LocalSearchStats st;
   screened_ = 0;
   tours_reoptimised_ = false;
@@ -497,7 +467,8 @@ template <class Accept>
 bool LocalSearch::take_first(Schedule& s, Evaluation& e, int max_checks, LocalSearchStats& st,
                              const Accept& accept) {
   const auto later = [this](int x, int y) { return precedes(y, x); };
-  // Large cells (neighbour lists, not deep): at most kLargeCellTries candidates a round, best first.
+  // Large cells (neighbour lists, not deep): at most kLargeCellTries candidates a round, best
+  // first.
   for (int tried = 0; !order_.empty(); ++tried) {
     if (st.checked >= max_checks || (listed() && tried >= kLargeCellTries)) break;
     std::pop_heap(order_.begin(), order_.end(), later);

@@ -1,7 +1,7 @@
 // The large-cell descent of the memetic local search (MODEL.md §6a): don't-look bits, so that
 // after a move only the anchors whose tour neighbours changed are screened again, and a full
 // screening only confirms the local optimum; batches of unchecked moves evaluated in full, bisected
-// when they add penalties.
+// when they add penalties; the neighbour places the screens start from.
 #include <algorithm>
 #include <limits>
 
@@ -16,8 +16,37 @@ constexpr int kFruitlessFreezes = 2;
 /// Moves taken on screened times before a full evaluation.
 constexpr int kUncheckedBatch = 16;
 
-
 }  // namespace
+
+const std::vector<int>& LocalSearch::neighbour_places(int b, int task) {
+  const std::size_t key = static_cast<std::size_t>(b) * problem_.n_tasks() + task;
+  std::vector<int>& places = places_[key];
+  if (places_loaded_[key] == loads_) return places;
+  places_loaded_[key] = loads_;
+  places.clear();
+  for (const int q : near_list_[task])
+    if (robot_of_[q] == b) places.push_back(position_[q]);
+  std::sort(places.begin(), places.end());
+  return places;
+}
+
+void LocalSearch::neighbour_positions(int b, int task, std::span<const int> offsets) {
+  scratch_.clear();
+  const int m = static_cast<int>(nodes_[b].size());
+  const std::vector<int>& places = neighbour_places(b, task);
+  if (m == 0 || places.empty()) return;
+  for (const int d : offsets) {
+    // k + d (mod m) over the sorted places: two ascending runs, rotated into one.
+    const auto begin = static_cast<std::ptrdiff_t>(scratch_.size());
+    for (const int k : places) scratch_.push_back(cyclic_index(k + d, m));
+    const auto run = scratch_.begin() + begin;
+    const auto drop = std::is_sorted_until(run, scratch_.end());
+    std::rotate(run, drop, scratch_.end());
+    if (begin > 0) std::inplace_merge(scratch_.begin(), run, scratch_.end());
+  }
+  if (offsets.size() > 1)
+    scratch_.erase(std::unique(scratch_.begin(), scratch_.end()), scratch_.end());
+}
 
 void LocalSearch::screen_anchor(const Schedule& s, int task, const Times& now) {
   const int a = robot_of_[task];

@@ -67,8 +67,10 @@ struct LocalSearchStats {
 /// i mod m in [0, m) for m > 0 (a tour's visit index, cyclic); without a division for
 /// −m ≤ i < 2m, the screens' common case.
 inline int cyclic_index(int i, int m) noexcept {
-  if (i < 0) i += m;
-  else if (i >= m) i -= m;
+  if (i < 0)
+    i += m;
+  else if (i >= m)
+    i -= m;
   return i >= 0 && i < m ? i : ((i % m) + m) % m;
 }
 
@@ -164,7 +166,7 @@ class LocalSearch {
   /// Whether the move joining the tasks of nodes a and b is screened (always below the size).
   bool joins(int node_a, int node_b) const noexcept {
     return !listed() || near_[static_cast<std::size_t>(node_a / kConfigs) * problem_.n_tasks() +
-                                  node_b / kConfigs] != 0;
+                              node_b / kConfigs] != 0;
   }
   /// Whether screening is restricted to the neighbour lists: large cells, except a deep search's
   /// move-by-move phase.

@@ -13,7 +13,9 @@
 #include "cellsched/evaluator.hpp"
 #include "cellsched/ga/archipelago.hpp"
 #include "cellsched/ga/island.hpp"
+#include "cellsched/ga/memetic.hpp"
 #include "cellsched/ga/operators.hpp"
+#include "cellsched/ga/settings.hpp"
 #include "cellsched/generate.hpp"
 #include "cellsched/problem.hpp"
 
@@ -91,6 +93,33 @@ TEST(Archipelago, OneIslandParallelBatchesAreDeterministic) {
   const SearchResult serial = run(o);
   o.threads = 4;  // one island on four threads spreads its batches
   expect_same_search(serial, run(o));
+}
+
+TEST(Archipelago, MemeticOnALargeCellIsTheSameForAnyThreadCount) {
+  // N ≥ kNeighbourListMinTasks: neighbour lists, the deep search of promising children and,
+  // once the island stagnates, ruined elites among the children (MODEL.md §6a). The run goes
+  // through stagnation: its best stays the same over more than ruin_after generations.
+  static const Problem problem(generate_cell(66, 2, "facing"));
+  static const BatchEvaluator evaluator(problem);
+  SearchSettings o;
+  apply_preset(o, Preset::memetic);
+  o.seed = 3;
+  o.ga.population = 6;
+  o.islands = 1;
+  o.stopping.generations = 45;
+  const auto solve = [&](int threads) {
+    o.threads = threads;
+    Archipelago a(evaluator, o, std::nullopt);
+    return a.run({});
+  };
+  const SearchResult one = solve(1);
+  expect_same_search(one, solve(2));
+  int longest = 0;
+  for (std::size_t g = 0, from = 0; g < one.history.size(); ++g) {
+    if (one.history[g].best != one.history[from].best) from = g;
+    longest = std::max(longest, static_cast<int>(g - from));
+  }
+  EXPECT_GT(longest, MemeticSettings{}.ruin_after);
 }
 
 TEST(Archipelago, OtherSeedOtherRun) {

@@ -233,15 +233,18 @@ void Memetic::breed(Island& island, bool parallel) {
   const std::uint64_t generation_key = island.rng().next();
   children_.resize(p);
   const std::size_t elite = std::min(p, static_cast<std::size_t>(std::max(1, settings_.elite)));
+  // The last quarter are elites ruined and recreated: always on small cells, on large ones once
+  // the island has gone ruin_after generations without a best-ever improvement.
+  const bool ruining =
+      n_tasks_ < kNeighbourListMinTasks || stagnation(island) >= settings_.ruin_after;
   const std::size_t first_ruined =
-      n_tasks_ < kNeighbourListMinTasks && p >= 2 ? p - std::max<std::size_t>(1, p / kRuinedShare)
-                                                  : p;
+      ruining && p >= 2 ? p - std::max<std::size_t>(1, p / kRuinedShare) : p;
   for_chunks(p, 1, parallel, [&](std::size_t lo, std::size_t hi) {
     thread_local std::vector<std::uint8_t> scratch;
     thread_local Chromosome spare;
     for (std::size_t j = lo; j < hi; ++j) {
       Rng rng = Rng::keyed(generation_key, j);
-      if (j >= first_ruined) {  // small cells: the elites ruined and recreated
+      if (j >= first_ruined) {
         children_[j] = ruined(island.evaluator(), population[(j - first_ruined) % elite], rng);
         continue;
       }
@@ -333,6 +336,11 @@ void Memetic::deepen_promising(Island& island, bool parallel) {
   }
 }
 
+int Memetic::stagnation(const Island& island) const {
+  // The island's best-ever is still that of the generation before.
+  return island.generation() + 1 - std::max(state_.last_improvement, island.best().generation);
+}
+
 void Memetic::evolve(Island& island, bool parallel) {
   breed(island, parallel);
   child_evaluations_.resize(children_.size());
@@ -340,11 +348,8 @@ void Memetic::evolve(Island& island, bool parallel) {
   for (const LocalSearchStats& st : child_stats_) state_.local_search += st;
   deepen_promising(island, parallel);
   select_survivors(island);
-  // Restart on stagnation: the island's best-ever is still that of the generation before.
-  const int generation = island.generation() + 1;
-  if (generation - std::max(state_.last_improvement, island.best().generation) >=
-      settings_.restart_after)
-    restart(island, generation, parallel);
+  if (stagnation(island) >= settings_.restart_after)
+    restart(island, island.generation() + 1, parallel);
 }
 
 StrategyStats Memetic::stats() const noexcept { return {state_.local_search, state_.restarts}; }

@@ -20,6 +20,7 @@ struct MemeticSettings {
   int elite = 4;            ///< best members the survivor selection and restarts keep
   int close = 5;            ///< nearest members in a member's diversity contribution
   int restart_after = 30;   ///< generations without a best-ever improvement before a restart
+  int ruin_after = 10;      ///< large cells: … before the last quarter of children are ruined elites
   int checks_per_task = 4;  ///< full evaluations one local search may spend, per task …
   int checks_base = 20;     ///< … plus this many
 };
@@ -64,13 +65,17 @@ class Memetic final : public BreedingStrategy {
   /// Large cells: the children whose E beats the elite-th best member's searched again, deep
   /// (LocalSearch::improve's `deep`), with a budget of their own.
   void deepen_promising(Island& island, bool parallel);
-  /// Children by tournament, crossover and mutation.
+  /// Generations the island (about to breed generation()+1) has gone without a best-ever
+  /// improvement, counted from the later of it and the last restart.
+  int stagnation(const Island& island) const;
+  /// Children by tournament, crossover and mutation; the last quarter ruined and recreated elites
+  /// (small cells always, large cells after ruin_after generations of stagnation).
   void breed(Island& island, bool parallel);
   /// Survivors of the island's members ∪ children_ into the island.
   void select_survivors(Island& island);
   /// All but the elite drawn anew and locally searched, as of generation `generation`.
   void restart(Island& island, int generation, bool parallel);
-  /// Small cells: `elite` decoded, 2 … max(2, N/4) tasks (drawn) ruined and recreated, encoded.
+  /// `elite` decoded, 2 … max(2, N/4) tasks (drawn) ruined and recreated, encoded.
   Chromosome ruined(const BatchEvaluator& evaluator, const Chromosome& elite, Rng& rng) const;
   /// A binary-tournament winner's index.
   int tournament(std::span<const Evaluation> evaluations, Rng& rng) const;

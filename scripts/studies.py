@@ -908,7 +908,8 @@ def study_scale(a: argparse.Namespace) -> None:
     robots = [2, 4]
     limits = [10.0] if a.quick else [10.0, 60.0]
     seeds = [1] if a.quick else [1, 2, 3]
-    two_phase_limit = 30 if a.quick else 600  # s; two-phase grows steeply with N
+    # s; two-phase grows steeply with N
+    two_phase_limit = a.two_phase_limit or (30 if a.quick else 600)
     started = stamp()
     rows: list[dict] = []
     table = []
@@ -1073,6 +1074,8 @@ def main() -> int:
                    help="scale: comma-separated task counts (default 25,50,100,200)")
     p.add_argument("--reuse", action="store_true",
                    help="scale: take the memetic runs already in out_dir instead of running them")
+    p.add_argument("--two-phase-limit", type=int, default=None,
+                   help="scale: seconds two-phase may take per cell (default 30 quick, else 600)")
     p.add_argument("--out-dir", type=Path, default=ROOT / "out" / "studies")
     p.add_argument("--doc", type=Path, default=ROOT / "docs" / "studies.md")
     a = p.parse_args()

@@ -219,7 +219,7 @@ class Restart(ServeTest):
 
     def test_sigterm_saves_the_running_job_and_a_restart_finishes_it(self):
         s = self.server("data")
-        opts = {"generations": 1500, "population": 30, "islands": 2, "migrants": 3, "seed": 3}
+        opts = {"generations": 20000, "population": 30, "islands": 2, "migrants": 3, "seed": 3}
         _, a = s.request("POST", "/jobs", {"config": config(), "options": opts})
         wait_for(s, a["id"], lambda j: j["generation"] >= 200)
         s.stop()

@@ -561,9 +561,10 @@ def convergence(work: Path, mode: str, k: int, topo: str, seeds: list[int]):
 
 def solve_run(cli: str, config: Path, preset: str, seed: int, out: Path, threads: int,
               time_limit: float | None) -> dict:
-    """One `solve` run; with a time limit the generation budget is lifted so the clock stops it."""
+    """One `solve` run; with a time limit the generation budget is lifted so the clock stops it.
+    `--certify-share 0`: the GA itself, not exact's certification first (docs/model.md §6a)."""
     cmd = [cli, "solve", str(config), "--preset", preset, "--seed", str(seed), "--threads",
-           str(threads), "--quiet", "--out", str(out)]
+           str(threads), "--certify-share", "0", "--quiet", "--out", str(out)]
     if time_limit is not None:
         cmd += ["--time-limit", str(time_limit), "--generations", "100000000"]
     wall, cpu, _ = run_timed(cmd)
@@ -701,7 +702,7 @@ def study_quality(a: argparse.Namespace) -> None:
          "CPU than on an idle machine: read the load averages with the figures.", "",
          f"Part A: {len(part_a)} generated facing cells, N = 8…12 (`cellsched generate --points N "
          f"--seed 1000·N + c --layout facing`, c = 1…{len(small) // 5 if not a.quick else 1}), "
-         f"{len(seeds)} seeds each. `memetic`: `--preset memetic --time-limit {short_s:g}`; "
+         f"{len(seeds)} seeds each. `memetic`: `--preset memetic --certify-share 0 --time-limit {short_s:g}`; "
          "`paper`: `--preset paper` at its default budget (400 generations × 150); `paper, equal "
          f"time`: `--preset paper --time-limit {short_s:g}` with the generation cap lifted. "
          "Optimum: `cellsched exact` (certified on "
@@ -811,7 +812,7 @@ def study_robots(a: argparse.Namespace) -> None:
          f"{stamp()} at the end. Cells: `cellsched generate --robots 3 --layout ring|line "
          "--points N --seed 100·N + c --eligibility S` (S = 0.3: that share of the tasks "
          "only for some robots). Optimum: `cellsched exact` (certified on "
-         f"{len(cert)} of {len(table)} cells). Memetic: `--preset memetic --time-limit {limit:g}` "
+         f"{len(cert)} of {len(table)} cells). Memetic: `--preset memetic --certify-share 0 --time-limit {limit:g}` "
          f"on {threads} threads, {len(seeds)} seeds per cell, one run at a time; a run reaches "
          "the optimum when its E is within a relative 10⁻⁶. The machine is shared, so a time "
          "budget buys less CPU than on an idle one.", "",
@@ -1001,7 +1002,7 @@ def study_scale(a: argparse.Namespace) -> None:
          f"{started} at the start, {stamp()} at the end{reused}. Cells: `cellsched generate --points N "
          "--seed 1 --layout facing` (M = 2) or `--layout line --robots 4` (M = 4). Bound: `exact "
          "--bound-only` (search.relaxed_lower_bound_s, docs/model.md §7). Memetic: `solve "
-         f"--preset memetic --time-limit L --generations 100000000 --threads {threads}`, one run "
+         f"--preset memetic --certify-share 0 --time-limit L --generations 100000000 --threads {threads}`, one run "
          "at a time on the shared machine, so a time budget buys less CPU than on an idle one. "
          "Gap = 1 − bound / E (E: the median run over the seeds, generations of each run in "
          "brackets); *collides (k)*: the schedule has k collisions, so its E is a penalty and no "

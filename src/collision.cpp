@@ -16,6 +16,7 @@
 //     kContactTolerance / V and the search ends.
 #include "cellsched/collision.hpp"
 
+#include <algorithm>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -102,6 +103,20 @@ int CollisionChecker::count(int a, std::span<const TimelineInterval> ta, int b,
                             std::span<const TimelineInterval> tb,
                             std::vector<IntervalPair>* pairs) const {
   return sweep(a, ta, b, tb, pairs, std::numeric_limits<int>::max());
+}
+
+int CollisionChecker::count_up_to(int a, std::span<const TimelineInterval> ta, int b,
+                                  std::span<const TimelineInterval> tb, int limit) const {
+  return std::min(sweep(a, ta, b, tb, nullptr, limit), limit);
+}
+
+int CollisionChecker::count_up_to(const Schedule& s, int limit) const {
+  const std::vector<Timeline> timelines = build_timelines(problem_, s);
+  int total = 0;
+  for (int a = 0; a < static_cast<int>(timelines.size()) && total < limit; ++a)
+    for (int b = a + 1; b < static_cast<int>(timelines.size()) && total < limit; ++b)
+      total += count_up_to(a, timelines[a], b, timelines[b], limit - total);
+  return total;
 }
 
 bool CollisionChecker::touches(int a, std::span<const TimelineInterval> ta, int b,

@@ -13,6 +13,7 @@
 #include <cstdlib>
 #include <memory>
 #include <numbers>
+#include <numeric>
 #include <random>
 #include <set>
 #include <string>
@@ -373,6 +374,38 @@ TEST(CollisionChecker, NeverMissesOracleContactsNorReportsBeyondTheMargin) {
   RecordProperty("oracle_margin_pairs", stats.oracle_margin);
   std::printf("schedules %d: colliding pairs fast %d, oracle %d, oracle +2 mm %d\n",
               stats.schedules, stats.fast, stats.oracle, stats.oracle_margin);
+}
+
+TEST(CollisionChecker, CountUpToIsTheCountCappedAtTheLimit) {
+  // The early-stopping count (exact's enumeration uses it) against the full count, on random
+  // schedules of crowded cells where many pairs are in contact.
+  std::mt19937 rng(5);
+  int above_two = 0;
+  for (const char* layout : {"mixed", "facing"}) {
+    const Problem problem(test_cell(8, 31, layout, 0.2, 0.02));
+    const CollisionChecker checker(problem);
+    for (int draw = 0; draw < 60; ++draw) {
+      std::vector<int> tasks(8);
+      std::iota(tasks.begin(), tasks.end(), 0);
+      std::shuffle(tasks.begin(), tasks.end(), rng);
+      const int n1 = 1 + static_cast<int>(rng() % 7);
+      Schedule s = make_schedule(problem, {std::vector<int>(tasks.begin(), tasks.begin() + n1),
+                                           std::vector<int>(tasks.begin() + n1, tasks.end())});
+      for (RobotTour& tour : s.tours)
+        for (Visit& v : tour.visits) {
+          const RobotTables& t = problem.robot(static_cast<int>(&tour - s.tours.data()));
+          const int k = static_cast<int>(rng() % kConfigs);
+          if (t.valid[t.node(v.task, k)]) v.config = k;
+        }
+      compute_times(problem, s);
+      const int full = checker.count(s);
+      if (full > 2) ++above_two;
+      for (int limit = 1; limit <= 6; ++limit)
+        EXPECT_EQ(checker.count_up_to(s, limit), std::min(full, limit))
+            << layout << " draw " << draw << " limit " << limit;
+    }
+  }
+  EXPECT_GT(above_two, 10) << "too few schedules with several contacts for the test to mean much";
 }
 
 // ---- Known answers ---------------------------------------------------------------------------

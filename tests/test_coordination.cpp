@@ -316,8 +316,8 @@ TEST_F(CoordinationCli, WaitModeBeatsTheCertifiedPenaltyOptimumOnASharedStation)
   json best;
   for (const char* threads : {"1", "2", "8"}) {
     const test::CliResult solve =
-        cli("solve " + quoted(config) + " --preset memetic --generations 30 --seed 4 --quiet " +
-            "--threads " + threads);
+        cli("solve " + quoted(config) + " --preset memetic --certify-share 0 --generations 30 " +
+            "--seed 4 --quiet --threads " + threads);
     ASSERT_EQ(solve.exit_code, 0) << solve.err;
     const json r = json::parse(solve.out);
     if (best.is_null()) best = r;
@@ -327,6 +327,13 @@ TEST_F(CoordinationCli, WaitModeBeatsTheCertifiedPenaltyOptimumOnASharedStation)
   EXPECT_EQ(best["collisions"], 0);
   EXPECT_LT(best["objective"].get<double>(), penalty_optimum);
   EXPECT_NEAR(best["objective"].get<double>(), exw["objective"].get<double>(), 1e-9);
+  // With the preset's certification first (model.md §6a) exact's wait-mode optimum is the result.
+  const test::CliResult certified = cli("solve " + quoted(config) + " --preset memetic --quiet");
+  ASSERT_EQ(certified.exit_code, 0) << certified.err;
+  const json c = json::parse(certified.out);
+  EXPECT_TRUE(c["search"]["certified"].get<bool>());
+  EXPECT_EQ(c["objective"], exw["objective"]);
+  EXPECT_EQ(c["interlocks"], exw["interlocks"]);
   ASSERT_EQ(best["interlocks"].size(), 1u);
   const json& lock = best["interlocks"][0];
   EXPECT_GT(lock["wait_s"].get<double>(), 0.0);
@@ -376,7 +383,7 @@ TEST_F(CoordinationCli, TwoPhaseIsEvaluatedInTheModeAsked) {
 
 TEST_F(CoordinationCli, ResumedRunKeepsTheWaits) {
   const std::string config = test::config_path("shared_station.json");
-  const std::string args = " --preset memetic --seed 4 --quiet";
+  const std::string args = " --preset memetic --certify-share 0 --seed 4 --quiet";
   const test::CliResult whole = cli("solve " + quoted(config) + args + " --generations 30");
   ASSERT_EQ(whole.exit_code, 0) << whole.err;
   const std::string ckpt = (dir_ / "run.ckpt").string();

@@ -622,6 +622,64 @@ TEST(Exact, DeterministicAcrossThreadCounts) {
   EXPECT_EQ(a.relaxed_optimum, b.relaxed_optimum);
 }
 
+TEST(Exact, CountingCollisionsOnlyAsFarAsNeededChangesNothing) {
+  // The cell's own count stops early where more collisions could not make a schedule the best
+  // (MODEL.md §7); the same count given from outside is always complete. Both searches must give
+  // the same schedule, bound and counters.
+  int collided = 0;
+  for (const std::uint64_t seed : {2u, 3u, 4u}) {
+    const Problem problem(generate_cell(9, seed, "mixed"));
+    exact::Options o = quiet_options();
+    const exact::Result fast = exact::solve(problem, o);
+    const BatchEvaluator evaluator(problem);
+    o.collisions = [&](const Schedule& s) { return evaluator.evaluate(s).collisions; };
+    const exact::Result full = exact::solve(problem, o);
+    ASSERT_TRUE(full.certified) << seed;
+    EXPECT_EQ(fast.certified, full.certified) << seed;
+    EXPECT_EQ(fast.evaluation.objective, full.evaluation.objective) << seed;
+    EXPECT_EQ(fast.lower_bound, full.lower_bound) << seed;
+    EXPECT_EQ(fast.schedules_checked, full.schedules_checked) << seed;
+    EXPECT_EQ(fast.tours_enumerated, full.tours_enumerated) << seed;
+    for (int r = 0; r < 2; ++r) {
+      ASSERT_EQ(fast.schedule.tours[r].visits.size(), full.schedule.tours[r].visits.size());
+      for (std::size_t i = 0; i < fast.schedule.tours[r].visits.size(); ++i) {
+        EXPECT_EQ(fast.schedule.tours[r].visits[i].task, full.schedule.tours[r].visits[i].task);
+        EXPECT_EQ(fast.schedule.tours[r].visits[i].config, full.schedule.tours[r].visits[i].config);
+      }
+    }
+    if (full.schedules_checked > 1) ++collided;
+  }
+  EXPECT_GE(collided, 2) << "the cells' T* schedules should mostly collide";
+}
+
+TEST(Exact, WorkBudgetStopsAtTheSameScheduleForEveryThreadCount) {
+  // Every schedule collides, so only the work budget (schedules checked, looked at between
+  // batches of 256) ends the search; where it ends must not depend on the threads.
+  const Problem problem(facing(8, 61));
+  exact::Options o = quiet_options();
+  o.budget_s = 0;
+  o.max_schedules = 3000;
+  o.collisions = [](const Schedule&) { return 1; };
+  o.threads = 1;
+  const exact::Result a = exact::solve(problem, o);
+  o.threads = 2;
+  const exact::Result b = exact::solve(problem, o);
+  for (const exact::Result* r : {&a, &b}) {
+    EXPECT_EQ(r->stop, exact::StopReason::budget);
+    EXPECT_FALSE(r->certified);
+    EXPECT_GE(r->schedules_checked, o.max_schedules);
+    EXPECT_LT(r->schedules_checked, o.max_schedules + 256);
+  }
+  EXPECT_EQ(a.schedules_checked, b.schedules_checked);
+  EXPECT_EQ(a.lower_bound, b.lower_bound);
+  EXPECT_EQ(a.evaluation.objective, b.evaluation.objective);
+  // Without the work budget the same search goes on past it.
+  o.max_schedules = 0;
+  o.budget_s = 0.5;
+  const exact::Result c = exact::solve(problem, o);
+  EXPECT_GT(c.schedules_checked, a.schedules_checked);
+}
+
 // ---- Limits
 // ---------------------------------------------------------------------------------------
 

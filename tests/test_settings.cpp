@@ -50,7 +50,7 @@ TEST(Settings, EveryRowIsOneDistinctField) {
   }
   EXPECT_EQ(find_setting("populaton"), nullptr);
   // One row per field of SearchSettings: a new field needs its row (and this count).
-  EXPECT_EQ(keys.size(), 16u);
+  EXPECT_EQ(keys.size(), 17u);
 }
 
 TEST(Settings, ValidationNamesTheFieldAndItsRange) {

@@ -157,7 +157,8 @@ TEST_F(SolveCli, ByteIdenticalForOneTwoAndEightThreads) {
 
 TEST_F(SolveCli, MemeticAndMixedPresetsByteIdenticalForOneTwoAndEightThreads) {
   for (const std::string presets :
-       {"--preset memetic", "--preset memetic --island-presets paper,memetic"}) {
+       {"--preset memetic --certify-share 0",
+        "--preset memetic --certify-share 0 --island-presets paper,memetic"}) {
     const std::string args = shell_quote(config_path("paper_case3.json")) + " " + presets +
                              " --islands 3 --population 10 --generations 6 --migration-interval 3 "
                              "--migrants 3 --seed 4 --quiet --threads ";
@@ -179,7 +180,8 @@ TEST_F(SolveCli, MemeticAndMixedPresetsByteIdenticalForOneTwoAndEightThreads) {
 
 TEST_F(SolveCli, MemeticFromTheConfigAndWithEveryStoppingRule) {
   json cell = json::parse(read_file(config_path("paper_case1.json")));
-  cell["search"] = {{"preset", "memetic"}, {"generations", 5}};
+  // certify_share 0: the GA itself, not exact's certification first (MODEL.md §6a).
+  cell["search"] = {{"preset", "memetic"}, {"generations", 5}, {"certify_share", 0}};
   const fs::path config = file("memetic_cell.json");
   std::ofstream(config) << cell.dump();
   const json r = solve(shell_quote(config.string()) + " --quiet", "from_config.json");
@@ -187,26 +189,94 @@ TEST_F(SolveCli, MemeticFromTheConfigAndWithEveryStoppingRule) {
   EXPECT_EQ(r["search"]["population"], 25) << "the preset's default population";
   EXPECT_EQ(r["search"]["generations"], 5) << "a field given in the config wins over the preset";
   // Stopping rules and seeding work as for the paper preset.
-  const json target =
-      solve(shell_quote(config_path("paper_case1.json")) + " --preset memetic --target 100 --quiet",
-            "target.json");
+  const json target = solve(shell_quote(config_path("paper_case1.json")) +
+                                " --preset memetic --certify-share 0 --target 100 --quiet",
+                            "target.json");
   EXPECT_EQ(target["status"], "target_reached");
   const json timed = solve(shell_quote(config_path("paper_case1.json")) +
-                               " --preset memetic --generations 100000000 --time-limit 0.3 --quiet",
+                               " --preset memetic --certify-share 0 --generations 100000000 "
+                               "--time-limit 0.3 --quiet",
                            "timed.json");
   EXPECT_EQ(timed["status"], "time_limit");
-  const json stalled =
-      solve(shell_quote(config_path("paper_case1.json")) + " --preset memetic --stall 2 --quiet",
-            "stalled.json");
+  const json stalled = solve(shell_quote(config_path("paper_case1.json")) +
+                                 " --preset memetic --certify-share 0 --stall 2 --quiet",
+                             "stalled.json");
   EXPECT_EQ(stalled["status"], "stalled");
   const fs::path csv = file("memetic_history.csv");
   const json seeded = solve(shell_quote(config_path("paper_case1.json")) + " --preset memetic " +
-                                "--generations 2 --quiet --seed-from " +
+                                "--certify-share 0 --generations 2 --quiet --seed-from " +
                                 shell_quote(file("stalled.json").string()) + " --history " +
                                 shell_quote(csv.string()),
                             "seeded.json");
   EXPECT_LE(seeded["objective"].get<double>(), stalled["objective"].get<double>() + 1e-12);
   EXPECT_TRUE(fs::exists(csv));
+}
+
+TEST_F(SolveCli, MemeticCertifiesASmallCellFirstAndSkipsTheGa) {
+  // paper_case1 is within exact's limits: the memetic preset's certification first (model.md
+  // §6a) certifies its optimum, and no generation runs.
+  const std::string config = shell_quote(config_path("paper_case1.json"));
+  const json one = solve(config + " --preset memetic --threads 1 --quiet", "cert1.json");
+  const json two = solve(config + " --preset memetic --threads 2 --quiet", "cert2.json");
+  EXPECT_EQ(one["robots"].dump(), two["robots"].dump());
+  for (const json* r : {&one, &two}) {
+    EXPECT_TRUE((*r)["search"]["certified"].get<bool>());
+    EXPECT_EQ((*r)["search"]["certify"]["stop_reason"], "optimal");
+    EXPECT_EQ((*r)["search"]["generations"], 0);
+    EXPECT_EQ((*r)["status"], "completed");
+    EXPECT_EQ((*r)["collisions"], 0);
+  }
+  // The same optimum as `exact`, and no GA run of this cell ends below it.
+  const test::CliResult ex =
+      cli("exact " + config + " --threads 2 --out " + shell_quote(file("exact.json").string()));
+  ASSERT_EQ(ex.exit_code, 0) << ex.err;
+  const json exact = json::parse(read_file(file("exact.json")));
+  ASSERT_TRUE(exact["search"]["certified"].get<bool>());
+  EXPECT_NEAR(one["objective"].get<double>(), exact["objective"].get<double>(), 1e-9);
+  const json ga =
+      solve(config + " --preset memetic --certify-share 0 --generations 20 --quiet", "ga.json");
+  EXPECT_FALSE(ga["search"].contains("certify"));
+  EXPECT_FALSE(ga["search"].contains("certified"));
+  EXPECT_EQ(ga["search"]["generations"], 20);
+  EXPECT_GE(ga["objective"].get<double>(), one["objective"].get<double>() * (1 - 1e-12));
+  // The paper preset does not certify unless asked.
+  const json paper = solve(config + " --generations 2 --quiet", "paper.json");
+  EXPECT_FALSE(paper["search"].contains("certify"));
+  EXPECT_EQ(paper["search"]["certify_share"], 0.0);
+}
+
+TEST_F(SolveCli, CertificationIsSkippedWhereExactCannotRunAndTheGaGoesOn) {
+  // 30 tasks: beyond exact's 24. A work budget too small to certify: the GA runs after it.
+  const test::CliResult gen = cli("generate --points 30 --seed 4 --layout facing --out " +
+                                  shell_quote(file("c30.json").string()));
+  ASSERT_EQ(gen.exit_code, 0) << gen.err;
+  const json big = solve(shell_quote(file("c30.json").string()) +
+                             " --preset memetic --generations 2 --population 4 --quiet",
+                         "big.json");
+  EXPECT_FALSE(big["search"]["certified"].get<bool>());
+  EXPECT_FALSE(big["search"]["certify"]["ran"].get<bool>());
+  EXPECT_NE(big["search"]["certify"]["skipped"].get<std::string>().find("30 tasks"),
+            std::string::npos);
+  EXPECT_EQ(big["search"]["generations"], 2);
+  // mixed layout, N = 12: exact needs more than 256 schedules; 1e-4 of the work budget is 400,
+  // so it stops there (on a batch boundary) and the GA runs its generations, on any thread count.
+  ASSERT_EQ(cli("generate --points 12 --seed 2 --layout mixed --out " +
+                shell_quote(file("c12.json").string()))
+                .exit_code,
+            0);
+  const std::string c12 = shell_quote(file("c12.json").string()) +
+                          " --preset memetic --certify-share 0.0001 --generations 3 --quiet";
+  const json a = solve(c12 + " --threads 1", "a.json");
+  const json b = solve(c12 + " --threads 2", "b.json");
+  for (const json* r : {&a, &b}) {
+    EXPECT_TRUE((*r)["search"]["certify"]["ran"].get<bool>());
+    EXPECT_EQ((*r)["search"]["certify"]["stop_reason"], "budget");
+    EXPECT_EQ((*r)["search"]["certify"]["max_schedules"], 400);
+    EXPECT_EQ((*r)["search"]["generations"], 3);
+  }
+  EXPECT_EQ(a["search"]["certify"]["schedules_checked"],
+            b["search"]["certify"]["schedules_checked"]);
+  EXPECT_EQ(a["robots"].dump(), b["robots"].dump());
 }
 
 TEST_F(SolveCli, StdoutHistoryCsvAndQuiet) {

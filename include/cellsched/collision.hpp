@@ -46,6 +46,11 @@ class CollisionChecker {
   /// Colliding interval pairs of robot `a` on `ta` and `b` on `tb`, appended to `pairs` if given.
   int count(int a, std::span<const TimelineInterval> ta, int b,
             std::span<const TimelineInterval> tb, std::vector<IntervalPair>* pairs = nullptr) const;
+  /// min(count(…), limit), stopping once `limit` interval pairs are found in contact (limit ≥ 1).
+  int count_up_to(int a, std::span<const TimelineInterval> ta, int b,
+                  std::span<const TimelineInterval> tb, int limit) const;
+  /// min(count(s), limit) over all robot pairs of the schedule, stopping at `limit`.
+  int count_up_to(const Schedule& s, int limit) const;
   /// Whether any interval pair of the two is in contact: count(…) > 0, stopping at the first.
   bool touches(int a, std::span<const TimelineInterval> ta, int b,
                std::span<const TimelineInterval> tb) const;

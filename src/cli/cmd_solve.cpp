@@ -31,6 +31,7 @@
 #include "commands.hpp"
 #include "ranks.hpp"
 #include "report.hpp"
+#include "solve_certify.hpp"
 #include "solve_output.hpp"
 
 namespace cellsched::cli {
@@ -234,6 +235,7 @@ class SolveRun {
   double last_checkpoint_s_ = 0;  ///< a resumed run checkpoints at its first epoch boundary
   HistoryCsv history_csv_;        ///< every generation, for --history
   double relaxed_bound_ = 0;      ///< MODEL.md §7: every reachable schedule has T ≥ this
+  Certification certification_;   ///< exact first (certify_share), before the GA
 };
 
 void SolveRun::prepare() {
@@ -317,6 +319,7 @@ Outcome SolveRun::finish(const ga::SearchResult& result) {
   info.search = search_json(settings_, result, seeded_from_);
   info.evaluator = &evaluator_;
   info.search["relaxed_lower_bound_s"] = relaxed_bound_;
+  add_certification(info.search, certification_);
   info.history = history_json(result);
   const bool interrupted = result.status == ga::Status::interrupted;
   if (!lead_) return interrupted ? Outcome::interrupted : Outcome::done;
@@ -327,7 +330,7 @@ Outcome SolveRun::finish(const ga::SearchResult& result) {
     write_report(problem_, out, o_.report);
     log_->info("report in {}", o_.report);
   }
-  if (!checkpoint_path_.empty())
+  if (!checkpoint_path_.empty() && !certification_.certified())
     log_->info("search state saved in {}; continue with --resume {}{}", checkpoint_path_,
                checkpoint_path_, interrupted ? "" : " and a larger --generations");
   log_summary(*log_, problem_, result, evaluation, schedule, o_.out);
@@ -339,10 +342,22 @@ Outcome SolveRun::run() {
   prepare();
   BestSoFarFile best(o_, evaluator_, settings_, seeded_from_, *log_);
   ProgressLog progress(log_, settings_.stopping.time_limit_s);
-  const ga::RunControl run_control = control(best, progress);
+  ga::RunControl run_control = control(best, progress);
   ga::SearchResult result;
   {
     StopSignals signals;
+    // Exact first where asked (one process, a fresh run): a certified optimum needs no GA.
+    const char* not_here = !o_.resume.empty()  ? "a resumed run"
+                           : ranks_.size() > 1 ? "islands over several ranks"
+                                               : "";
+    certification_ =
+        certify(problem_, settings_, not_here,
+                seed_ ? std::optional<Schedule>(decode(problem_, *seed_)) : std::nullopt, *log_);
+    if (certification_.certified()) {
+      const Evaluation e = evaluator_.evaluate(certification_.result.schedule);
+      return finish(certified_result(problem_, certification_, e, certification_.result.threads));
+    }
+    run_control.elapsed_before_s = certification_.time_s;
     result = archipelago_->run(run_control);
   }
   return finish(result);

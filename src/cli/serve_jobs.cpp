@@ -18,6 +18,7 @@
 #include "cellsched/io/result.hpp"
 #include "cellsched/problem.hpp"
 #include "report.hpp"
+#include "solve_certify.hpp"
 #include "solve_output.hpp"
 
 namespace cellsched::cli::serve {
@@ -202,9 +203,20 @@ void JobManager::run(const std::shared_ptr<Job>& job) {
     archipelago.restore(saved.state);
     spdlog::info("job {}: resumed from its checkpoint", job->record.id);
   }
+  // Exact first where the settings ask (a fresh job only): a certified optimum needs no GA.
+  const Certification certification =
+      certify(problem, s, fs::exists(checkpoint) ? "a resumed run" : "", std::nullopt,
+              *spdlog::default_logger());
+  if (certification.certified()) {
+    const Evaluation e = evaluator.evaluate(certification.result.schedule);
+    return finish_run(job, problem, evaluator, s,
+                      certified_result(problem, certification, e, certification.result.threads),
+                      certification);
+  }
   double last_checkpoint_s = 0;
   ga::RunControl control;
   control.interrupt = &job->stop;
+  control.elapsed_before_s = certification.time_s;
   control.on_epoch = [&](const ga::EpochReport& e) {
     const std::lock_guard<std::mutex> lock(mutex_);
     job->generation = e.generation;
@@ -246,10 +258,18 @@ void JobManager::run(const std::shared_ptr<Job>& job) {
     const std::lock_guard<std::mutex> lock(mutex_);
     if (shutting_down_ && !job->deleted) return;  // stays "running": the next start resumes it
   }
+  finish_run(job, problem, evaluator, s, result, certification);
+}
+
+void JobManager::finish_run(const std::shared_ptr<Job>& job, const Problem& problem,
+                            const BatchEvaluator& evaluator, const ga::SearchSettings& s,
+                            const ga::SearchResult& result, const Certification& certification) {
+  const std::string dir = job_dir(job->record.id);
   const Schedule schedule = decode(problem, result.best);
   io::ResultInfo info;
   info.status = std::string(ga::to_string(result.status));
   info.search = search_json(s, result, "");
+  add_certification(info.search, certification);
   info.history = history_json(result);
   const json out = io::result_to_json(problem, schedule, evaluator.evaluate(schedule), info);
   io::write_json_atomically(dir + "/result.json", out);

@@ -18,7 +18,11 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cellsched/evaluator.hpp"
+#include "cellsched/ga/archipelago.hpp"
+#include "cellsched/problem.hpp"
 #include "serve_store.hpp"
+#include "solve_certify.hpp"
 
 namespace cellsched::cli::serve {
 
@@ -86,6 +90,10 @@ class JobManager {
  private:
   void worker();
   void run(const std::shared_ptr<Job>& job);
+  /// Writes the job's result (a GA run's, or certification first's) and marks it finished.
+  void finish_run(const std::shared_ptr<Job>& job, const Problem& problem,
+                  const BatchEvaluator& evaluator, const ga::SearchSettings& s,
+                  const ga::SearchResult& result, const Certification& certification);
   void finish(const std::shared_ptr<Job>& job, const std::string& status, const std::string& error);
   nlohmann::json status_json(const Job& job) const;
   std::string job_dir(const std::string& id) const;

@@ -129,7 +129,7 @@ Archipelago::Run::Run(Archipelago& archipelago, const RunControl& control)
       resumed_(archipelago.restored_ != nullptr),
       progress_(resumed_ ? std::move(*archipelago.restored_)
                          : Progress{{}, BoundedHistory(), GenerationStop(options_.stopping)}),
-      t0_(Clock::now() - seconds(progress_.elapsed_s)),
+      t0_(Clock::now() - seconds(progress_.elapsed_s + control.elapsed_before_s)),
       deadline_(t0_ + seconds(options_.stopping.time_limit_s)),
       // More threads than cores cannot run at once (TBB would only warn): the arena gets the cores.
       threads_(std::min(resolve_threads(options_.threads), resolve_threads(0))),

@@ -70,6 +70,9 @@ constexpr Setting kTable[] = {
     {"stall_generations", "--stall", "stall_generations", SettingType::integer, 0, kIntMax, true,
      "Stop after this many generations without improvement (0 = none)",
      [](SearchSettings& s) { return field_ref(s.stopping.stall_generations); }},
+    {"certify_share", "--certify-share", "certify_share", SettingType::number, 0, 1, true,
+     "Share of the time limit exact may spend first to certify a small cell's optimum (0 = never)",
+     [](SearchSettings& s) { return field_ref(s.certify_share); }},
 };
 
 /// "12", "0.75", "1e+06": the shortest text that reads back as the same double.
@@ -190,6 +193,7 @@ void apply_preset(SearchSettings& s, Preset p) {
   if (p == Preset::paper) {
     s.ga = GaParameters{};
     s.stopping.generations = StoppingRules{}.generations;
+    s.certify_share = 0.0;
     return;
   }
   s.ga.population = 25;
@@ -197,6 +201,7 @@ void apply_preset(SearchSettings& s, Preset p) {
   s.ga.crossover_rate = 1.0;
   s.ga.mutation_rate = 0.02;
   s.ga.seeding_fraction = 0.1;
+  s.certify_share = 0.5;
 }
 
 std::span<const Setting> settings_table() noexcept { return kTable; }

@@ -13,6 +13,7 @@
 
 #include <tbb/info.h>
 
+#include "cellsched/collision.hpp"
 #include "cellsched/error.hpp"
 #include "cellsched/solvers/two_phase.hpp"
 #include "exact_detail.hpp"
@@ -187,8 +188,14 @@ class Collisions {
       const Evaluation e = ev->evaluate(s);
       return e.collisions + e.obstacle_collisions;
     };
+    // Without obstacles and waits the count is the robot check's, which can stop early.
+    const CollisionChecker* checker = evaluator_->collision_checker();
+    if (!waits && checker && problem.cell().environment.empty())
+      capped_ = [checker](const Schedule& s, int limit) { return checker->count_up_to(s, limit); };
   }
   const CollisionCount& count() const noexcept { return count_; }
+  /// The cell's own count up to a limit, where it can stop early; else empty.
+  const detail::CappedCount& capped() const noexcept { return capped_; }
   /// `wait` mode (MODEL.md §7): empty otherwise.
   const detail::Coordinate& coordinate() const noexcept { return coordinate_; }
   /// Splits the written count into robot and obstacle collisions (their sum stays).
@@ -234,6 +241,7 @@ class Collisions {
 
   std::unique_ptr<BatchEvaluator> evaluator_;
   CollisionCount count_;
+  detail::CappedCount capped_;
   detail::Coordinate coordinate_;
 };
 
@@ -269,7 +277,7 @@ struct Tables {
     const std::size_t limit = options.max_memory > result.dp_memory_bytes
                                   ? options.max_memory - result.dp_memory_bytes
                                   : 0;
-    return {problem, hk, hk[0], hk[1], t0, options.budget_s, limit, threads};
+    return {problem, hk, hk[0], hk[1], t0, options.budget_s, options.max_schedules, limit, threads};
   }
 
   Clock::time_point t0;
@@ -379,7 +387,7 @@ Result solve(const Problem& problem, const Options& options) {
   Incumbent best = best_incumbent(problem, options, collisions);
   const detail::SearchInput input = tables.input(problem, options, r);
   const SearchEnd end = detail::search_exact(input, collisions.count(), collisions.coordinate(),
-                                             std::move(best), r);
+                                             std::move(best), r, collisions.capped());
   assemble(problem, end, collisions.count(), tables.t_search, r);
   collisions.split(r.schedule, r.evaluation);
   return r;

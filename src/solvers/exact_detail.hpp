@@ -60,6 +60,7 @@ struct SearchInput {
   const HeldKarp& hk1;
   Clock::time_point t0;      ///< start of the run (the budget counts from here)
   double budget_s;           ///< 0 = none
+  std::uint64_t max_schedules;  ///< schedules checked before StopReason::budget; 0 = none
   std::size_t memory_limit;  ///< bytes of search state allowed besides the tables
   int threads;
 };
@@ -71,9 +72,17 @@ SearchEnd search_relaxed(const SearchInput& in, Result& result);
 /// it, and returns its collisions (robots and obstacles) on the timelines with waits.
 using Coordinate = std::function<int(Schedule&)>;
 
+/// min(collisions(s), limit) for limit ≥ 1, found faster (stopping at the `limit`-th contact).
+/// Optional.
+using CappedCount = std::function<int(const Schedule&, int limit)>;
+
 /// The exact search: schedules in increasing T, collisions counted (`wait` mode: `coordinate`
-/// given, each schedule with its waits), from the incumbent `best` on.
+/// given, each schedule with its waits), from the incumbent `best` on. With `capped` (not in
+/// `wait` mode), a schedule's collisions are counted only up to the least k that would put its E
+/// at or above the best E so far: with k or more it cannot become the best, so results and
+/// counters are those of counting every collision.
 SearchEnd search_exact(const SearchInput& in, const CollisionCount& collisions,
-                       const Coordinate& coordinate, Incumbent best, Result& result);
+                       const Coordinate& coordinate, Incumbent best, Result& result,
+                       const CappedCount& capped = {});
 
 }  // namespace cellsched::exact::detail

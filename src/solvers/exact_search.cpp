@@ -24,6 +24,8 @@ namespace {
 
 /// Pairs whose collisions are counted in one parallel batch.
 constexpr std::size_t kPairBatch = 256;
+/// Collision counts capped below this (count_batch); from it on every collision is counted.
+constexpr int kMaxCollisionCap = 64;
 
 Schedule make_schedule(const Problem& problem, const std::uint8_t* tour0, int m0,
                        const std::uint8_t* tour1, int m1) {
@@ -242,10 +244,11 @@ class ExactSearch {
   using Step = decltype(std::declval<Search&>().take());
 
   ExactSearch(const SearchInput& in, const CollisionCount& collisions, const Coordinate& coordinate,
-              SearchEnd start, Search& search, Result& result)
+              const CappedCount& capped, SearchEnd start, Search& search, Result& result)
       : in_(in),
         collisions_(collisions),
         coordinate_(coordinate),
+        capped_(capped),
         penalty_(in.problem.cell().collision.penalty),
         result_(result),
         end_(std::move(start)),
@@ -260,7 +263,12 @@ class ExactSearch {
     bool out_of_time = false;  ///< the budget ran out between batches
   };
 
-  bool over_budget() const { return in_.budget_s > 0 && seconds_since(in_.t0) > in_.budget_s; }
+  /// The wall-time or the work budget ran out (the work one only between batches, so a thread
+  /// count never changes where it stops).
+  bool over_budget() const {
+    return (in_.budget_s > 0 && seconds_since(in_.t0) > in_.budget_s) ||
+           (in_.max_schedules > 0 && result_.schedules_checked >= in_.max_schedules);
+  }
   std::optional<StopReason> stop_before_step(double lower_bound) const;
   StepEnd check_pairs(const Step& step);
   /// Builds the schedules of pairs [first, first + count) and counts their collisions, in parallel.
@@ -272,6 +280,7 @@ class ExactSearch {
   const SearchInput& in_;
   const CollisionCount& collisions_;
   const Coordinate& coordinate_;  ///< `wait` mode: chooses the waits; else empty
+  const CappedCount& capped_;     ///< counts up to a limit (optional; not in `wait` mode)
   double penalty_;
   Result& result_;
   SearchEnd end_;
@@ -338,10 +347,20 @@ template <class Search>
 void ExactSearch<Search>::count_batch(const Step& step, std::size_t first, std::size_t count) {
   batch_.resize(count);
   batch_collisions_.assign(count, 0);
+  // The best E as of this batch (take_batch changes it only after the batch): with k collisions
+  // a schedule whose E would reach it cannot be taken, so counting stops at the least such k.
+  const double best = end_.best.objective;
   arena_.execute([&] {
     parallel_for_index(std::size_t{0}, count, [&](std::size_t k) {
-      batch_[k] = search_.pair_schedule(step, first + k);
-      batch_collisions_[k] = coordinate_ ? coordinate_(batch_[k]) : collisions_(batch_[k]);
+      Schedule& s = batch_[k];
+      s = search_.pair_schedule(step, first + k);
+      if (coordinate_) {
+        batch_collisions_[k] = coordinate_(s);
+        return;
+      }
+      int cap = 1;
+      while (capped_ && cap < kMaxCollisionCap && objective(penalty_, s, cap) < best) ++cap;
+      batch_collisions_[k] = capped_ && cap < kMaxCollisionCap ? capped_(s, cap) : collisions_(s);
     });
   });
 }
@@ -465,20 +484,23 @@ SearchEnd search_relaxed(const SearchInput& in, Result& result) {
 }
 
 SearchEnd search_exact(const SearchInput& in, const CollisionCount& collisions,
-                       const Coordinate& coordinate, Incumbent best, Result& result) {
+                       const Coordinate& coordinate, Incumbent best, Result& result,
+                       const CappedCount& capped) {
   SearchEnd start;
   start.best = std::move(best);
   if (in.problem.n_robots() > 2) {
     const RobotBounds bounds = robot_bounds(in);
     start.penalised_bound = std::min(bounds.penalised_bound, excluded_bound(in));
     MultiSearch search(in.problem, in.hk, bounds.dp);
-    return ExactSearch<MultiSearch>(in, collisions, coordinate, std::move(start), search, result)
+    return ExactSearch<MultiSearch>(in, collisions, coordinate, capped, std::move(start), search,
+                                    result)
         .run();
   }
   SplitOrder order = order_splits(in.hk0, in.hk1, bit(in.problem.n_tasks()) - 1);
   start.penalised_bound = std::min(drop_bound(in.problem, order.t_drop), excluded_bound(in));
   PairSearch search(in.problem, in.hk0, in.hk1, std::move(order.splits));
-  return ExactSearch<PairSearch>(in, collisions, coordinate, std::move(start), search, result)
+  return ExactSearch<PairSearch>(in, collisions, coordinate, capped, std::move(start), search,
+                                 result)
       .run();
 }
 

@@ -75,8 +75,9 @@ def case_paper(tmp):
 
 def case_memetic(tmp):
     config = generated(tmp, 24, "--layout", "line", "--robots", "3")
+    # --certify-share 0: exact's certification first runs in one process only (model.md §6a).
     args = ["--preset", "memetic", "--island-presets", "memetic,paper", "--islands", "5",
-            "--generations", "8", "--seed", "2"]
+            "--generations", "8", "--seed", "2", "--certify-share", "0"]
     base = solve(0, config, os.path.join(tmp, "in.json"), *args, "--threads", "2")
     for ranks, more in ((2, ()), (3, ("--checkpoint", os.path.join(tmp, "m.ckpt"), "--checkpoint-every", "0"))):
         got = solve(ranks, config, os.path.join(tmp, f"r{ranks}.json"), *args, "--threads", "1", *more)

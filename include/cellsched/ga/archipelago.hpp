@@ -56,6 +56,9 @@ struct RunControl {
   /// run() with the same settings and state and gets the same result; the callbacks above are
   /// called on every rank (the caller keeps files to rank 0).
   const Ranks* ranks = nullptr;
+  /// Seconds a fresh run spent before this call (`solve`'s certification): counted in the
+  /// elapsed time and against the time limit.
+  double elapsed_before_s = 0.0;
 };
 
 /// The outcome of a run.

@@ -49,6 +49,10 @@ struct SearchSettings {
   Topology topology = Topology::ring;
   int threads = 0;  ///< task arena size (at most the cores); 0 = all cores
   StoppingRules stopping;
+  /// `solve`: share of time_limit_s (without one: a work budget) that exact's enumeration may
+  /// spend, before the GA, to certify the optimum of a cell within its limits (docs/model.md §6a,
+  /// "Certification first"); 0 = never. The memetic preset sets 0.5.
+  double certify_share = 0.0;
 
   /// Whether islands exchange migrants at all (K > 1 and a topology other than none).
   bool migrating() const noexcept { return islands > 1 && topology != Topology::none; }

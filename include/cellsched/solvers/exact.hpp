@@ -33,6 +33,9 @@ using CollisionCount = std::function<int(const Schedule&)>;
 /// Solver settings.
 struct Options {
   double budget_s = 60.0;                      ///< wall-time budget (s), tables included; 0 = none
+  /// Work budget: the search stops (StopReason::budget) once this many schedules were checked,
+  /// at the next batch boundary, whatever the threads; 0 = none.
+  std::uint64_t max_schedules = 0;
   std::size_t max_memory = kDefaultMaxMemory;  ///< DP tables + search state (bytes)
   int threads = 0;                             ///< 0 = all cores
   CollisionCount collisions;                   ///< empty = the cell's BatchEvaluator

@@ -95,6 +95,26 @@ Evaluation BatchEvaluator::evaluate(const Schedule& s) const {
   return e;
 }
 
+Evaluation BatchEvaluator::evaluate(const Schedule& s, int collision_limit) const {
+  if ((wait_ && !s.waits_given) || !check_collisions_ || collision_limit < 1) return evaluate(s);
+  Evaluation e;
+  Schedule timed = s;
+  compute_times(problem_, timed);
+  for (std::size_t b = 0; b < timed.tours.size(); ++b) {
+    if (b < e.robot_cycle_time.size()) e.robot_cycle_time[b] = timed.tours[b].cycle_time;
+    e.unreachable += static_cast<int>(timed.tours[b].unreachable_tasks.size());
+  }
+  e.cycle_time = timed.cycle_time();
+  e.collisions = collision_->count_up_to(timed, collision_limit);
+  if (obstacles_) {
+    const std::vector<Timeline> timelines = build_timelines(problem_, timed);
+    for (std::size_t b = 0; b < timelines.size(); ++b)
+      e.obstacle_collisions += obstacles_->count(static_cast<int>(b), timelines[b]);
+  }
+  e.objective = objective(e.cycle_time, e.penalties());
+  return e;
+}
+
 Evaluation BatchEvaluator::coordinate(Schedule& s) const {
   if (wait_ && !s.waits_given && static_cast<int>(s.tours.size()) == problem_.n_robots()) {
     // evaluate(s) chose the waits in this thread's plan: write them in, once, instead of choosing

@@ -384,6 +384,7 @@ TEST(CollisionChecker, CountUpToIsTheCountCappedAtTheLimit) {
   for (const char* layout : {"mixed", "facing"}) {
     const Problem problem(test_cell(8, 31, layout, 0.2, 0.02));
     const CollisionChecker checker(problem);
+    const BatchEvaluator evaluator(problem);
     for (int draw = 0; draw < 60; ++draw) {
       std::vector<int> tasks(8);
       std::iota(tasks.begin(), tasks.end(), 0);
@@ -400,9 +401,16 @@ TEST(CollisionChecker, CountUpToIsTheCountCappedAtTheLimit) {
       compute_times(problem, s);
       const int full = checker.count(s);
       if (full > 2) ++above_two;
-      for (int limit = 1; limit <= 6; ++limit)
+      const Evaluation whole = evaluator.evaluate(s);
+      for (int limit = 1; limit <= 6; ++limit) {
         EXPECT_EQ(checker.count_up_to(s, limit), std::min(full, limit))
             << layout << " draw " << draw << " limit " << limit;
+        // The evaluator's capped evaluation (the large-cell local search's): exact below the limit.
+        const Evaluation capped = evaluator.evaluate(s, limit);
+        EXPECT_EQ(capped.collisions, std::min(whole.collisions, limit));
+        EXPECT_EQ(capped.cycle_time, whole.cycle_time);
+        if (whole.collisions < limit) EXPECT_EQ(capped.objective, whole.objective);
+      }
     }
   }
   EXPECT_GT(above_two, 10) << "too few schedules with several contacts for the test to mean much";

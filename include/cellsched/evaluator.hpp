@@ -54,6 +54,11 @@ class BatchEvaluator {
   Evaluation evaluate(const Chromosome& c) const;
   /// Evaluates a schedule, times recomputed from its visits (bit for bit evaluate(c) on decode(c)).
   Evaluation evaluate(const Schedule& s) const;
+  /// As evaluate(s), but robot–robot collisions are counted only up to `collision_limit` (≥ 1):
+  /// exact where fewer, else exactly that many (the sweep stops there), so E is then a lower
+  /// bound. For searches that refuse a schedule with that many collisions whatever their number.
+  /// `wait` mode (waits not given): every collision counted, as evaluate(s).
+  Evaluation evaluate(const Schedule& s, int collision_limit) const;
   /// As evaluate(s), and in `wait` mode (waits not given) writes the chosen waits into s, which
   /// then has them as given; times recomputed either way.
   Evaluation coordinate(Schedule& s) const;

@@ -114,6 +114,11 @@ LocalSearch::Times LocalSearch::times_of(const Evaluation& e) const noexcept {
 
 Evaluation LocalSearch::evaluate(const Schedule& s) const { return evaluator_.evaluate(s); }
 
+Evaluation LocalSearch::evaluate_against(const Schedule& s, const Evaluation& current) const {
+  if (near_.empty()) return evaluator_.evaluate(s);
+  return evaluator_.evaluate(s, current.penalties() + 1);
+}
+
 void LocalSearch::choose_all_configs(Schedule& s) const {
   std::vector<int> order;
   for (int b = 0; b < robots_; ++b) {
@@ -446,7 +451,7 @@ Evaluation LocalSearch::improve(Chromosome& c, int max_checks, LocalSearchStats*
   while (st.checked < max_checks) {
     screen(s, e);
     has_rejected_ = false;
-    if (take_first(s, e, max_checks, st, improves)) {
+    if (take_first(s, e, max_checks, st, improves, true)) {
       reoptimise_configs(s, e, max_checks, st);
       continue;
     }
@@ -465,7 +470,7 @@ Evaluation LocalSearch::improve(Chromosome& c, int max_checks, LocalSearchStats*
 
 template <class Accept>
 bool LocalSearch::take_first(Schedule& s, Evaluation& e, int max_checks, LocalSearchStats& st,
-                             const Accept& accept) {
+                             const Accept& accept, bool no_more_penalties) {
   const auto later = [this](int x, int y) { return precedes(y, x); };
   // Large cells (neighbour lists, not deep): at most kLargeCellTries candidates a round, best
   // first.
@@ -475,7 +480,7 @@ bool LocalSearch::take_first(Schedule& s, Evaluation& e, int max_checks, LocalSe
     const Candidate cand = candidates_[order_.back()];
     order_.pop_back();
     Schedule next = apply(s, cand);
-    const Evaluation ne = evaluate(next);
+    const Evaluation ne = no_more_penalties ? evaluate_against(next, e) : evaluate(next);
     ++st.checked;
     if (accept(ne, e)) {
       s = std::move(next);
@@ -530,7 +535,7 @@ void LocalSearch::reoptimise_configs(Schedule& s, Evaluation& e, int max_checks,
   if (!better_times(next.cycle_time(), next_sum, e.cycle_time, e.robot_time_sum()) ||
       st.checked >= max_checks)
     return;
-  const Evaluation ne = evaluate(next);
+  const Evaluation ne = evaluate_against(next, e);
   ++st.checked;
   if (penalties(ne) <= penalties(e)) {
     s = std::move(next);

@@ -176,7 +176,7 @@ void LocalSearch::descend_in_batches(Schedule& s, Evaluation& e, int max_checks,
     if (taken == 0) return;
     choose_all_configs(next);
     activate_changed(next);
-    const Evaluation ne = evaluate(next);
+    const Evaluation ne = evaluate_against(next, e);
     ++st.checked;
     if (acceptable(ne)) {
       s = std::move(next);
@@ -194,7 +194,7 @@ void LocalSearch::descend_in_batches(Schedule& s, Evaluation& e, int max_checks,
       const int mid = (lo + hi) / 2;
       Schedule prefix = trail[static_cast<std::size_t>(mid - 1)];
       choose_all_configs(prefix);
-      const Evaluation pe = evaluate(prefix);
+      const Evaluation pe = evaluate_against(prefix, e);
       ++st.checked;
       if (acceptable(pe)) {
         lo = mid;

@@ -174,9 +174,11 @@ class LocalSearch {
   /// Whether candidate x comes before y: (T, t_1 + t_2), then screening order.
   bool precedes(int x, int y) const noexcept;
   /// Evaluates candidates_ in order and takes the first that `accept(new, current)` allows.
+  /// `no_more_penalties`: accept refuses every candidate with more penalties than e, so its
+  /// collisions need only be counted that far (evaluate_against).
   template <class Accept>
   bool take_first(Schedule& s, Evaluation& e, int max_checks, LocalSearchStats& st,
-                  const Accept& accept);
+                  const Accept& accept, bool no_more_penalties = false);
   /// From kNeighbourListMinTasks on: moves taken by screened times, batches checked in full.
   void descend_in_batches(Schedule& s, Evaluation& e, int max_checks, LocalSearchStats& st);
   /// Best configurations for the tours of s after a move, taken when they gain and add nothing.
@@ -192,6 +194,10 @@ class LocalSearch {
   bool rescue_rejected(Schedule& s, Evaluation& e, int max_checks, LocalSearchStats& st);
   Schedule apply(const Schedule& s, const Candidate& c) const;
   Evaluation evaluate(const Schedule& s) const;
+  /// A candidate that is taken only if its penalties do not exceed `current`'s: large cells count
+  /// its robot collisions only up to current's penalties + 1 (more are refused all the same),
+  /// smaller cells in full (the rescue keeps refused candidates' counts).
+  Evaluation evaluate_against(const Schedule& s, const Evaluation& current) const;
 
   const BatchEvaluator& evaluator_;
   const Problem& problem_;

@@ -409,7 +409,9 @@ TEST(CollisionChecker, CountUpToIsTheCountCappedAtTheLimit) {
         const Evaluation capped = evaluator.evaluate(s, limit);
         EXPECT_EQ(capped.collisions, std::min(whole.collisions, limit));
         EXPECT_EQ(capped.cycle_time, whole.cycle_time);
-        if (whole.collisions < limit) EXPECT_EQ(capped.objective, whole.objective);
+        if (whole.collisions < limit) {
+          EXPECT_EQ(capped.objective, whole.objective);
+        }
       }
     }
   }

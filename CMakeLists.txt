@@ -157,7 +157,7 @@ if(CELLSCHED_BUILD_TESTS)
       endforeach()
     endif()
     # `cellsched serve` over real HTTP on 127.0.0.1 (tests/serve/test_serve.py, stdlib only).
-    foreach(serve_case Lifecycle Restart BadRequests Token)
+    foreach(serve_case Lifecycle Restart BadRequests Token Certification)
       add_test(NAME Serve.${serve_case}
                COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/tests/serve/test_serve.py
                        $<TARGET_FILE:cellsched> ${PROJECT_SOURCE_DIR} ${serve_case})

@@ -183,6 +183,24 @@ class Lifecycle(ServeTest):
         self.assertIn("<html", report)
 
 
+class Certification(ServeTest):
+    def test_a_memetic_job_on_a_small_cell_is_certified_first_as_solve_does(self):
+        s = self.server()
+        options = {"preset": "memetic", "seed": 3}
+        status, created = s.request("POST", "/jobs", {"config": config(), "options": options})
+        self.assertEqual(status, 202, created)
+        job = wait_for(s, created["id"], ended)
+        self.assertEqual((job["status"], job["generation"]), ("completed", 0))
+        status, result = s.request("GET", created["links"]["result"])
+        self.assertEqual(status, 200)
+        self.assertTrue(result["search"]["certified"])
+        self.assertEqual(result["search"]["certify"]["stop_reason"], "optimal")
+        cli = self.solve_cli(config(), options)
+        self.assertTrue(cli["search"]["certified"])
+        self.assertEqual(result["objective"], cli["objective"])
+        self.assertEqual(result["robots"], cli["robots"])
+
+
 class Restart(ServeTest):
     def test_kill9_then_restart_finishes_every_job_as_if_never_killed(self):
         s = self.server("data", "--checkpoint-every", "0")

@@ -73,39 +73,32 @@ Evaluation BatchEvaluator::evaluate(const Schedule& s) const {
     e.objective = objective(e.cycle_time, e.penalties());
     return e;
   }
-  Evaluation e;
   Schedule timed = s;
   if (wait_ && !s.waits_given) {
     cellsched::coordinate(problem_, timed, collision_.get());
   } else {
     compute_times(problem_, timed);
   }
-  for (std::size_t b = 0; b < timed.tours.size(); ++b) {
-    if (b < e.robot_cycle_time.size()) e.robot_cycle_time[b] = timed.tours[b].cycle_time;
-    e.unreachable += static_cast<int>(timed.tours[b].unreachable_tasks.size());
-  }
-  e.cycle_time = timed.cycle_time();
-  e.collisions = check_collisions_ ? collision_->count(timed) : 0;
-  if (obstacles_) {
-    const std::vector<Timeline> timelines = build_timelines(problem_, timed);
-    for (std::size_t b = 0; b < timelines.size(); ++b)
-      e.obstacle_collisions += obstacles_->count(static_cast<int>(b), timelines[b]);
-  }
-  e.objective = objective(e.cycle_time, e.penalties());
-  return e;
+  return evaluate_timed(timed, 0);
 }
 
 Evaluation BatchEvaluator::evaluate(const Schedule& s, int collision_limit) const {
   if ((wait_ && !s.waits_given) || !check_collisions_ || collision_limit < 1) return evaluate(s);
-  Evaluation e;
   Schedule timed = s;
   compute_times(problem_, timed);
+  return evaluate_timed(timed, collision_limit);
+}
+
+Evaluation BatchEvaluator::evaluate_timed(const Schedule& timed, int collision_limit) const {
+  Evaluation e;
   for (std::size_t b = 0; b < timed.tours.size(); ++b) {
     if (b < e.robot_cycle_time.size()) e.robot_cycle_time[b] = timed.tours[b].cycle_time;
     e.unreachable += static_cast<int>(timed.tours[b].unreachable_tasks.size());
   }
   e.cycle_time = timed.cycle_time();
-  e.collisions = collision_->count_up_to(timed, collision_limit);
+  if (check_collisions_)
+    e.collisions = collision_limit > 0 ? collision_->count_up_to(timed, collision_limit)
+                                       : collision_->count(timed);
   if (obstacles_) {
     const std::vector<Timeline> timelines = build_timelines(problem_, timed);
     for (std::size_t b = 0; b < timelines.size(); ++b)

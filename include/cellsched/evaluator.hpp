@@ -77,6 +77,8 @@ class BatchEvaluator {
  private:
   Evaluation evaluate_two(const Chromosome& c) const;   ///< the paper's chromosome, two robots
   Evaluation evaluate_many(const Chromosome& c) const;  ///< robot genes, M > 2 robots
+  /// E of a schedule with its times (and waits) set; collision_limit > 0: count_up_to it.
+  Evaluation evaluate_timed(const Schedule& timed, int collision_limit) const;
 
  public:
   struct Workspace;  ///< per-thread buffers

@@ -353,10 +353,7 @@ Outcome SolveRun::run() {
     certification_ =
         certify(problem_, settings_, not_here,
                 seed_ ? std::optional<Schedule>(decode(problem_, *seed_)) : std::nullopt, *log_);
-    if (certification_.certified()) {
-      const Evaluation e = evaluator_.evaluate(certification_.result.schedule);
-      return finish(certified_result(problem_, certification_, e, certification_.result.threads));
-    }
+    if (certification_.certified()) return finish(certified_result(evaluator_, certification_));
     run_control.elapsed_before_s = certification_.time_s;
     result = archipelago_->run(run_control);
   }

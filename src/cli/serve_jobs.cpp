@@ -197,7 +197,8 @@ void JobManager::run(const std::shared_ptr<Job>& job) {
   const BatchEvaluator evaluator(problem);
   ga::Archipelago archipelago(evaluator, s);
   const std::string checkpoint = dir + "/checkpoint.json";
-  if (fs::exists(checkpoint)) {
+  const bool resumed = fs::exists(checkpoint);
+  if (resumed) {
     const io::Checkpoint saved =
         io::load_checkpoint(checkpoint, config.cell, archipelago.settings());
     archipelago.restore(saved.state);
@@ -205,14 +206,10 @@ void JobManager::run(const std::shared_ptr<Job>& job) {
   }
   // Exact first where the settings ask (a fresh job only): a certified optimum needs no GA.
   const Certification certification =
-      certify(problem, s, fs::exists(checkpoint) ? "a resumed run" : "", std::nullopt,
-              *spdlog::default_logger());
-  if (certification.certified()) {
-    const Evaluation e = evaluator.evaluate(certification.result.schedule);
-    return finish_run(job, problem, evaluator, s,
-                      certified_result(problem, certification, e, certification.result.threads),
+      certify(problem, s, resumed ? "a resumed run" : "", std::nullopt, *spdlog::default_logger());
+  if (certification.certified())
+    return finish_run(job, problem, evaluator, s, certified_result(evaluator, certification),
                       certification);
-  }
   double last_checkpoint_s = 0;
   ga::RunControl control;
   control.interrupt = &job->stop;

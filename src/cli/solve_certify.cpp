@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 #include "cellsched/error.hpp"
 
@@ -13,18 +14,16 @@ namespace {
 std::optional<std::string> ineligible(const Problem& problem, const ga::SearchSettings& s,
                                       std::string_view not_here) {
   if (!not_here.empty()) return std::string(not_here);
-  if (problem.n_tasks() > exact::kMaxTasks)
-    return std::to_string(problem.n_tasks()) + " tasks, more than exact's " +
-           std::to_string(exact::kMaxTasks);
+  try {  // exact's own limits (task count, reach, the robot DP), any memory
+    exact::check_solvable(problem, std::numeric_limits<std::size_t>::max(),
+                          s.stopping.time_limit_s * s.certify_share);
+  } catch (const InputError& e) {
+    return std::string(e.what());
+  }
   const std::size_t bytes = exact::dp_memory_bytes(problem);
   if (bytes > kCertifyMaxMemory)
     return "its tables would need " + std::to_string(bytes >> 20) + " MiB, more than " +
            std::to_string(kCertifyMaxMemory >> 20);
-  try {
-    exact::check_solvable(problem, kCertifyMaxMemory, s.stopping.time_limit_s * s.certify_share);
-  } catch (const InputError& e) {
-    return std::string(e.what());
-  }
   return std::nullopt;
 }
 
@@ -65,13 +64,12 @@ Certification certify(const Problem& problem, const ga::SearchSettings& s,
   return c;
 }
 
-ga::SearchResult certified_result(const Problem& problem, const Certification& c,
-                                  const Evaluation& evaluation, int threads) {
+ga::SearchResult certified_result(const BatchEvaluator& evaluator, const Certification& c) {
   ga::SearchResult r;
-  r.best = encode(problem, c.result.schedule);
-  r.best_evaluation = evaluation;
+  r.best = encode(evaluator.problem(), c.result.schedule);
+  r.best_evaluation = evaluator.evaluate(c.result.schedule);
   r.status = ga::Status::completed;
-  r.threads = threads;
+  r.threads = c.result.threads;
   r.wall_time_s = c.time_s;
   return r;
 }

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
+#include "cellsched/evaluator.hpp"
 #include "cellsched/ga/archipelago.hpp"
 #include "cellsched/ga/settings.hpp"
 #include "cellsched/problem.hpp"
@@ -43,9 +44,9 @@ Certification certify(const Problem& problem, const ga::SearchSettings& s,
                       std::string_view not_here, const std::optional<Schedule>& incumbent,
                       spdlog::logger& log);
 
-/// The result of a certified run: exact's schedule as the best, no generations.
-ga::SearchResult certified_result(const Problem& problem, const Certification& c,
-                                  const Evaluation& evaluation, int threads);
+/// The result of a certified run: exact's schedule (evaluated by `evaluator`) as the best, no
+/// generations.
+ga::SearchResult certified_result(const BatchEvaluator& evaluator, const Certification& c);
 
 /// The result's `search.certified` and `search.certify` block (nothing where it was not asked).
 void add_certification(nlohmann::json& search, const Certification& c);
